@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libtiff-dev libcgal-dev
   python3-vtk9 python3-numpy python3-matplotlib
 )
 missing=()

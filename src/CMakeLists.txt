@@ -1,5 +1,5 @@
 # One library target per folder; dependencies point one way:
-# core <- state <- contact/broadphase/boundaries/integrate <- sim <- io/scenarios <- apps
+# core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/integrate <- sim <- io/scenarios <- apps
 add_library(grainlab_core STATIC core/binary_io.cpp)
 target_include_directories(grainlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
@@ -7,9 +7,14 @@ target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
 add_library(grainlab_state INTERFACE)
 target_link_libraries(grainlab_state INTERFACE grainlab_core)
 
+find_package(TIFF REQUIRED)
+add_library(grainlab_imaging STATIC imaging/label_volume.cpp)
+target_link_libraries(grainlab_imaging PUBLIC grainlab_core PRIVATE TIFF::TIFF)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp)
-target_link_libraries(grainlab_shapes PUBLIC grainlab_core Eigen3::Eigen)
+find_package(CGAL REQUIRED)
+add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp)
+target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eigen3::Eigen PRIVATE CGAL::CGAL)
 
 add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp)
 target_link_libraries(grainlab_narrowphase PUBLIC grainlab_shapes)
@@ -29,7 +34,7 @@ target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase g
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim)
 
-add_library(grainlab_io STATIC io/toml_reader.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
+add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
 target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})
 target_link_libraries(grainlab_io PUBLIC grainlab_scenarios grainlab_shapes grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "contact/registry.hpp"
+#include "io/templates.hpp"
 #include "io/toml_reader.hpp"
 #include "scenarios/generate.hpp"
 #include "scenarios/spatial_order.hpp"
@@ -320,52 +321,16 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   }
 
   // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
-  std::map<std::string, std::uint32_t> template_index;
-  std::string template_names;
-  if (const toml::array* a = top.array("template")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("template", "must be an array of tables: write [[template]]");
-      TableReader r(*t, ordinal_path("template", i), name);
-      const std::string tname = r.string("name", std::nullopt);
-      if (template_index.count(tname)) r.fail("name", "template \"" + tname + "\" is defined twice");
-      const std::string kind = r.choice("kind", std::nullopt, {"sphere", "ellipsoid", "superellipsoid"});
-      auto reject = [&](const char* key) {
-        if (r.has(key)) r.fail(key, "not a parameter of kind = \"" + kind + "\"");
-        r.known({key});
-      };
-      if (kind == "sphere") { reject("semi_axes"); reject("exponents"); }
-      else { reject("radius"); if (kind == "ellipsoid") reject("exponents"); }
-      shapes::Implicit f;
-      Vec3 half;
-      if (kind == "sphere") {
-        const double rad = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-        f = shapes::sphere_implicit(rad);
-        half = {rad, rad, rad};
-      } else {
-        const auto s = r.numbers("semi_axes", 3);
-        for (double v : s)
-          if (!(v > 0)) r.fail("semi_axes", "needs three semi-axes > 0 [m]");
-        half = {s[0], s[1], s[2]};
-        if (kind == "ellipsoid") {
-          f = shapes::ellipsoid_implicit(half);
-        } else {
-          const auto e = r.numbers("exponents", 2);
-          if (!(e[0] >= 0.1 && e[0] <= 4 && e[1] >= 0.1 && e[1] <= 4))
-            r.fail("exponents", "needs [eps_e, eps_n], each in [0.1, 4] (1 = ellipsoid, < 1 boxy, > 1 pinched)");
-          f = shapes::superellipsoid_implicit(half, e[0], e[1]);
-        }
-      }
-      const double smallest = 2 * std::min({half.x, half.y, half.z});
-      const double spacing = r.number("grid_spacing", smallest / 20, smallest / 200, smallest / 4,
-                                      "[m]; between 1/200 and 1/4 of the smallest diameter (default 1/20)");
-      const auto nodes = std::size_t(r.integer("surface_nodes", 1000, 4, 1'000'000));
-      r.finish();
-      template_index[tname] = std::uint32_t(w.templates.size());
-      template_names += (template_names.empty() ? "\"" : ", \"") + tname + "\"";
-      w.templates.push_back(shapes::make_level_set_shape(tname, f, -1.0 * half, half, spacing, nodes));
-    }
-  }
+  TemplateCatalog catalog;
+  if (const toml::array* a = top.array("template")) catalog.read(*a, name, base_dir, w.templates);
+  // One template named by key `key` of r (a group name is refused: it means several).
+  auto single_template = [&](const TableReader& r, const std::string& key, const std::string& tn) {
+    const auto& ks = catalog.find(r, key, tn);
+    if (ks.size() != 1)
+      r.fail(key, "\"" + tn + "\" is a group of " + std::to_string(ks.size()) + " templates; name one member, e.g. \"" +
+                      w.templates[ks.front()].name + "\"");
+    return ks.front();
+  };
 
   // Particles: explicit, generated, loaded.
   ParticleStore& ps = w.particles;
@@ -383,13 +348,10 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       if (r.has("template")) {
         if (r.has("radius")) r.fail("radius", "give radius (a sphere) or template (a level-set grain), not both");
         r.known({"radius"});
-        const std::string tn = r.string("template", std::nullopt);
-        auto it = template_index.find(tn);
-        if (it == template_index.end())
-          r.fail("template", "unknown template \"" + tn + "\"; defined: " + (template_names.empty() ? "none" : template_names));
-        const shapes::LevelSetShape& s = w.templates[it->second];
+        const std::uint32_t ti = single_template(r, "template", r.string("template", std::nullopt));
+        const shapes::LevelSetShape& s = w.templates[ti];
         radius = s.bounding_radius;
-        k = ps.add_grain(x, q, it->second, s.bounding_radius, s.volume, s.inertia_per_density, w.materials[m].density, m);
+        k = ps.add_grain(x, q, ti, s.bounding_radius, s.volume, s.inertia_per_density, w.materials[m].density, m);
       } else {
         r.known({"template"});
         radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0 (or give template = a [[template]] name)");
@@ -422,14 +384,12 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         if (tnames.empty()) r.fail("template", "give at least one [[template]] name");
         for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution"})
           if (r.has(k)) r.fail(k, "sizes come from the templates when template is given");
-        for (const std::string& tn : tnames) {
-          auto it = template_index.find(tn);
-          if (it == template_index.end())
-            r.fail("template", "unknown template \"" + tn + "\"; defined: " + (template_names.empty() ? "none" : template_names));
-          const shapes::LevelSetShape& s = w.templates[it->second];
-          g.grains.push_back({it->second, s.bounding_radius, s.volume, s.inertia_per_density});
-          g.radius_max = std::max(g.radius_max, s.bounding_radius);
-        }
+        for (const std::string& tn : tnames)
+          for (std::uint32_t ti : catalog.find(r, "template", tn)) {
+            const shapes::LevelSetShape& s = w.templates[ti];
+            g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+            g.radius_max = std::max(g.radius_max, s.bounding_radius);
+          }
       }
       r.known({"template"});
       const std::string dist = tnames.empty() ? r.choice("distribution", "uniform", {"uniform", "lognormal"}) : "uniform";

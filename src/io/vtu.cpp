@@ -123,8 +123,8 @@ bool write_grain_surfaces_vtu(const World& w, const std::string& path) {
   std::vector<std::int64_t> gid;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.shape[i] == ParticleStore::kSphere) continue;
-    for (const Vec3& node : w.templates[ps.shape[i]].nodes) {
-      const Vec3 x = ps.pos[i] + rotate(ps.ori[i], node);
+    for (const shapes::SurfaceNode& node : w.templates[ps.shape[i]].nodes) {
+      const Vec3 x = ps.pos[i] + rotate(ps.ori[i], node.position());
       pts.insert(pts.end(), {x.x, x.y, x.z});
       gid.push_back(ps.id[i]);
     }

@@ -1,5 +1,6 @@
 #include "narrowphase/levelset_levelset.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace grainlab::narrowphase {
@@ -14,31 +15,75 @@ struct Sums {
   std::size_t checked = 0, inside = 0;
 };
 
-// Nodes of `m` (the master of this pass) against the grid of `s`.
+// Row-major rotation matrix of a unit quaternion: one per pass instead of a quaternion
+// rotation per node.
+struct Rotation {
+  double m[9];
+  explicit Rotation(const Quat& q) {
+    const double w = q.w, x = q.x, y = q.y, z = q.z;
+    m[0] = 1 - 2 * (y * y + z * z); m[1] = 2 * (x * y - w * z);     m[2] = 2 * (x * z + w * y);
+    m[3] = 2 * (x * y + w * z);     m[4] = 1 - 2 * (x * x + z * z); m[5] = 2 * (y * z - w * x);
+    m[6] = 2 * (x * z - w * y);     m[7] = 2 * (y * z + w * x);     m[8] = 1 - 2 * (x * x + y * y);
+  }
+  Vec3 operator()(const Vec3& v) const {
+    return {m[0] * v.x + m[1] * v.y + m[2] * v.z, m[3] * v.x + m[4] * v.y + m[5] * v.z,
+            m[6] * v.x + m[7] * v.y + m[8] * v.z};
+  }
+};
+
+// Calls f(node) for every node of `m` strictly inside the ball (centre c in m's body frame,
+// radius r). Whole direction bins are skipped first: from m's centroid the ball is seen under
+// the half-angle beta = asin(r / |c|), so a bin (axis a, half-angle alpha, radii r_min..r_max)
+// can hold such nodes only if angle(a, c) < alpha + beta and its radii overlap |c| -+ r.
+template <class F>
+void for_each_node_in_ball(const shapes::LevelSetShape& m, const Vec3& c, double r, F&& f) {
+  const double dc2 = norm2(c), dc = std::sqrt(dc2);
+  const double cut = r * r - dc2;  // node n is inside iff |n|^2 - 2 n.c < cut
+  const bool around = dc <= r;     // the ball holds m's centroid: every direction may reach it
+  const double sin_b = around ? 1.0 : r / dc, cos_b = std::sqrt(std::max(0.0, 1.0 - sin_b * sin_b));
+  const Vec3 uc = dc > 0 ? c / dc : Vec3{0, 0, 1};
+  for (const shapes::NodeBin& b : m.bins) {
+    if (!around) {
+      if (b.r_max <= dc - r || b.r_min >= dc + r) continue;
+      // alpha + beta < pi (else every direction counts): compare cosines.
+      if (b.cos_half > -cos_b) {
+        const double sin_a = std::sqrt(std::max(0.0, 1.0 - b.cos_half * b.cos_half));
+        if (dot(b.axis, uc) <= b.cos_half * cos_b - sin_a * sin_b) continue;
+      }
+    }
+    for (std::uint32_t k = b.begin; k < b.end; ++k) {
+      const shapes::SurfaceNode& n = m.nodes[k];
+      const Vec3 p = n.position();
+      if (norm2(p) - 2.0 * dot(p, c) < cut) f(n, p);
+    }
+  }
+}
+
+// Nodes of `m` (the master of this pass) against the grid of `s`: only nodes inside s's
+// bounding sphere and its solid box are looked up in the grid.
 Sums nodes_in_grid(const shapes::LevelSetShape& m, const Pose& pm, const shapes::LevelSetShape& s, const Pose& ps) {
   Sums out;
-  const Quat to_s = conj(ps.q) * pm.q;                 // m body -> s body
+  const Rotation to_s(conj(ps.q) * pm.q);                // m body -> s body
   const Vec3 offset = rotate(conj(ps.q), pm.x - ps.x);  // m origin in s body
-  const double reach2 = s.bounding_radius * s.bounding_radius;
-  // Per-node culling in m's own frame, before any rotation: node n is inside s's bounding
-  // sphere (centre c) iff |n|^2 - 2 n.c + |c|^2 < R_s^2; most nodes face away and cost a dot.
-  const Vec3 c = rotate(conj(pm.q), ps.x - pm.x);
-  const double cut = reach2 - norm2(c);
-  for (std::size_t k = 0; k < m.nodes.size(); ++k) {
-    const Vec3& n = m.nodes[k];
-    if (norm2(n) - 2.0 * dot(n, c) >= cut) continue;
-    const Vec3 y = offset + rotate(to_s, n);
+  const Vec3 c = rotate(conj(pm.q), ps.x - pm.x);       // s centroid in m body
+  const Vec3 lo = s.box_lo, hi = s.box_hi;
+  Vec3 nsum, psum;
+  for_each_node_in_ball(m, c, s.bounding_radius, [&](const shapes::SurfaceNode& n, const Vec3& p) {
+    const Vec3 y = offset + to_s(p);
+    if (y.x <= lo.x || y.y <= lo.y || y.z <= lo.z || y.x >= hi.x || y.y >= hi.y || y.z >= hi.z) return;
     ++out.checked;
     Vec3 g;
     const double phi = s.grid.value_gradient(y, g);
-    if (phi >= 0) continue;
+    if (phi >= 0) return;
     ++out.inside;
-    const double w = m.node_area[k] * -phi;
+    const double w = double(n.area) * -phi;
     out.volume += w;
-    out.weight += w;
-    out.normal += w * rotate(ps.q, normalized(g));  // outward normal of s, world frame
-    out.point += w * (ps.x + rotate(ps.q, y));
-  }
+    nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
+    psum += w * y;
+  });
+  out.weight = out.volume;
+  out.normal = rotate(ps.q, nsum);  // world frame
+  out.point = out.volume * ps.x + rotate(ps.q, psum);
   return out;
 }
 
@@ -75,12 +120,13 @@ LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, c
   double volume = 0, weight = 0;
   Vec3 psum;
   std::size_t inside = 0;
-  for (std::size_t k = 0; k < a.nodes.size(); ++k) {
-    const Vec3 x = pa.x + rotate(pa.q, a.nodes[k]);
+  const Rotation to_world(pa.q);
+  for (const shapes::SurfaceNode& n : a.nodes) {
+    const Vec3 x = pa.x + to_world(n.position());
     const double gap = dot(x - point, normal);
     if (gap >= 0) continue;
     ++inside;
-    const double w = a.node_area[k] * -gap;
+    const double w = double(n.area) * -gap;
     volume += w;
     weight += w;
     psum += w * x;
@@ -100,13 +146,15 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   const bool plane = wall.kind == WallKind::Plane;
   const Vec3 nb = rotate(conj(pa.q), wall.normal);
   const double h0 = dot(pa.x - wall.point, wall.normal);
-  for (std::size_t k = 0; k < a.nodes.size(); ++k) {
-    if (plane && h0 + dot(a.nodes[k], nb) >= 0) continue;
-    const Vec3 x = pa.x + rotate(pa.q, a.nodes[k]);
+  const Rotation to_world(pa.q);
+  for (const shapes::SurfaceNode& n : a.nodes) {
+    const Vec3 p = n.position();
+    if (plane && h0 + dot(p, nb) >= 0) continue;
+    const Vec3 x = pa.x + to_world(p);
     const WallGap g = wall_gap(wall, x, 0.0);
     if (g.gap >= 0 || !g.in_range) continue;
     ++inside;
-    const double w = a.node_area[k] * -g.gap;
+    const double w = double(n.area) * -g.gap;
     volume += w;
     nsum += w * g.normal;
     psum += w * x;
@@ -122,24 +170,24 @@ LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, 
   // The grain's nodes inside the (exact) sphere: depth r - |x - c| along (x - c)/|x - c|,
   // the direction from the sphere to the grain. Unlike phi at the sphere centre this holds
   // for any sphere size, also where the centre lies outside the grain's grid.
-  const double r2 = r * r;
+  const Vec3 cb = rotate(conj(pa.q), centre - pa.x);  // sphere centre in the grain's frame
   double volume = 0;
   Vec3 nsum, psum;
-  std::size_t inside = 0;
-  for (std::size_t k = 0; k < a.nodes.size(); ++k) {
-    const Vec3 x = pa.x + rotate(pa.q, a.nodes[k]);
-    const Vec3 d = x - centre;
-    const double d2 = norm2(d);
-    if (d2 >= r2) continue;
+  std::size_t inside = 0, checked = 0;
+  for_each_node_in_ball(a, cb, r, [&](const shapes::SurfaceNode& n, const Vec3& p) {
     ++inside;
-    const double dist = std::sqrt(d2);
-    const double w = a.node_area[k] * (r - dist);
+    const Vec3 d = p - cb;
+    const double dist = norm(d);
+    const double w = double(n.area) * (r - dist);
     volume += w;
     if (dist > 0) nsum += (w / dist) * d;
-    psum += w * x;
-  }
+    psum += w * p;
+  });
+  checked = inside;
+  nsum = rotate(pa.q, nsum);
+  psum = volume * pa.x + rotate(pa.q, psum);
   LevelSetContact c = reduce(volume, nsum, psum, volume, r * a.equivalent_radius / (r + a.equivalent_radius));
-  c.nodes_checked = a.nodes.size();
+  c.nodes_checked = checked;
   c.nodes_inside = inside;
   return c;
 }

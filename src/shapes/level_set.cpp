@@ -37,21 +37,30 @@ double LevelSetGrid::value_gradient(const Vec3& x, Vec3& grad) const {
   const Cell c = locate(*this, u);
   const std::size_t sx = 1, sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];
   const std::size_t b = index(c.i, c.j, c.k);
+  // Interpolated in quanta, scaled once at the end.
   const double c000 = phi[b], c100 = phi[b + sx], c010 = phi[b + sy], c110 = phi[b + sx + sy];
   const double c001 = phi[b + sz], c101 = phi[b + sx + sz], c011 = phi[b + sy + sz], c111 = phi[b + sx + sy + sz];
   const double gx = 1 - c.fx, gy = 1 - c.fy, gz = 1 - c.fz;
   const double c00 = c000 * gx + c100 * c.fx, c10 = c010 * gx + c110 * c.fx;
   const double c01 = c001 * gx + c101 * c.fx, c11 = c011 * gx + c111 * c.fx;
   const double c0 = c00 * gy + c10 * c.fy, c1 = c01 * gy + c11 * c.fy;
-  const double v = c0 * gz + c1 * c.fz;
-  grad.x = ((c100 - c000) * gy * gz + (c110 - c010) * c.fy * gz + (c101 - c001) * gy * c.fz + (c111 - c011) * c.fy * c.fz) /
-           spacing;
-  grad.y = ((c10 - c00) * gz + (c11 - c01) * c.fz) / spacing;
-  grad.z = (c1 - c0) / spacing;
+  const double v = quantum * (c0 * gz + c1 * c.fz);
+  const double gs = quantum / spacing;
+  grad.x = ((c100 - c000) * gy * gz + (c110 - c010) * c.fy * gz + (c101 - c001) * gy * c.fz + (c111 - c011) * c.fy * c.fz) * gs;
+  grad.y = ((c10 - c00) * gz + (c11 - c01) * c.fz) * gs;
+  grad.z = (c1 - c0) * gs;
   // Outside the grid: add the distance to the grid box (phi is 1-Lipschitz, so this bounds it).
   const Vec3 xc = origin + spacing * Vec3{c.i + c.fx, c.j + c.fy, c.k + c.fz};
   const double out = norm(x - xc);
   return out > 0 ? v + out : v;
+}
+
+void LevelSetGrid::set_phi(const std::vector<double>& values) {
+  double top = 0;
+  for (double v : values) top = std::max(top, std::fabs(v));
+  quantum = top > 0 ? top / 32000.0 : spacing / 32000.0;
+  phi.resize(values.size());
+  for (std::size_t q = 0; q < values.size(); ++q) phi[q] = std::int16_t(std::lround(values[q] / quantum));
 }
 
 double LevelSetGrid::value(const Vec3& x) const {
@@ -147,29 +156,9 @@ LevelSetGrid build_level_set(const Implicit& f, const Vec3& lo_in, const Vec3& h
     }
   for (std::size_t q = 0; q < total; ++q)
     if (d[q] == kFar) d[q] = std::fabs(fv[q]);  // no interface in the grid at all
-  g.phi.resize(total);
-  for (std::size_t q = 0; q < total; ++q) g.phi[q] = float(fv[q] < 0 ? -d[q] : d[q]);
+  for (std::size_t q = 0; q < total; ++q) d[q] = fv[q] < 0 ? -d[q] : d[q];
+  g.set_phi(d);
   return g;
-}
-
-Implicit sphere_implicit(double radius) {
-  return [radius](const Vec3& x) { return norm(x) - radius; };
-}
-
-Implicit ellipsoid_implicit(const Vec3& s) {
-  const double scale = std::min({s.x, s.y, s.z});
-  return [s, scale](const Vec3& x) {
-    return scale * (std::sqrt(x.x * x.x / (s.x * s.x) + x.y * x.y / (s.y * s.y) + x.z * x.z / (s.z * s.z)) - 1.0);
-  };
-}
-
-Implicit superellipsoid_implicit(const Vec3& s, double eps_e, double eps_n) {
-  const double scale = std::min({s.x, s.y, s.z});
-  return [s, eps_e, eps_n, scale](const Vec3& x) {
-    const double ax = std::pow(std::fabs(x.x / s.x), 2.0 / eps_e), ay = std::pow(std::fabs(x.y / s.y), 2.0 / eps_e);
-    const double az = std::pow(std::fabs(x.z / s.z), 2.0 / eps_n);
-    return scale * (std::pow(std::pow(ax + ay, eps_e / eps_n) + az, eps_n / 2.0) - 1.0);
-  };
 }
 
 MassProperties mass_properties(const LevelSetGrid& g) {
@@ -180,7 +169,7 @@ MassProperties mass_properties(const LevelSetGrid& g) {
   for (int k = 0; k < g.n[2]; ++k)
     for (int j = 0; j < g.n[1]; ++j)
       for (int i = 0; i < g.n[0]; ++i) {
-        const double p = -double(g.phi[g.index(i, j, k)]);  // > 0 inside
+        const double p = -g.at(g.index(i, j, k));  // > 0 inside
         double w;
         if (p <= -eps) continue;
         if (p >= eps) w = 1;
@@ -214,7 +203,91 @@ MassProperties mass_properties(const LevelSetGrid& g) {
 }
 
 std::size_t LevelSetShape::bytes() const {
-  return grid.bytes() + nodes.size() * sizeof(Vec3) + node_area.size() * sizeof(double) + sizeof(*this);
+  return grid.bytes() + nodes.size() * sizeof(SurfaceNode) + bins.size() * sizeof(NodeBin) + sizeof(*this);
+}
+
+void index_nodes(LevelSetShape& s) {
+  // Cube map: the face of the largest direction component, then an m x m cell on it.
+  const std::size_t nn = s.nodes.size();
+  const int m = std::max(1, int(std::lround(std::sqrt(double(nn) / (6.0 * 10.0)))));
+  auto bin_of = [m](const Vec3& p) {
+    const Vec3 a{std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)};
+    const int face_axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+    const double big = std::max(a[face_axis], 1e-300);
+    const int u_axis = (face_axis + 1) % 3, v_axis = (face_axis + 2) % 3;
+    auto cell = [m](double t) { return std::clamp(int((t + 1.0) * 0.5 * m), 0, m - 1); };
+    const int face = 2 * face_axis + (p[face_axis] < 0);
+    return (face * m + cell(p[u_axis] / big)) * m + cell(p[v_axis] / big);
+  };
+  std::vector<std::pair<int, std::size_t>> order(nn);
+  for (std::size_t k = 0; k < nn; ++k) order[k] = {bin_of(s.nodes[k].position()), k};
+  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<SurfaceNode> sorted(nn);
+  for (std::size_t k = 0; k < nn; ++k) sorted[k] = s.nodes[order[k].second];
+  s.nodes.swap(sorted);
+  s.bins.clear();
+  s.bounding_radius = 0;
+  for (std::size_t k = 0; k < nn;) {
+    std::size_t e = k;
+    while (e < nn && order[e].first == order[k].first) ++e;
+    NodeBin b;
+    b.begin = std::uint32_t(k);
+    b.end = std::uint32_t(e);
+    b.r_min = 1e300;
+    for (std::size_t q = k; q < e; ++q) {
+      const Vec3 p = s.nodes[q].position();
+      const double r = norm(p);
+      if (r > 0) b.axis += p / r;
+      b.r_min = std::min(b.r_min, r);
+      b.r_max = std::max(b.r_max, r);
+    }
+    b.axis = norm(b.axis) > 0 ? normalized(b.axis) : Vec3{0, 0, 1};
+    b.cos_half = 1;
+    for (std::size_t q = k; q < e; ++q) {
+      const Vec3 p = s.nodes[q].position();
+      b.cos_half = norm(p) > 0 ? std::min(b.cos_half, dot(p, b.axis) / norm(p)) : -1.0;
+    }
+    b.cos_half = std::max(-1.0, b.cos_half - 1e-9);  // float rounding of the stored nodes
+    b.r_min *= 1 - 1e-6;
+    b.r_max *= 1 + 1e-6;
+    s.bounding_radius = std::max(s.bounding_radius, b.r_max);
+    s.bins.push_back(b);
+    k = e;
+  }
+  // Solid box: grid points inside, grown by one spacing (the surface lies within a spacing of
+  // them), and never smaller than the nodes' box.
+  const LevelSetGrid& g = s.grid;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  auto grow = [&](const Vec3& p) {
+    for (int a = 0; a < 3; ++a) { lo[a] = std::min(lo[a], p[a]); hi[a] = std::max(hi[a], p[a]); }
+  };
+  for (int k = 0; k < g.n[2]; ++k)
+    for (int j = 0; j < g.n[1]; ++j)
+      for (int i = 0; i < g.n[0]; ++i)
+        if (g.phi[g.index(i, j, k)] < 0) grow(g.node(i, j, k));
+  const double h = g.spacing;
+  if (hi.x >= lo.x) { lo -= Vec3{h, h, h}; hi += Vec3{h, h, h}; }
+  for (const SurfaceNode& n : s.nodes) grow(n.position());
+  s.box_lo = lo;
+  s.box_hi = hi;
+}
+
+LevelSetShape scaled(const LevelSetShape& s, double f, const std::string& name) {
+  LevelSetShape t = s;
+  t.name = name;
+  t.grid.origin = f * s.grid.origin;
+  t.grid.spacing = f * s.grid.spacing;
+  t.grid.quantum = f * s.grid.quantum;
+  for (SurfaceNode& n : t.nodes) {
+    n.x = float(f * n.x); n.y = float(f * n.y); n.z = float(f * n.z);
+    n.area = float(f * f * n.area);
+  }
+  t.volume = f * f * f * s.volume;
+  t.inertia_per_density = std::pow(f, 5) * s.inertia_per_density;
+  t.equivalent_radius = f * s.equivalent_radius;
+  t.source_centroid = f * s.source_centroid;
+  index_nodes(t);
+  return t;
 }
 
 LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, const Vec3& lo, const Vec3& hi,
@@ -248,7 +321,6 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   const double r_far = norm(bhi - blo);
   s.nodes.reserve(nn);
-  s.node_area.reserve(nn);
   for (std::size_t q = 0; q < nn; ++q) {
     const double z = 1.0 - (2.0 * q + 1.0) / double(nn);
     const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
@@ -263,10 +335,11 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
     Vec3 grad;
     s.grid.value_gradient(x, grad);
     const double cosang = std::max(0.2, std::fabs(dot(normalized(grad), u)));
-    s.nodes.push_back(x);
-    s.node_area.push_back(norm2(x) * (4.0 * kPi / double(nn)) / cosang);
-    s.bounding_radius = std::max(s.bounding_radius, norm(x));
+    s.nodes.push_back({float(x.x), float(x.y), float(x.z), float(norm2(x) * (4.0 * kPi / double(nn)) / cosang)});
   }
+  s.source_centroid = c;
+  s.source_frame = R;
+  index_nodes(s);
   return s;
 }
 

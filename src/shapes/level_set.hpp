@@ -1,7 +1,11 @@
 // Level-set shape templates (LS-DEM, Kawamoto et al. 2016): a signed-distance grid in the
-// body frame (phi < 0 inside, one flat float buffer, x fastest), trilinear interpolation of
-// phi and of its gradient, surface nodes on the zero level set, and mass properties
-// integrated from the grid. A template is stored once and shared by every grain using it.
+// body frame (phi < 0 inside, one flat buffer, x fastest), trilinear interpolation of phi and
+// of its gradient, surface nodes on the zero level set, and mass properties integrated from
+// the grid. A template is stored once and shared by every grain using it.
+//
+// Memory (54,000 unique CT avatars must fit in a few GB): phi is stored as 16-bit integers
+// times a per-grid quantum (max |phi| / 32000, about spacing / 1500 for a 30^3 grid: far below
+// the overlaps that matter), and each node as four floats (position and area).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -18,7 +22,12 @@ struct LevelSetGrid {
   Vec3 origin;                 // body-frame position of node (0, 0, 0) [m]
   double spacing = 0;          // [m]
   std::array<int, 3> n{0, 0, 0};
-  std::vector<float> phi;      // signed distance at the nodes [m]
+  std::vector<std::int16_t> phi;  // signed distance at the nodes, in units of quantum
+  double quantum = 0;             // [m] per unit of phi
+
+  double at(std::size_t q) const { return quantum * phi[q]; }
+  // Quantises signed distances [m] given at every node (size n[0] n[1] n[2]).
+  void set_phi(const std::vector<double>& values);
 
   std::size_t index(int i, int j, int k) const { return (std::size_t(k) * n[1] + j) * n[0] + i; }
   Vec3 node(int i, int j, int k) const { return origin + spacing * Vec3{double(i), double(j), double(k)}; }
@@ -27,11 +36,11 @@ struct LevelSetGrid {
   // at the nearest boundary point plus the distance to it (an upper bound: never a false contact).
   double value(const Vec3& x) const;
   double value_gradient(const Vec3& x, Vec3& gradient) const;
-  std::size_t bytes() const { return phi.size() * sizeof(float); }
+  std::size_t bytes() const { return phi.size() * sizeof(std::int16_t); }
 };
 
 // Inside-outside function of a shape: negative inside, positive outside, zero on the surface.
-// Its magnitude need not be a distance (the grid is redistanced).
+// Its magnitude need not be a distance (the grid is redistanced). Sources: shapes/sources.hpp.
 using Implicit = std::function<double(const Vec3&)>;
 
 // Samples f on a grid covering [lo, hi] with `spacing` (plus two cells of margin) and turns
@@ -39,13 +48,6 @@ using Implicit = std::function<double(const Vec3&)>;
 // foot of the perpendicular near the surface), then sweeps offer each node its neighbours'
 // surface points (a closest-point transform); the distance is to the nearest point found.
 LevelSetGrid build_level_set(const Implicit& f, const Vec3& lo, const Vec3& hi, double spacing);
-
-// Analytic sources (centred at the origin, axes along x, y, z).
-Implicit sphere_implicit(double radius);
-Implicit ellipsoid_implicit(const Vec3& semi_axes);
-// Superellipsoid (Barr 1981): ((|x/a|^(2/e2) + |y/b|^(2/e2))^(e2/e1) + |z/c|^(2/e1))^(e1/2) - 1,
-// with exponents e1 (north-south, "eps_n") and e2 (east-west, "eps_e"), as in YADE.
-Implicit superellipsoid_implicit(const Vec3& semi_axes, double eps_e, double eps_n);
 
 // Mass properties of phi < 0 per unit density, integrated over the grid with a smoothed
 // Heaviside of half-width 0.5 spacing: volume, centroid, and the inertia tensor about the
@@ -61,19 +63,47 @@ struct MassProperties {
 };
 MassProperties mass_properties(const LevelSetGrid& g);
 
+// A surface node: body-frame position [m] and the surface area it represents [m^2].
+struct SurfaceNode {
+  float x, y, z, area;
+  Vec3 position() const { return {x, y, z}; }
+  friend bool operator==(const SurfaceNode&, const SurfaceNode&) = default;
+};
+
+// Nodes are stored grouped by direction from the centroid (a cube map, ~10 nodes a bin), so
+// that a contact visits only the bins that can reach the other grain: a bin holds the nodes
+// within angle acos(cos_half) of its axis and between r_min and r_max from the centroid.
+struct NodeBin {
+  Vec3 axis;
+  double cos_half = 1, r_min = 0, r_max = 0;
+  std::uint32_t begin = 0, end = 0;
+};
+
 // A shape template: the grid re-centred on its centroid and rotated to its principal axes,
 // surface nodes with the area each represents, and derived sizes.
 struct LevelSetShape {
   std::string name;
   LevelSetGrid grid;
-  std::vector<Vec3> nodes;                 // on phi = 0, body frame [m]
-  std::vector<double> node_area;           // surface area represented by each node [m^2]
+  std::vector<SurfaceNode> nodes;          // on phi = 0, body frame, grouped by bin
+  std::vector<NodeBin> bins;               // derived from nodes (index_nodes)
   double volume = 0;                       // [m^3]
   Vec3 inertia_per_density;                // principal moments / density [m^5]
   double bounding_radius = 0;              // max |node| [m]
   double equivalent_radius = 0;            // (3 V / 4 pi)^(1/3) [m]
+  Vec3 box_lo, box_hi;                     // body-frame box holding the solid (derived) [m]
+  // Where the template sat in its source (a CT volume, a mesh): body -> source coordinates.
+  Vec3 source_centroid;                    // [m]
+  Quat source_frame;
   std::size_t bytes() const;
 };
+
+// Sorts the nodes into direction bins and derives bins, bounding radius and solid box. Called
+// by every constructor of a template (building, reading, scaling).
+void index_nodes(LevelSetShape& s);
+
+// The same shape scaled by `factor` about its centroid: exact (distances, areas, volume and
+// inertia scale as L, L^2, L^3, L^5), for size distributions drawn from one template.
+LevelSetShape scaled(const LevelSetShape& s, double factor, const std::string& name);
 
 // Builds a template from an implicit function: grid, principal frame, nodes. `surface_nodes`
 // nodes are placed along Fibonacci-sphere directions from the centroid and projected onto

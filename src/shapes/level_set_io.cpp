@@ -5,7 +5,7 @@ namespace grainlab::shapes {
 
 namespace {
 constexpr char kMagic[8] = {'G', 'L', 'L', 'S', 'L', 'I', 'B', '1'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: 16-bit grids, float nodes, source pose
 }  // namespace
 
 void write_template_library(const std::string& path, const std::vector<LevelSetShape>& shapes) {
@@ -16,13 +16,15 @@ void write_template_library(const std::string& path, const std::vector<LevelSetS
     w.pod(s.grid.origin);
     w.pod(s.grid.spacing);
     w.pod(s.grid.n);
+    w.pod(s.grid.quantum);
     w.vec(s.grid.phi);
     w.vec(s.nodes);
-    w.vec(s.node_area);
     w.pod(s.volume);
     w.pod(s.inertia_per_density);
     w.pod(s.bounding_radius);
     w.pod(s.equivalent_radius);
+    w.pod(s.source_centroid);
+    w.pod(s.source_frame);
   }
   write_binary_file(path, kMagic, kVersion, w.buf);
 }
@@ -39,17 +41,20 @@ std::vector<LevelSetShape> read_template_library(const std::string& path) {
     s.grid.origin = r.pod<Vec3>();
     s.grid.spacing = r.pod<double>();
     s.grid.n = r.pod<std::array<int, 3>>();
+    s.grid.quantum = r.pod<double>();
     r.vec(s.grid.phi);
     r.vec(s.nodes);
-    r.vec(s.node_area);
     s.volume = r.pod<double>();
     s.inertia_per_density = r.pod<Vec3>();
     s.bounding_radius = r.pod<double>();
     s.equivalent_radius = r.pod<double>();
+    s.source_centroid = r.pod<Vec3>();
+    s.source_frame = r.pod<Quat>();
     const std::size_t expected = std::size_t(std::max(s.grid.n[0], 0)) * std::max(s.grid.n[1], 0) * std::max(s.grid.n[2], 0);
     if (s.grid.n[0] < 2 || s.grid.n[1] < 2 || s.grid.n[2] < 2 || s.grid.phi.size() != expected ||
-        s.nodes.size() != s.node_area.size() || !(s.grid.spacing > 0))
-      throw InputError(path + ": template \"" + s.name + "\" is inconsistent (grid size or node arrays)");
+        s.nodes.empty() || !(s.grid.spacing > 0) || !(s.grid.quantum > 0))
+      throw InputError(path + ": template \"" + s.name + "\" is inconsistent (grid size, quantum or nodes)");
+    index_nodes(s);
   }
   return shapes;
 }

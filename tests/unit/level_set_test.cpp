@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "shapes/level_set.hpp"
+#include "shapes/sources.hpp"
 
 namespace grainlab::shapes {
 namespace {
@@ -35,10 +36,10 @@ TEST(LevelSet, SphereDistanceNormalVolumeNodes) {
     EXPECT_LE(v, exact * 1.05 + 1e-3) << p.x;
   }
   double area = 0;
-  for (std::size_t q = 0; q < s.nodes.size(); ++q) {
-    EXPECT_NEAR(norm(s.nodes[q]), 1.0, 1e-3);
-    EXPECT_NEAR(s.grid.value(s.nodes[q]), 0.0, 2e-3);  // and on the grid's zero set within h^2/R
-    area += s.node_area[q];
+  for (const SurfaceNode& n : s.nodes) {
+    EXPECT_NEAR(norm(n.position()), 1.0, 1e-3);
+    EXPECT_NEAR(s.grid.value(n.position()), 0.0, 2e-3);  // and on the grid's zero set within h^2/R
+    area += n.area;
   }
   EXPECT_NEAR(area, 4 * M_PI, 0.01 * 4 * M_PI);
   EXPECT_EQ(s.nodes.size(), 2000u);
@@ -99,11 +100,58 @@ TEST(LevelSet, EllipsoidPrincipalFrameAndCentroid) {
 }
 
 TEST(LevelSet, MemoryOfA30CubedGrid) {
-  // 54,000 avatars with ~30^3 float grids fit in a few GB.
+  // 54,000 unique avatars with ~30^3 grids and 1,000 nodes fit in a few GB: 16-bit grid
+  // values and float nodes, ~71 kB a grain.
   const LevelSetShape s = make_level_set_shape("g", ellipsoid_implicit({1e-3, 7e-4, 5e-4}), {-1e-3, -7e-4, -5e-4},
                                                {1e-3, 7e-4, 5e-4}, 2e-3 / 26, 1000);
-  std::printf("bytes per template: %zu (grid %zu)\n", s.bytes(), s.grid.bytes());
-  EXPECT_LT(s.bytes() * 54000, std::size_t(6) << 30);
+  std::printf("bytes per template: %zu (grid %zu, %d x %d x %d)\n", s.bytes(), s.grid.bytes(), s.grid.n[0], s.grid.n[1],
+              s.grid.n[2]);
+  EXPECT_LT(s.bytes() * 54000, std::size_t(4) << 30);
+  // Quantisation costs far less than the interpolation error: spacing / 1000 or better.
+  EXPECT_LT(s.grid.quantum, s.grid.spacing / 1000);
+}
+
+TEST(LevelSet, ScaledTemplateIsExact) {
+  const LevelSetShape s = make_level_set_shape("g", superellipsoid_implicit({1e-3, 7e-4, 5e-4}, 0.6, 0.8),
+                                               {-1e-3, -7e-4, -5e-4}, {1e-3, 7e-4, 5e-4}, 1e-4, 800);
+  const LevelSetShape t = scaled(s, 2.5, "big");
+  EXPECT_EQ(t.name, "big");
+  EXPECT_NEAR(t.volume / s.volume, 2.5 * 2.5 * 2.5, 1e-12);
+  EXPECT_NEAR(t.equivalent_radius / s.equivalent_radius, 2.5, 1e-12);
+  EXPECT_NEAR(t.bounding_radius / s.bounding_radius, 2.5, 1e-6);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.inertia_per_density[a] / s.inertia_per_density[a], std::pow(2.5, 5), 1e-9);
+  // (Points off the cell faces, where the interpolant's gradient jumps.)
+  for (const Vec3& p : {Vec3{2.13e-4, 1.07e-4, 0.31e-4}, Vec3{-8.93e-4, 3.11e-4, 1.97e-4}, Vec3{0.17e-4, 0.23e-4, 4.93e-4}}) {
+    Vec3 gs, gt;
+    const double vs = s.grid.value_gradient(p, gs), vt = t.grid.value_gradient(2.5 * p, gt);
+    EXPECT_NEAR(vt, 2.5 * vs, 1e-12);
+    EXPECT_NEAR(norm(gt - gs), 0.0, 1e-9);
+  }
+  double area_s = 0, area_t = 0;
+  for (const SurfaceNode& n : s.nodes) area_s += n.area;
+  for (const SurfaceNode& n : t.nodes) area_t += n.area;
+  EXPECT_NEAR(area_t / area_s, 6.25, 1e-5);
+  // Mass properties of the scaled grid agree with the scaled values.
+  EXPECT_NEAR(mass_properties(t.grid).volume / t.volume, 1.0, 1e-9);
+}
+
+TEST(LevelSet, DirectionBinsCoverEveryNode) {
+  const LevelSetShape s = make_level_set_shape("g", ellipsoid_implicit({1e-3, 4e-4, 3e-4}), {-1e-3, -4e-4, -3e-4},
+                                               {1e-3, 4e-4, 3e-4}, 5e-5, 1500);
+  std::size_t covered = 0;
+  for (const NodeBin& b : s.bins) {
+    EXPECT_EQ(b.begin, covered);
+    covered = b.end;
+    for (std::uint32_t k = b.begin; k < b.end; ++k) {
+      const Vec3 p = s.nodes[k].position();
+      EXPECT_GE(dot(p, b.axis) / norm(p), b.cos_half);
+      EXPECT_GE(norm(p), b.r_min);
+      EXPECT_LE(norm(p), b.r_max);
+    }
+  }
+  EXPECT_EQ(covered, s.nodes.size());
+  EXPECT_GT(s.bins.size(), 50u);
+  EXPECT_LT(s.bins.size(), 300u);
 }
 
 }  // namespace

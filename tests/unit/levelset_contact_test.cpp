@@ -8,6 +8,7 @@
 
 #include "core/rng.hpp"
 #include "narrowphase/levelset_levelset.hpp"
+#include "shapes/sources.hpp"
 
 namespace grainlab::narrowphase {
 namespace {
@@ -58,8 +59,8 @@ TEST(LevelSetContact, ConvergesWithNodeRefinement) {
     prev_err = err;
     // A plain per-node spring sum (no area weights) grows with the number of nodes.
     double plain = 0;
-    for (const Vec3& x : a.nodes) {
-      const double phi = b.grid.value(x + Vec3{2.0 - delta, 0, 0});
+    for (const shapes::SurfaceNode& x : a.nodes) {
+      const double phi = b.grid.value(x.position() + Vec3{2.0 - delta, 0, 0});
       if (phi < 0) plain -= phi;
     }
     if (first_plain == 0) first_plain = plain;
