@@ -119,8 +119,7 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       for (std::size_t v = 0; v < variants; ++v) {
         p.seed = seed + v;
         const shapes::ShapeSource src = shapes::sand_source(p);
-        push(shapes::make_level_set_shape(variants > 1 ? member(std::to_string(v)) : name, src.f, src.lo, src.hi,
-                                          spacing, nodes));
+        push(shapes::make_level_set_shape(variants > 1 ? member(std::to_string(v)) : name, src, spacing, nodes));
       }
     } else if (kind == "voxels") {
       const std::string path = resolve(base_dir, r.string("path", std::nullopt));
@@ -154,7 +153,7 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
           r.fail("label", "label " + std::to_string(l) + " of " + path + " has only " + std::to_string(box.voxels) +
                               " voxels; a grain needs at least 8 (remove it from the volume or raise the resolution)");
         const shapes::ShapeSource src = shapes::voxel_source(*vol, l, voxel, path, &box);
-        push(shapes::make_level_set_shape(all ? member(std::to_string(l)) : name, src.f, src.lo, src.hi, spacing, nodes));
+        push(shapes::make_level_set_shape(all ? member(std::to_string(l)) : name, src, spacing, nodes));
       }
       if (!found)
         r.fail("label", all ? path + " holds no label > 0" : "label " + std::to_string(label) + " is not in " + path);
@@ -171,7 +170,7 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       const double spacing = spacing_for(r, std::min({size.x, size.y, size.z}));
       const std::size_t nodes = node_count(r);
       r.finish();
-      push(shapes::make_level_set_shape(name, src.f, src.lo, src.hi, spacing, nodes));
+      push(shapes::make_level_set_shape(name, src, spacing, nodes));
     } else {  // file
       const std::string path = resolve(base_dir, r.string("path", std::nullopt));
       r.finish();

@@ -292,6 +292,13 @@ LevelSetShape scaled(const LevelSetShape& s, double f, const std::string& name) 
 
 LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, const Vec3& lo, const Vec3& hi,
                                    double spacing, std::size_t surface_nodes) {
+  return make_level_set_shape(name, ShapeSource{f, lo, hi, 0.0}, spacing, surface_nodes);
+}
+
+LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& source, double spacing,
+                                   std::size_t surface_nodes) {
+  const Implicit& f = source.f;
+  const Vec3 lo = source.lo, hi = source.hi;
   // 1. Mass properties in the input frame, 2. the shape again in its principal frame:
   //    f'(y) = f(c + R y), with the box the rotated input box around the centroid.
   const MassProperties mp0 = mass_properties(build_level_set(f, lo, hi, spacing));
@@ -308,6 +315,28 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
   LevelSetShape s;
   s.name = name;
   s.grid = build_level_set(fb, blo, bhi, spacing);
+  if (source.volume > 0) {
+    // Offset the surface by a uniform shift of phi until it encloses the known volume.
+    std::vector<double> phi(s.grid.phi.size());
+    for (std::size_t q = 0; q < phi.size(); ++q) phi[q] = s.grid.at(q);
+    LevelSetGrid trial = s.grid;
+    auto volume_at = [&](double shift) {
+      std::vector<double> shifted(phi);
+      for (double& v : shifted) v -= shift;
+      trial.set_phi(shifted);
+      return mass_properties(trial).volume;
+    };
+    const double target = source.volume;
+    double s0 = 0, v0 = volume_at(0), s1 = 0.1 * spacing, v1 = volume_at(s1);
+    for (int it = 0; it < 10 && std::fabs(v1 - target) > 1e-7 * target && v1 != v0; ++it) {
+      const double s2 = std::clamp(s1 + (target - v1) * (s1 - s0) / (v1 - v0), -spacing, spacing);
+      s0 = s1; v0 = v1;
+      s1 = s2;
+      v1 = volume_at(s1);
+    }
+    for (double& v : phi) v -= s1;
+    s.grid.set_phi(phi);
+  }
   const MassProperties mp = mass_properties(s.grid);
   s.volume = mp.volume;
   // In the principal frame the tensor is diagonal up to discretisation: keep its diagonal.
@@ -316,7 +345,10 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
 
   // Surface nodes along Fibonacci-sphere directions: march out from the centroid to the sign
   // change of the source function and bisect, so that nodes lie on the true surface (the
-  // zero set of the trilinear interpolant is ~h^2/(8R) inside it on convex parts).
+  // zero set of the trilinear interpolant is ~h^2/(8R) inside it on convex parts). With an
+  // offset surface (a known volume) the grid's own zero level is the surface.
+  const LevelSetGrid& grid = s.grid;
+  const Implicit surface = source.volume > 0 ? Implicit([&grid](const Vec3& y) { return grid.value(y); }) : fb;
   const std::size_t nn = std::max<std::size_t>(surface_nodes, 1);
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   const double r_far = norm(bhi - blo);
@@ -326,10 +358,10 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
     const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
     const Vec3 u{rho * std::cos(golden * q), rho * std::sin(golden * q), z};
     double r0 = 0, r1 = 0;
-    while (r1 < r_far && fb(r1 * u) < 0) { r0 = r1; r1 += 0.25 * spacing; }
+    while (r1 < r_far && surface(r1 * u) < 0) { r0 = r1; r1 += 0.25 * spacing; }
     for (int it = 0; it < 60; ++it) {
       const double rm = 0.5 * (r0 + r1);
-      (fb(rm * u) < 0 ? r0 : r1) = rm;
+      (surface(rm * u) < 0 ? r0 : r1) = rm;
     }
     const Vec3 x = 0.5 * (r0 + r1) * u;
     Vec3 grad;

@@ -43,6 +43,14 @@ struct LevelSetGrid {
 // Its magnitude need not be a distance (the grid is redistanced). Sources: shapes/sources.hpp.
 using Implicit = std::function<double(const Vec3&)>;
 
+// An implicit function with the box [lo, hi] that holds its interior, and the volume it is
+// known to enclose when the function itself is only an approximation of the surface.
+struct ShapeSource {
+  Implicit f;
+  Vec3 lo, hi;        // [m]
+  double volume = 0;  // [m^3]; 0: take the volume enclosed by f
+};
+
 // Samples f on a grid covering [lo, hi] with `spacing` (plus two cells of margin) and turns
 // it into a signed distance: every node is projected onto f = 0 along grad f (refined to the
 // foot of the perpendicular near the surface), then sweeps offer each node its neighbours'
@@ -111,6 +119,10 @@ LevelSetShape scaled(const LevelSetShape& s, double factor, const std::string& n
 // the directions' solid angles, r^2 / cos(angle to the normal).
 LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, const Vec3& lo, const Vec3& hi,
                                    double spacing, std::size_t surface_nodes);
+// With a known volume, the grid's surface is offset (phi shifted, found by secant steps) to
+// enclose it, and the nodes are placed on the grid's zero level instead of f's.
+LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& source, double spacing,
+                                   std::size_t surface_nodes);
 
 }  // namespace grainlab::shapes
 

@@ -38,27 +38,61 @@ ShapeSource sand_source(const SandParams& p) {
   };
   constexpr int kWaves = 96;
   constexpr double kMinK = 1.0, kMaxK = 16.0;
-  auto waves = std::make_shared<std::vector<Wave>>();
+  std::vector<Wave> waves;
   Rng rng(p.seed * 0x9E3779B97F4A7C15ULL + 12345);
   const double slope = 3.0 - 2.0 * p.angularity;
-  double variance = 0;
   for (int j = 0; j < kWaves; ++j) {
     Vec3 d{rng.normal(), rng.normal(), rng.normal()};
     while (!(norm2(d) > 1e-12)) d = {rng.normal(), rng.normal(), rng.normal()};
     const double k = kMinK * std::pow(kMaxK / kMinK, rng.uniform());
-    const double a = std::pow(k, -slope);
-    waves->push_back({k * normalized(d), a, 6.283185307179586 * rng.uniform()});
-    variance += 0.5 * a * a;
+    waves.push_back({k * normalized(d), std::pow(k, -slope), 6.283185307179586 * rng.uniform()});
   }
-  const double norm_amp = p.roughness / std::sqrt(variance);
-  for (Wave& w : *waves) w.amplitude *= norm_amp;
+  // The field is tabulated on a cube map (kM x kM cells a face, bilinear inside a face; the
+  // samples on shared edges coincide, so the radius is continuous): the implicit function is
+  // then cheap, and the mean and RMS of the field are set exactly (weighted by solid angle).
+  constexpr int kM = 96, kS = kM + 1;
+  struct Table {
+    std::vector<double> g;  // 6 faces x kS x kS
+    static Vec3 direction(int face, double s, double t) {
+      Vec3 x;
+      const int fa = face / 2, ua = (fa + 1) % 3, va = (fa + 2) % 3;
+      x[fa] = face % 2 ? -1.0 : 1.0;
+      x[ua] = s;
+      x[va] = t;
+      return normalized(x);
+    }
+    double at(const Vec3& u) const {
+      const Vec3 a{std::fabs(u.x), std::fabs(u.y), std::fabs(u.z)};
+      const int fa = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
+      const int ua = (fa + 1) % 3, va = (fa + 2) % 3, face = 2 * fa + (u[fa] < 0);
+      const double su = (u[ua] / a[fa] + 1.0) * 0.5 * kM, sv = (u[va] / a[fa] + 1.0) * 0.5 * kM;
+      const int i = std::clamp(int(su), 0, kM - 1), j = std::clamp(int(sv), 0, kM - 1);
+      const double fx = std::clamp(su - i, 0.0, 1.0), fy = std::clamp(sv - j, 0.0, 1.0);
+      const double* b = &g[(std::size_t(face) * kS + j) * kS + i];
+      return (b[0] * (1 - fx) + b[1] * fx) * (1 - fy) + (b[kS] * (1 - fx) + b[kS + 1] * fx) * fy;
+    }
+  };
+  auto table = std::make_shared<Table>();
+  table->g.resize(6 * kS * kS);
+  double sw = 0, s1 = 0, s2 = 0;
+  for (int face = 0; face < 6; ++face)
+    for (int j = 0; j < kS; ++j)
+      for (int i = 0; i < kS; ++i) {
+        const double s = 2.0 * i / kM - 1.0, t = 2.0 * j / kM - 1.0;
+        const Vec3 u = Table::direction(face, s, t);
+        double g = 0;
+        for (const Wave& w : waves) g += w.amplitude * std::cos(dot(w.k, u) + w.phase);
+        table->g[(std::size_t(face) * kS + j) * kS + i] = g;
+        const double weight = std::pow(1.0 + s * s + t * t, -1.5);  // solid angle of the sample
+        sw += weight; s1 += weight * g; s2 += weight * g * g;
+      }
+  const double mean = s1 / sw, rms = std::sqrt(std::max(s2 / sw - mean * mean, 1e-300));
+  for (double& g : table->g) g = p.roughness * (g - mean) / rms;
   const Vec3 s = p.semi_axes;
   // Radius of the grain in unit direction u.
-  auto radius = [waves, s](const Vec3& u) {
-    double g = 0;
-    for (const Wave& w : *waves) g += w.amplitude * std::cos(dot(w.k, u) + w.phase);
+  auto radius = [table, s](const Vec3& u) {
     const double e = std::sqrt(u.x * u.x / (s.x * s.x) + u.y * u.y / (s.y * s.y) + u.z * u.z / (s.z * s.z));
-    return std::exp(g) / e;
+    return std::exp(table->at(u)) / e;
   };
   ShapeSource src;
   const double r_min = std::min({s.x, s.y, s.z});
@@ -177,10 +211,14 @@ ShapeSource voxel_source(const imaging::LabelVolume& vol, std::uint32_t label, d
       }
   const std::vector<double> to_inside = squared_edt(inside, g.n), to_outside = squared_edt(outside, g.n);
   std::vector<double> phi(total);
-  for (std::size_t q = 0; q < total; ++q)
+  std::size_t count = 0;
+  for (std::size_t q = 0; q < total; ++q) {
     phi[q] = h * (inside[q] ? 0.5 - std::sqrt(to_outside[q]) : std::sqrt(to_inside[q]) - 0.5);
+    count += inside[q];
+  }
   g.set_phi(phi);
   ShapeSource src;
+  src.volume = double(count) * h * h * h;
   src.lo = h * Vec3{lo[0] - 0.5, lo[1] - 0.5, lo[2] - 0.5};
   src.hi = h * Vec3{hi[0] + 0.5, hi[1] + 0.5, hi[2] + 0.5};
   auto grid = std::make_shared<const LevelSetGrid>(std::move(g));

@@ -11,12 +11,6 @@
 
 namespace grainlab::shapes {
 
-// An implicit function with the box [lo, hi] that holds its interior.
-struct ShapeSource {
-  Implicit f;
-  Vec3 lo, hi;  // [m]
-};
-
 // Analytic sources (centred at the origin, axes along x, y, z).
 Implicit sphere_implicit(double radius);
 Implicit ellipsoid_implicit(const Vec3& semi_axes);
@@ -42,6 +36,9 @@ ShapeSource sand_source(const SandParams& p);
 // Euclidean distance between voxel centres (Felzenszwalb & Huttenlocher 2012), shifted by half
 // a voxel so that the zero level lies on the faces between inside and outside voxels, and
 // interpolated trilinearly. Coordinates in metres with voxel (0, 0, 0) centred at the origin.
+// The smooth zero level of that field encloses less than the voxels on curved surfaces (~2-3 %
+// for grains 20-30 voxels across), so the source carries the voxel-count volume and the
+// template's surface is offset to enclose it (make_level_set_shape).
 // `box` is the label's voxel box if known (imaging::label_boxes), else it is searched for.
 // Throws InputError (naming `what`) if the label has no voxels.
 ShapeSource voxel_source(const imaging::LabelVolume& volume, std::uint32_t label, double voxel_size,
