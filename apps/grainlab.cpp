@@ -1,4 +1,4 @@
-// The grainlab command: run, check, export.
+// The grainlab command: run, check, templates, export.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +13,7 @@
 #include "io/runner.hpp"
 #include "io/scenario.hpp"
 #include "io/vtu.hpp"
+#include "shapes/level_set.hpp"
 
 namespace fs = std::filesystem;
 using namespace grainlab;
@@ -91,6 +92,28 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
                 w.templates.size(), nodes, bytes / 1e6, bytes / 1e3 / double(w.templates.size()));
     std::printf("  level-set grains       %zu (templates shared; per grain %zu bytes of state)\n", grains,
                 std::size_t(sizeof(Vec3) * 6 + sizeof(Quat) + sizeof(double) * 3 + sizeof(std::uint32_t) * 3 + 1));
+  }
+  return 0;
+}
+
+// Builds the scenario's [[template]] shapes, prints one line each and optionally writes them
+// as a template library (load it again with kind = "file": no rebuilding).
+int cmd_templates(const std::string& file, const std::vector<std::string>& sets, const std::string& library) {
+  io::Scenario sc = file.empty() ? io::load_scenario(io::default_scenario_text(), "<built-in default>", sets)
+                                 : io::load_scenario_file(file, sets);
+  const auto& ts = sc.world.templates;
+  if (ts.empty()) throw InputError(sc.name + ": the scenario defines no [[template]]");
+  std::printf("%-24s %12s %12s %12s %7s %14s %9s\n", "name", "volume[m3]", "r_eq[m]", "r_bound[m]", "nodes", "grid", "kB");
+  std::size_t bytes = 0;
+  for (const auto& t : ts) {
+    bytes += t.bytes();
+    std::printf("%-24s %12.5g %12.5g %12.5g %7zu %4dx%4dx%4d %9.1f\n", t.name.c_str(), t.volume, t.equivalent_radius,
+                t.bounding_radius, t.nodes.size(), t.grid.n[0], t.grid.n[1], t.grid.n[2], t.bytes() / 1e3);
+  }
+  std::printf("%zu templates, %.3g MB (%.3g kB each)\n", ts.size(), bytes / 1e6, bytes / 1e3 / double(ts.size()));
+  if (!library.empty()) {
+    shapes::write_template_library(library, ts);
+    std::printf("wrote %s\n", library.c_str());
   }
   return 0;
 }
@@ -210,6 +233,12 @@ int main(int argc, char** argv) {
   check->add_option("scenario", file, "scenario file (TOML); omit for the built-in default");
   check->add_option("--set", sets, "override a scenario key")->allow_extra_args(false);
 
+  std::string library;
+  auto* tpl = app.add_subcommand("templates", "build the scenario's level-set templates, list them, save a library");
+  tpl->add_option("scenario", file, "scenario file (TOML)");
+  tpl->add_option("--set", sets, "override a scenario key")->allow_extra_args(false);
+  tpl->add_option("-o,--output", library, "write the templates to this library file (read it with kind = \"file\")");
+
   auto* exp = app.add_subcommand("export", "export a frame of an output folder");
   exp->add_option("out", out, "output folder of a run")->required();
   exp->add_option("--frame", frame, "step number of the frame, or 'last'")->capture_default_str();
@@ -226,6 +255,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(file, out, threads, sets, restart, quiet, stop_after);
     if (*check) return cmd_check(file, sets);
+    if (*tpl) return cmd_templates(file, sets, library);
     if (*exp) return cmd_export(out, frame, format, dest, orientation);
   } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

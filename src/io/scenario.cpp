@@ -376,27 +376,23 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       g.material = material_of(r);
       g.density = w.materials[g.material].density;
       // template = "name" | ["a", "b", ...]: level-set grains of these templates (drawn at random)
-      // instead of spheres; their size is the templates'.
+      // instead of spheres. Without size keys they keep the templates' size; with them the
+      // radius is the equivalent-volume radius, drawn like a sphere's and met by scaled copies
+      // of the templates, one per size class.
       std::vector<std::string> tnames;
+      std::vector<std::uint32_t> bases;
       if (r.has("template")) {
-        if (const toml::array* ta = r.array("template"); ta) tnames = r.strings("template");
+        if (t->get("template")->is_array()) tnames = r.strings("template");
         else tnames.push_back(r.string("template", std::nullopt));
         if (tnames.empty()) r.fail("template", "give at least one [[template]] name");
-        for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution"})
-          if (r.has(k)) r.fail(k, "sizes come from the templates when template is given");
         for (const std::string& tn : tnames)
-          for (std::uint32_t ti : catalog.find(r, "template", tn)) {
-            const shapes::LevelSetShape& s = w.templates[ti];
-            g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
-            g.radius_max = std::max(g.radius_max, s.bounding_radius);
-          }
+          for (std::uint32_t ti : catalog.find(r, "template", tn)) bases.push_back(ti);
       }
       r.known({"template"});
-      const std::string dist = tnames.empty() ? r.choice("distribution", "uniform", {"uniform", "lognormal"}) : "uniform";
-      r.known({"radius", "radius_range", "distribution"});
-      if (!tnames.empty()) {
-        r.known({"radius_median", "radius_sigma"});
-      } else {
+      const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
+      const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
+      r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
+      if (bases.empty() || sized) {
         if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
         if (dist == "lognormal" && r.has("radius"))
           r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");
@@ -419,29 +415,61 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
           } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
             r.fail("radius_median", "must lie inside radius_range");
           }
-        } else {
-          r.known({"radius_median", "radius_sigma"});
-          if (r.has("radius_median") || r.has("radius_sigma"))
-            r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
+        } else if (r.has("radius_median") || r.has("radius_sigma")) {
+          r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
         }
-      }  // spheres
+      } else if (r.has("distribution") || r.has("radius_sigma")) {
+        r.fail(r.has("distribution") ? "distribution" : "radius_sigma",
+               "a size distribution of templates needs radius, radius_range or radius_median (equivalent radius [m])");
+      }
+      const auto classes = std::size_t(r.integer("size_classes", 15, 1, 1000));
+      if (!bases.empty() && !sized) {
+        if (r.has("size_classes")) r.fail("size_classes", "needs a size distribution (radius, radius_range or radius_median)");
+        for (std::uint32_t ti : bases) {
+          const shapes::LevelSetShape& s = w.templates[ti];
+          g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+          g.radius_max = std::max(g.radius_max, s.bounding_radius);
+        }
+      } else if (!bases.empty()) {
+        // Size classes log-spaced over [radius_min, radius_max]; class c holds scaled copies
+        // of every template with the class's geometric-mean equivalent radius.
+        g.size_classes = g.radius_max > g.radius_min ? classes : 1;
+        const double ratio = g.radius_max / g.radius_min;
+        double reach = 0;
+        for (std::uint32_t ti : bases)
+          for (std::size_t c = 0; c < g.size_classes; ++c) {
+            const double r_c = g.radius_min * std::pow(ratio, (c + 0.5) / double(g.size_classes));
+            const shapes::LevelSetShape& base = w.templates[ti];
+            char label[64];
+            std::snprintf(label, sizeof label, "@%.4g", r_c);
+            w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
+            const shapes::LevelSetShape& s = w.templates.back();
+            g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
+            reach = std::max(reach, s.bounding_radius);
+          }
+        g.placement_radius_max = reach;
+      } else {
+        r.known({"size_classes"});
+      }
+      const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
       const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
       if (region == "box") {
         g.region = scenarios::Region::Box;
         g.box_min = r.vec3("min", std::nullopt);
         g.box_max = r.vec3("max", std::nullopt);
         for (int k = 0; k < 3; ++k)
-          if (!(g.box_max[k] - g.box_min[k] > 2 * g.radius_max)) r.fail("max", "box must be wider than the largest sphere on every axis");
+          if (!(g.box_max[k] - g.box_min[k] > 2 * r_place))
+            r.fail("max", "box must be wider than the largest particle (bounding sphere) on every axis");
         extend(g.box_min, 0); extend(g.box_max, 0);
       } else {
         g.region = scenarios::Region::Cylinder;
         g.cylinder_base = r.vec3("base_center", std::nullopt);
         g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
         g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig, "[m], > 0");
-        if (!(g.cylinder_radius > g.radius_max))
-          r.fail("cylinder_radius", "the cylinder radius must exceed the largest sphere radius");
-        if (!(g.cylinder_height > 2 * g.radius_max))
-          r.fail("height", "the cylinder height must exceed the largest sphere diameter");
+        if (!(g.cylinder_radius > r_place))
+          r.fail("cylinder_radius", "the cylinder radius must exceed the largest particle radius (bounding sphere)");
+        if (!(g.cylinder_height > 2 * r_place))
+          r.fail("height", "the cylinder height must exceed the largest particle diameter (bounding sphere)");
         extend(g.cylinder_base, g.cylinder_radius);
         extend(g.cylinder_base + Vec3{0, 0, g.cylinder_height}, g.cylinder_radius);
       }
@@ -458,10 +486,10 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       if (!t) top.fail("load", "must be an array of tables: write [[load]]");
       TableReader r(*t, ordinal_path("load", i), name);
       std::string file = r.string("file", std::nullopt);
-      r.choice("format", "xyzr", {"xyzr"});
+      const std::string format = r.choice("format", "xyzr", {"xyzr", "grains"});
       const std::uint32_t m = material_of(r);
       const Vec3 v = r.vec3("velocity", Vec3{});
-      const double scale = r.number("scale", 1.0, 1e-300, kBig, "length factor applied to the file's numbers");
+      const double scale = r.number("scale", 1.0, 1e-300, kBig, "length factor applied to the file's positions and radii");
       r.finish();
       if (!build_particles) continue;
       if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
@@ -471,20 +499,61 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       std::size_t lineno = 0;
       std::vector<Vec3> xs;
       std::vector<double> rs;
+      std::vector<Quat> qs;
+      std::vector<std::size_t> kind;           // index into kinds
+      std::vector<scenarios::GrainKind> kinds;  // the templates met so far
+      std::map<std::uint32_t, std::size_t> kind_of;
       while (std::getline(f, line)) {
         ++lineno;
         const auto hash = line.find('#');
-        if (hash != std::string::npos) line.resize(hash);
+        if (hash != std::string::npos && format == "xyzr") line.resize(hash);
         std::istringstream ls(line);
-        double x, y, z, rad;
-        if (!(ls >> x)) continue;
-        if (!(ls >> y >> z >> rad) || !(rad > 0) || !std::isfinite(x + y + z + rad))
-          throw InputError(file + ":" + std::to_string(lineno) + ": expected 'x y z r' with r > 0 [m] (from " + r.where() + ")");
+        const std::string at = file + ":" + std::to_string(lineno) + ": ";
+        if (format == "xyzr") {
+          double x, y, z, rad;
+          if (!(ls >> x)) continue;
+          if (!(ls >> y >> z >> rad) || !(rad > 0) || !std::isfinite(x + y + z + rad))
+            throw InputError(at + "expected 'x y z r' with r > 0 [m] (from " + r.where() + ")");
+          xs.push_back(scale * Vec3{x, y, z});
+          rs.push_back(scale * rad);
+          extend(xs.back(), rs.back());
+          continue;
+        }
+        // grains: x y z qw qx qy qz template (template names may contain '#': comments are
+        // whole lines starting with '#').
+        std::string first;
+        if (!(ls >> first) || first[0] == '#') continue;
+        double x, y, z;
+        Quat q;
+        std::string tn;
+        try {
+          x = std::stod(first);
+        } catch (...) {
+          throw InputError(at + "expected 'x y z qw qx qy qz template', got \"" + first + "\"");
+        }
+        if (!(ls >> y >> z >> q.w >> q.x >> q.y >> q.z >> tn) || !std::isfinite(x + y + z + q.w + q.x + q.y + q.z))
+          throw InputError(at + "expected 'x y z qw qx qy qz template' (position [m], unit quaternion, [[template]] name)");
+        const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+        if (std::fabs(qn - 1.0) > 1e-3)
+          throw InputError(at + "the orientation quaternion has norm " + std::to_string(qn) + "; give a unit quaternion (w x y z)");
+        const auto* ks = catalog.lookup(tn);
+        if (!ks)
+          throw InputError(at + "unknown template \"" + tn + "\"; defined: " + (catalog.listed().empty() ? "none" : catalog.listed()));
+        if (ks->size() != 1)
+          throw InputError(at + "\"" + tn + "\" is a group of templates; name one member, e.g. \"" + w.templates[ks->front()].name + "\"");
+        const std::uint32_t ti = ks->front();
+        auto [it, fresh] = kind_of.emplace(ti, kinds.size());
+        if (fresh) {
+          const shapes::LevelSetShape& s = w.templates[ti];
+          kinds.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+        }
         xs.push_back(scale * Vec3{x, y, z});
-        rs.push_back(scale * rad);
-        extend(xs.back(), rs.back());
+        qs.push_back(normalized(q));
+        kind.push_back(it->second);
+        extend(xs.back(), kinds[it->second].bounding_radius);
       }
-      scenarios::append_spheres(ps, xs, rs, w.materials[m].density, m, v);
+      if (format == "xyzr") scenarios::append_spheres(ps, xs, rs, w.materials[m].density, m, v);
+      else scenarios::append_grains(ps, xs, qs, kind, kinds, w.materials[m].density, m, v);
     }
   }
 

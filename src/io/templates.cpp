@@ -51,6 +51,11 @@ const std::vector<std::uint32_t>& TemplateCatalog::find(const TableReader& r, co
   return it->second;
 }
 
+const std::vector<std::uint32_t>* TemplateCatalog::lookup(const std::string& name) const {
+  auto it = names_.find(name);
+  return it == names_.end() ? nullptr : &it->second;
+}
+
 void TemplateCatalog::read(const toml::array& tables, const std::string& file, const std::string& base_dir,
                            std::vector<shapes::LevelSetShape>& templates) {
   for (std::size_t i = 0; i < tables.size(); ++i) {

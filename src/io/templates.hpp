@@ -25,6 +25,9 @@ class TemplateCatalog {
             std::vector<shapes::LevelSetShape>& templates);
   // The template indices that `name` refers to; fails on `r` (key `key`) for an unknown name.
   const std::vector<std::uint32_t>& find(const TableReader& r, const std::string& key, const std::string& name) const;
+  // The same without failing: nullptr for an unknown name.
+  const std::vector<std::uint32_t>* lookup(const std::string& name) const;
+  const std::string& listed() const { return listed_; }
   bool empty() const { return names_.empty(); }
 
  private:

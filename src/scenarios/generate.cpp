@@ -30,21 +30,32 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps) {
   // radius is the bounding radius of the template drawn for the particle.
   std::vector<double> radii(def.count);
   std::vector<std::pair<double, std::size_t>> drawn(def.count);  // (radius, grain kind)
+  auto draw_radius = [&] {
+    if (def.distribution == SizeDistribution::Uniform) return rng.uniform(def.radius_min, def.radius_max);
+    double r;
+    int tries = 0;
+    do {
+      r = def.radius_median * std::exp(def.radius_sigma * rng.normal());
+      if (++tries > 10000)
+        throw InputError(def.where + ": radius_range keeps almost no part of the lognormal distribution; widen it");
+    } while (r < def.radius_min || r > def.radius_max);
+    return r;
+  };
+  const std::size_t classes = std::max<std::size_t>(def.size_classes, 1);
+  const std::size_t templates = def.grains.size() / classes;
   for (auto& [r, kind] : drawn) {
     kind = 0;
-    if (!def.grains.empty()) {
-      kind = std::min(def.grains.size() - 1, std::size_t(rng.uniform() * double(def.grains.size())));
-      r = def.grains[kind].bounding_radius;
-    } else if (def.distribution == SizeDistribution::Uniform) {
-      r = rng.uniform(def.radius_min, def.radius_max);
-    } else {
-      int tries = 0;
-      do {
-        r = def.radius_median * std::exp(def.radius_sigma * rng.normal());
-        if (++tries > 10000)
-          throw InputError(def.where + ": radius_range keeps almost no part of the lognormal distribution; widen it");
-      } while (r < def.radius_min || r > def.radius_max);
+    if (def.grains.empty()) {
+      r = draw_radius();
+      continue;
     }
+    kind = std::min(templates - 1, std::size_t(rng.uniform() * double(templates)));
+    if (def.size_classes > 0) {
+      const double req = draw_radius();
+      const double t = def.radius_max > def.radius_min ? std::log(req / def.radius_min) / std::log(def.radius_max / def.radius_min) : 0;
+      kind = kind * classes + std::min(classes - 1, std::size_t(std::max(0.0, t) * double(classes)));
+    }
+    r = def.grains[kind].bounding_radius;
   }
   std::sort(drawn.begin(), drawn.end(), [](const auto& a, const auto& b) {
     return a.first != b.first ? a.first > b.first : a.second < b.second;
@@ -111,14 +122,9 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps) {
     const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
     o = normalized(Quat{b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3)});
   }
-  double r_max = 0;
-  for (double r : radii) r_max = std::max(r_max, r);
-  for (std::size_t k : spatial_order(new_x, 2 * r_max)) {
-    const GrainKind& g = def.grains[drawn[k].second];
-    const std::uint32_t i =
-        ps.add_grain(new_x[k], q[k], g.shape, g.bounding_radius, g.volume, g.inertia_per_density, def.density, def.material);
-    ps.vel[i] = def.velocity;
-  }
+  std::vector<std::size_t> kinds(new_x.size());
+  for (std::size_t k = 0; k < kinds.size(); ++k) kinds[k] = drawn[k].second;
+  append_grains(ps, new_x, q, kinds, def.grains, def.density, def.material, def.velocity);
 }
 
 }  // namespace grainlab::scenarios

@@ -24,7 +24,13 @@ struct GrainKind {
 };
 
 struct GenerateDef {
-  std::vector<GrainKind> grains;               // empty: spheres with the size distribution below
+  // Empty: spheres with the size distribution below. Else grains of these kinds, one drawn
+  // uniformly; with size_classes > 0 the kinds are T templates x size_classes scaled copies
+  // (kind t * size_classes + c), the class from a radius drawn from the distribution below
+  // (log-spaced classes over [radius_min, radius_max], equivalent radius).
+  std::vector<GrainKind> grains;
+  std::size_t size_classes = 0;
+  double placement_radius_max = 0;             // [m] largest bounding radius of the kinds
   std::size_t count = 0;
   std::uint32_t material = 0;
   double density = 0;                          // [kg/m^3] (from the material)

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "scenarios/generate.hpp"
+
 namespace grainlab::scenarios {
 
 namespace {
@@ -45,6 +47,20 @@ std::size_t append_spheres(ParticleStore& ps, const std::vector<Vec3>& x, const 
   for (double v : r) r_max = std::max(r_max, v);
   for (std::size_t k : spatial_order(x, 2.0 * std::max(r_max, 1e-300))) {
     const std::uint32_t i = ps.add_sphere(x[k], r[k], density, material);
+    ps.vel[i] = velocity;
+  }
+  return first;
+}
+
+std::size_t append_grains(ParticleStore& ps, const std::vector<Vec3>& x, const std::vector<Quat>& q,
+                          const std::vector<std::size_t>& kind, const std::vector<GrainKind>& kinds, double density,
+                          std::uint32_t material, const Vec3& velocity) {
+  const std::size_t first = ps.size();
+  double r_max = 0;
+  for (std::size_t k : kind) r_max = std::max(r_max, kinds[k].bounding_radius);
+  for (std::size_t k : spatial_order(x, 2.0 * std::max(r_max, 1e-300))) {
+    const GrainKind& g = kinds[kind[k]];
+    const std::uint32_t i = ps.add_grain(x[k], q[k], g.shape, g.bounding_radius, g.volume, g.inertia_per_density, density, material);
     ps.vel[i] = velocity;
   }
   return first;

@@ -22,4 +22,11 @@ std::vector<std::size_t> spatial_order(const std::vector<Vec3>& x, double cell);
 std::size_t append_spheres(ParticleStore& ps, const std::vector<Vec3>& x, const std::vector<double>& r, double density,
                            std::uint32_t material, const Vec3& velocity);
 
+// Appends level-set grains (template index, bounding radius, volume, inertia per density from
+// `kinds[kind[k]]`) in spatial order; returns the dense index of the first one.
+struct GrainKind;
+std::size_t append_grains(ParticleStore& ps, const std::vector<Vec3>& x, const std::vector<Quat>& q,
+                          const std::vector<std::size_t>& kind, const std::vector<GrainKind>& kinds, double density,
+                          std::uint32_t material, const Vec3& velocity);
+
 }  // namespace grainlab::scenarios
