@@ -195,6 +195,9 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
   }
   next_pairs_.history.clear_all();
   next_walls_.history.clear_all();
+  // Clearances are dropped (each pair is evaluated once again): cheap, as rebuilds are rare.
+  const bool grains = std::any_of(ps.shape.begin(), ps.shape.end(), [](std::uint32_t s) { return s != ParticleStore::kSphere; });
+  next_pairs_.clearance.assign(grains ? np : 0, PairClearance{});
   std::fill(next_pairs_.overlap.begin(), next_pairs_.overlap.end(), 0.0);
   std::fill(next_walls_.overlap.begin(), next_walls_.overlap.end(), 0.0);
   for (auto* v : {&next_pairs_.force, &next_pairs_.torque_b}) std::fill(v->begin(), v->end(), Vec3{});

@@ -75,7 +75,15 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     la = -(ri - 0.5 * k.overlap) * k.n;
     lb = (rj - 0.5 * k.overlap) * k.n;
   } else {
+    // Two grains found apart are skipped until they could have closed the gap (this gives
+    // the same result as evaluating: the bound is conservative).
+    const bool both = a.shape != ParticleStore::kSphere && ps.shape[j] != ParticleStore::kSphere;
+    if (both && c.clearance[q].gap > 0 &&
+        narrowphase::motion_bound(c.clearance[q].d, c.clearance[q].qa, c.clearance[q].qb, d, a.q, ps.ori[j],
+                                  std::max(ri, rj)) < c.clearance[q].gap)
+      return separated();
     const narrowphase::LevelSetContact g = grain_geometry(shapes, a, ps, j);
+    if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
     if (!g.touching) return separated();
     k.n = g.normal;
     k.overlap = g.overlap;

@@ -487,6 +487,12 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       TableReader r(*t, ordinal_path("load", i), name);
       std::string file = r.string("file", std::nullopt);
       const std::string format = r.choice("format", "xyzr", {"xyzr", "grains"});
+      // grains: "body" poses place the template's centroid and principal frame; "source" poses
+      // map the template's source coordinates (the CT volume, the mesh file, the analytic
+      // shape's own axes) to the world: x + q s, so the grain's centroid lands at x + q c.
+      const std::string frame =
+          format == "grains" ? r.choice("frame", "body", {"body", "source"}) : (r.known({"frame"}), std::string("body"));
+      if (format != "grains" && r.has("frame")) r.fail("frame", "only for format = \"grains\"");
       const std::uint32_t m = material_of(r);
       const Vec3 v = r.vec3("velocity", Vec3{});
       const double scale = r.number("scale", 1.0, 1e-300, kBig, "length factor applied to the file's positions and radii");
@@ -547,8 +553,15 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
           const shapes::LevelSetShape& s = w.templates[ti];
           kinds.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
         }
-        xs.push_back(scale * Vec3{x, y, z});
-        qs.push_back(normalized(q));
+        const shapes::LevelSetShape& tpl = w.templates[ti];
+        Vec3 pos = scale * Vec3{x, y, z};
+        q = normalized(q);
+        if (frame == "source") {
+          pos += rotate(q, tpl.source_centroid);
+          q = normalized(q * tpl.source_frame);
+        }
+        xs.push_back(pos);
+        qs.push_back(q);
         kind.push_back(it->second);
         extend(xs.back(), kinds[it->second].bounding_radius);
       }

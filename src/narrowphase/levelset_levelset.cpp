@@ -13,6 +13,7 @@ struct Sums {
   double volume = 0, weight = 0;
   Vec3 normal, point;
   std::size_t checked = 0, inside = 0;
+  double clearance = 1e300;  // lower bound of the motion before a node of m penetrates s [m]
 };
 
 // Row-major rotation matrix of a unit quaternion: one per pass instead of a quaternion
@@ -31,32 +32,69 @@ struct Rotation {
   }
 };
 
-// Calls f(node) for every node of `m` strictly inside the ball (centre c in m's body frame,
-// radius r). Whole direction bins are skipped first: from m's centroid the ball is seen under
-// the half-angle beta = asin(r / |c|), so a bin (axis a, half-angle alpha, radii r_min..r_max)
-// can hold such nodes only if angle(a, c) < alpha + beta and its radii overlap |c| -+ r.
+// Calls f(node, position) for every node of `m` strictly inside the ball (centre c in m's
+// body frame, radius r), skipping the bins whose bounding sphere misses the ball.
 template <class F>
 void for_each_node_in_ball(const shapes::LevelSetShape& m, const Vec3& c, double r, F&& f) {
-  const double dc2 = norm2(c), dc = std::sqrt(dc2);
-  const double cut = r * r - dc2;  // node n is inside iff |n|^2 - 2 n.c < cut
-  const bool around = dc <= r;     // the ball holds m's centroid: every direction may reach it
-  const double sin_b = around ? 1.0 : r / dc, cos_b = std::sqrt(std::max(0.0, 1.0 - sin_b * sin_b));
-  const Vec3 uc = dc > 0 ? c / dc : Vec3{0, 0, 1};
-  for (const shapes::NodeBin& b : m.bins) {
-    if (!around) {
-      if (b.r_max <= dc - r || b.r_min >= dc + r) continue;
-      // alpha + beta < pi (else every direction counts): compare cosines.
-      if (b.cos_half > -cos_b) {
-        const double sin_a = std::sqrt(std::max(0.0, 1.0 - b.cos_half * b.cos_half));
-        if (dot(b.axis, uc) <= b.cos_half * cos_b - sin_a * sin_b) continue;
+  const double r2 = r * r;
+  auto misses = [&](const shapes::NodeBin& b) {
+    const double reach = r + b.radius;
+    return norm2(b.centre - c) >= reach * reach;
+  };
+  for (const shapes::NodeBin& g : m.groups) {
+    if (misses(g)) continue;
+    for (std::uint32_t bi = g.begin; bi < g.end; ++bi) {
+      const shapes::NodeBin& b = m.bins[bi];
+      if (misses(b)) continue;
+      for (std::uint32_t k = b.begin; k < b.end; ++k) {
+        const shapes::SurfaceNode& n = m.nodes[k];
+        const Vec3 p = n.position();
+        if (norm2(p - c) < r2) f(n, p);
       }
     }
-    for (std::uint32_t k = b.begin; k < b.end; ++k) {
-      const shapes::SurfaceNode& n = m.nodes[k];
-      const Vec3 p = n.position();
-      if (norm2(p) - 2.0 * dot(p, c) < cut) f(n, p);
+  }
+}
+
+// Squared distance from y to the box [lo, hi] (0 inside).
+inline double box_distance2(const Vec3& y, const Vec3& lo, const Vec3& hi) {
+  const double dx = std::max(std::max(lo.x - y.x, y.x - hi.x), 0.0);
+  const double dy = std::max(std::max(lo.y - y.y, y.y - hi.y), 0.0);
+  const double dz = std::max(std::max(lo.z - y.z, y.z - hi.z), 0.0);
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// A lower bound of the distance between the solid boxes of a and b (oriented, in their body
+// frames), <= 0 if they overlap: the separating axis test over the 15 axes (Gottschalk, Lin &
+// Manocha 1996), the largest gap along an axis (axes of unit length or shorter, so the gap is
+// a lower bound). Most pairs whose bounding spheres overlap stop here.
+double box_separation(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b, const Pose& pb) {
+  const Vec3 ca = 0.5 * (a.box_lo + a.box_hi), ea = 0.5 * (a.box_hi - a.box_lo);
+  const Vec3 cb = 0.5 * (b.box_lo + b.box_hi), eb = 0.5 * (b.box_hi - b.box_lo);
+  const Rotation R(conj(pa.q) * pb.q);  // b body -> a body; column j is b's axis j in a's frame
+  const Vec3 t = rotate(conj(pa.q), pb.x + rotate(pb.q, cb) - pa.x) - ca;  // b's box centre in a's box frame
+  double A[3][3];
+  constexpr double kEps = 1e-12;  // parallel edges: keep the cross-product axes conservative
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) A[i][j] = std::fabs(R.m[3 * i + j]) + kEps;
+  double gap = -1e300;
+  for (int i = 0; i < 3; ++i)
+    gap = std::max(gap, std::fabs(t[i]) - (ea[i] + eb.x * A[i][0] + eb.y * A[i][1] + eb.z * A[i][2]));
+  for (int j = 0; j < 3; ++j) {
+    const double tj = t.x * R.m[j] + t.y * R.m[3 + j] + t.z * R.m[6 + j];
+    gap = std::max(gap, std::fabs(tj) - (ea.x * A[0][j] + ea.y * A[1][j] + ea.z * A[2][j] + eb[j]));
+  }
+  if (gap > 0) return gap;  // the face axes suffice (the common case)
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double lhs = std::fabs(t[i2] * R.m[3 * i1 + j] - t[i1] * R.m[3 * i2 + j]);
+      const double ra = ea[i1] * A[i2][j] + ea[i2] * A[i1][j];
+      const double rb = eb[j1] * A[i][j2] + eb[j2] * A[i][j1];
+      gap = std::max(gap, lhs - (ra + rb));
     }
   }
+  return gap;
 }
 
 // Nodes of `m` (the master of this pass) against the grid of `s`: only nodes inside s's
@@ -65,22 +103,48 @@ Sums nodes_in_grid(const shapes::LevelSetShape& m, const Pose& pm, const shapes:
   Sums out;
   const Rotation to_s(conj(ps.q) * pm.q);                // m body -> s body
   const Vec3 offset = rotate(conj(ps.q), pm.x - ps.x);  // m origin in s body
-  const Vec3 c = rotate(conj(pm.q), ps.x - pm.x);       // s centroid in m body
   const Vec3 lo = s.box_lo, hi = s.box_hi;
   Vec3 nsum, psum;
-  for_each_node_in_ball(m, c, s.bounding_radius, [&](const shapes::SurfaceNode& n, const Vec3& p) {
-    const Vec3 y = offset + to_s(p);
-    if (y.x <= lo.x || y.y <= lo.y || y.z <= lo.z || y.x >= hi.x || y.y >= hi.y || y.z >= hi.z) return;
-    ++out.checked;
-    Vec3 g;
-    const double phi = s.grid.value_gradient(y, g);
-    if (phi >= 0) return;
-    ++out.inside;
-    const double w = double(n.area) * -phi;
-    out.volume += w;
-    nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
-    psum += w * y;
-  });
+  // A bin (patch of m's surface) counts if its bounding sphere meets s's solid box; a node
+  // if it lies in the box. Only those nodes are looked up in s's grid.
+  // The clearance is the least of: (distance to the box - radius) of a culled group or bin,
+  // the distance to the box of a culled node, phi / (sqrt(3) slope) of a node looked up.
+  double clear = out.clearance;
+  auto misses = [&](const shapes::NodeBin& b) {
+    const double d2 = box_distance2(offset + to_s(b.centre), lo, hi);
+    if (d2 < b.radius * b.radius) return false;
+    if (d2 < (clear + b.radius) * (clear + b.radius)) clear = std::sqrt(d2) - b.radius;
+    return true;
+  };
+  const double per_phi = 1.0 / (std::sqrt(3.0) * s.grid.slope);
+  for (const shapes::NodeBin& grp : m.groups) {
+    if (misses(grp)) continue;
+    for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
+      const shapes::NodeBin& b = m.bins[bi];
+      if (misses(b)) continue;
+      for (std::uint32_t k = b.begin; k < b.end; ++k) {
+        const shapes::SurfaceNode& n = m.nodes[k];
+        const Vec3 y = offset + to_s(n.position());
+        if (const double d2 = box_distance2(y, lo, hi); d2 > 0) {
+          if (d2 < clear * clear) clear = std::sqrt(d2);
+          continue;
+        }
+        ++out.checked;
+        Vec3 g;
+        const double phi = s.grid.value_gradient_if_inside(y, g);
+        if (phi >= 0) {
+          clear = std::min(clear, phi * per_phi);
+          continue;
+        }
+        ++out.inside;
+        const double w = double(n.area) * -phi;
+        out.volume += w;
+        nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
+        psum += w * y;
+      }
+    }
+  }
+  out.clearance = clear;
   out.weight = out.volume;
   out.normal = rotate(ps.q, nsum);  // world frame
   out.point = out.volume * ps.x + rotate(ps.q, psum);
@@ -105,6 +169,11 @@ LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa
                                   const Pose& pb) {
   const double reach = a.bounding_radius + b.bounding_radius;
   if (norm2(pa.x - pb.x) >= reach * reach) return {};  // bounding spheres apart
+  if (const double gap = box_separation(a, pa, b, pb); gap > 0) {
+    LevelSetContact apart;
+    apart.clearance = gap;
+    return apart;
+  }
   const Sums ab = nodes_in_grid(a, pa, b, pb);  // normals point out of b: from b to a
   const Sums ba = nodes_in_grid(b, pb, a, pa);  // normals point out of a: from a to b
   const double r_eff = a.equivalent_radius * b.equivalent_radius / (a.equivalent_radius + b.equivalent_radius);
@@ -112,6 +181,9 @@ LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa
                              ab.weight + ba.weight, r_eff);
   c.nodes_checked = ab.checked + ba.checked;
   c.nodes_inside = ab.inside + ba.inside;
+  // A margin of 1e-6 of the smaller grain covers rounding (nodes are stored as floats).
+  if (!c.touching)
+    c.clearance = std::max(0.0, std::min(ab.clearance, ba.clearance) - 1e-6 * std::min(a.bounding_radius, b.bounding_radius));
   return c;
 }
 

@@ -14,6 +14,8 @@
 // sphere-sphere overlap, and every contact law of the sphere engine applies unchanged, with
 // one history per pair.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "core/quat.hpp"
@@ -35,12 +37,34 @@ struct LevelSetContact {
   double r_eff = 0;           // R* used [m]
   Vec3 normal;                // unit, from b to a
   Vec3 point;                 // [m]
+  // Apart (levelset_levelset only): a lower bound of how far any node of either grain must
+  // move relative to the other grain before it penetrates (0 if unknown) [m]. Built from
+  // every culling stage: box separation, bin spheres' and nodes' distances to the solid box,
+  // phi / (sqrt(3) slope) of the nodes looked up.
+  double clearance = 0;
   std::size_t nodes_checked = 0;   // nodes evaluated in the other grid (after culling)
   std::size_t nodes_inside = 0;
 };
 
 LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
                                   const Pose& pb);
+
+// Upper bound of how far any point of a (within r_max of its centroid) has moved relative to
+// b's body frame, and b's relative to a's, between two poses of the pair (d = x_a - x_b):
+// |d - d0| + (|d0| + r_max) (theta_a + theta_b), with each rotation angle bounded by
+// theta <= 2.23 |q - q0| (q and -q being the same rotation). While it stays below the
+// clearance of the first pose, the pair cannot touch.
+inline double motion_bound(const Vec3& d0, const Quat& qa0, const Quat& qb0, const Vec3& d, const Quat& qa,
+                           const Quat& qb, double r_max) {
+  auto angle = [](const Quat& q, const Quat& q0) {
+    const double dp = (q.w - q0.w) * (q.w - q0.w) + (q.x - q0.x) * (q.x - q0.x) + (q.y - q0.y) * (q.y - q0.y) +
+                      (q.z - q0.z) * (q.z - q0.z);
+    const double dm = (q.w + q0.w) * (q.w + q0.w) + (q.x + q0.x) * (q.x + q0.x) + (q.y + q0.y) * (q.y + q0.y) +
+                      (q.z + q0.z) * (q.z + q0.z);
+    return 2.23 * std::sqrt(std::min(dp, dm));
+  };
+  return norm(d - d0) + (norm(d0) + r_max) * (angle(qa, qa0) + angle(qb, qb0));
+}
 
 // The same reduction against an infinite plane (point, unit normal towards the grain):
 // V = sum A_k d_k over nodes below the plane, R* = the grain's equivalent radius.

@@ -16,14 +16,16 @@ constexpr double kPi = 3.14159265358979323846;
 struct Cell {
   int i, j, k;
   double fx, fy, fz;
+  bool clamped;
 };
 Cell locate(const LevelSetGrid& g, const Vec3& u) {
-  auto one = [&](double v, int n, int& c, double& f) {
-    const double vc = std::clamp(v, 0.0, double(n - 1));
-    c = std::min(int(vc), n - 2);
-    f = vc - c;
-  };
   Cell c{};
+  auto one = [&](double v, int n, int& cell, double& f) {
+    const double vc = std::clamp(v, 0.0, double(n - 1));
+    c.clamped |= vc != v;
+    cell = std::min(int(vc), n - 2);
+    f = vc - cell;
+  };
   one(u.x, g.n[0], c.i, c.fx);
   one(u.y, g.n[1], c.j, c.fy);
   one(u.z, g.n[2], c.k, c.fz);
@@ -32,7 +34,8 @@ Cell locate(const LevelSetGrid& g, const Vec3& u) {
 
 }  // namespace
 
-double LevelSetGrid::value_gradient(const Vec3& x, Vec3& grad) const {
+template <bool kAlwaysGradient>
+double LevelSetGrid::interpolate(const Vec3& x, Vec3& grad) const {
   const Vec3 u = (1.0 / spacing) * (x - origin);
   const Cell c = locate(*this, u);
   const std::size_t sx = 1, sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];
@@ -44,16 +47,20 @@ double LevelSetGrid::value_gradient(const Vec3& x, Vec3& grad) const {
   const double c00 = c000 * gx + c100 * c.fx, c10 = c010 * gx + c110 * c.fx;
   const double c01 = c001 * gx + c101 * c.fx, c11 = c011 * gx + c111 * c.fx;
   const double c0 = c00 * gy + c10 * c.fy, c1 = c01 * gy + c11 * c.fy;
-  const double v = quantum * (c0 * gz + c1 * c.fz);
-  const double gs = quantum / spacing;
-  grad.x = ((c100 - c000) * gy * gz + (c110 - c010) * c.fy * gz + (c101 - c001) * gy * c.fz + (c111 - c011) * c.fy * c.fz) * gs;
-  grad.y = ((c10 - c00) * gz + (c11 - c01) * c.fz) * gs;
-  grad.z = (c1 - c0) * gs;
+  double v = quantum * (c0 * gz + c1 * c.fz);
   // Outside the grid: add the distance to the grid box (phi is 1-Lipschitz, so this bounds it).
-  const Vec3 xc = origin + spacing * Vec3{c.i + c.fx, c.j + c.fy, c.k + c.fz};
-  const double out = norm(x - xc);
-  return out > 0 ? v + out : v;
+  if (c.clamped) v += norm(x - (origin + spacing * Vec3{c.i + c.fx, c.j + c.fy, c.k + c.fz}));
+  if (kAlwaysGradient || v < 0) {
+    const double gs = quantum / spacing;
+    grad.x = ((c100 - c000) * gy * gz + (c110 - c010) * c.fy * gz + (c101 - c001) * gy * c.fz + (c111 - c011) * c.fy * c.fz) * gs;
+    grad.y = ((c10 - c00) * gz + (c11 - c01) * c.fz) * gs;
+    grad.z = (c1 - c0) * gs;
+  }
+  return v;
 }
+
+double LevelSetGrid::value_gradient(const Vec3& x, Vec3& grad) const { return interpolate<true>(x, grad); }
+double LevelSetGrid::value_gradient_if_inside(const Vec3& x, Vec3& grad) const { return interpolate<false>(x, grad); }
 
 void LevelSetGrid::set_phi(const std::vector<double>& values) {
   double top = 0;
@@ -61,6 +68,21 @@ void LevelSetGrid::set_phi(const std::vector<double>& values) {
   quantum = top > 0 ? top / 32000.0 : spacing / 32000.0;
   phi.resize(values.size());
   for (std::size_t q = 0; q < values.size(); ++q) phi[q] = std::int16_t(std::lround(values[q] / quantum));
+  update_slope();
+}
+
+void LevelSetGrid::update_slope() {
+  int top = 0;
+  const std::size_t step[3] = {1, std::size_t(n[0]), std::size_t(n[0]) * n[1]};
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        const std::size_t q = index(i, j, k);
+        const int ijk[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a)
+          if (ijk[a] + 1 < n[a]) top = std::max(top, std::abs(int(phi[q + step[a]]) - int(phi[q])));
+      }
+  slope = std::max(1.0, quantum * top / spacing);
 }
 
 double LevelSetGrid::value(const Vec3& x) const {
@@ -203,21 +225,25 @@ MassProperties mass_properties(const LevelSetGrid& g) {
 }
 
 std::size_t LevelSetShape::bytes() const {
-  return grid.bytes() + nodes.size() * sizeof(SurfaceNode) + bins.size() * sizeof(NodeBin) + sizeof(*this);
+  return grid.bytes() + nodes.size() * sizeof(SurfaceNode) + (bins.size() + groups.size()) * sizeof(NodeBin) +
+         sizeof(*this);
 }
 
 void index_nodes(LevelSetShape& s) {
-  // Cube map: the face of the largest direction component, then an m x m cell on it.
+  // Cube map: the face of the largest direction component, then an m x m cell on it (m even);
+  // 2 x 2 cells form a group. Keys sort the bins of a group together.
   const std::size_t nn = s.nodes.size();
-  const int m = std::max(1, int(std::lround(std::sqrt(double(nn) / (6.0 * 10.0)))));
-  auto bin_of = [m](const Vec3& p) {
+  const int m2 = std::max(1, int(std::lround(std::sqrt(double(nn) / (6.0 * 4.0 * 10.0)))));
+  const int m = 2 * m2;
+  auto bin_of = [m, m2](const Vec3& p) {
     const Vec3 a{std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)};
     const int face_axis = a.x >= a.y && a.x >= a.z ? 0 : (a.y >= a.z ? 1 : 2);
     const double big = std::max(a[face_axis], 1e-300);
     const int u_axis = (face_axis + 1) % 3, v_axis = (face_axis + 2) % 3;
     auto cell = [m](double t) { return std::clamp(int((t + 1.0) * 0.5 * m), 0, m - 1); };
     const int face = 2 * face_axis + (p[face_axis] < 0);
-    return (face * m + cell(p[u_axis] / big)) * m + cell(p[v_axis] / big);
+    const int i = cell(p[u_axis] / big), j = cell(p[v_axis] / big);
+    return ((face * m2 + i / 2) * m2 + j / 2) * 4 + (i % 2) * 2 + j % 2;
   };
   std::vector<std::pair<int, std::size_t>> order(nn);
   for (std::size_t k = 0; k < nn; ++k) order[k] = {bin_of(s.nodes[k].position()), k};
@@ -226,6 +252,8 @@ void index_nodes(LevelSetShape& s) {
   for (std::size_t k = 0; k < nn; ++k) sorted[k] = s.nodes[order[k].second];
   s.nodes.swap(sorted);
   s.bins.clear();
+  s.groups.clear();
+  std::vector<int> bin_key;
   s.bounding_radius = 0;
   for (std::size_t k = 0; k < nn;) {
     std::size_t e = k;
@@ -233,25 +261,32 @@ void index_nodes(LevelSetShape& s) {
     NodeBin b;
     b.begin = std::uint32_t(k);
     b.end = std::uint32_t(e);
-    b.r_min = 1e300;
+    for (std::size_t q = k; q < e; ++q) b.centre += s.nodes[q].position() / double(e - k);
     for (std::size_t q = k; q < e; ++q) {
-      const Vec3 p = s.nodes[q].position();
-      const double r = norm(p);
-      if (r > 0) b.axis += p / r;
-      b.r_min = std::min(b.r_min, r);
-      b.r_max = std::max(b.r_max, r);
+      b.radius = std::max(b.radius, norm(s.nodes[q].position() - b.centre));
+      s.bounding_radius = std::max(s.bounding_radius, norm(s.nodes[q].position()));
     }
-    b.axis = norm(b.axis) > 0 ? normalized(b.axis) : Vec3{0, 0, 1};
-    b.cos_half = 1;
-    for (std::size_t q = k; q < e; ++q) {
-      const Vec3 p = s.nodes[q].position();
-      b.cos_half = norm(p) > 0 ? std::min(b.cos_half, dot(p, b.axis) / norm(p)) : -1.0;
-    }
-    b.cos_half = std::max(-1.0, b.cos_half - 1e-9);  // float rounding of the stored nodes
-    b.r_min *= 1 - 1e-6;
-    b.r_max *= 1 + 1e-6;
-    s.bounding_radius = std::max(s.bounding_radius, b.r_max);
+    b.radius = b.radius * (1 + 1e-6) + 1e-7 * s.bounding_radius;  // float rounding of the stored nodes
     s.bins.push_back(b);
+    bin_key.push_back(order[k].first);
+    k = e;
+  }
+  // Groups: bounding spheres of their bins' spheres.
+  for (std::size_t k = 0; k < s.bins.size();) {
+    std::size_t e = k;
+    while (e < s.bins.size() && bin_key[e] / 4 == bin_key[k] / 4) ++e;
+    NodeBin g;
+    g.begin = std::uint32_t(k);
+    g.end = std::uint32_t(e);
+    double weight = 0;
+    for (std::size_t q = k; q < e; ++q) {
+      const double nq = s.bins[q].end - s.bins[q].begin;
+      g.centre += nq * s.bins[q].centre;
+      weight += nq;
+    }
+    g.centre = g.centre / weight;
+    for (std::size_t q = k; q < e; ++q) g.radius = std::max(g.radius, norm(s.bins[q].centre - g.centre) + s.bins[q].radius);
+    s.groups.push_back(g);
     k = e;
   }
   // Solid box: grid points inside, grown by one spacing (the surface lies within a spacing of

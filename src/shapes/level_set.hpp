@@ -24,6 +24,11 @@ struct LevelSetGrid {
   std::array<int, 3> n{0, 0, 0};
   std::vector<std::int16_t> phi;  // signed distance at the nodes, in units of quantum
   double quantum = 0;             // [m] per unit of phi
+  // Largest |phi difference| between neighbours along an axis, per spacing (~1 for a distance
+  // field): every component of the interpolant's gradient is bounded by it, so |grad phi| <=
+  // sqrt(3) slope, and a point with phi = v > 0 must move v / (sqrt(3) slope) to reach phi < 0.
+  double slope = 1;
+  void update_slope();
 
   double at(std::size_t q) const { return quantum * phi[q]; }
   // Quantises signed distances [m] given at every node (size n[0] n[1] n[2]).
@@ -36,7 +41,13 @@ struct LevelSetGrid {
   // at the nearest boundary point plus the distance to it (an upper bound: never a false contact).
   double value(const Vec3& x) const;
   double value_gradient(const Vec3& x, Vec3& gradient) const;
+  // The same, the gradient computed only where the value is negative (the contact test).
+  double value_gradient_if_inside(const Vec3& x, Vec3& gradient) const;
   std::size_t bytes() const { return phi.size() * sizeof(std::int16_t); }
+
+ private:
+  template <bool kAlwaysGradient>
+  double interpolate(const Vec3& x, Vec3& gradient) const;
 };
 
 // Inside-outside function of a shape: negative inside, positive outside, zero on the surface.
@@ -78,12 +89,13 @@ struct SurfaceNode {
   friend bool operator==(const SurfaceNode&, const SurfaceNode&) = default;
 };
 
-// Nodes are stored grouped by direction from the centroid (a cube map, ~10 nodes a bin), so
-// that a contact visits only the bins that can reach the other grain: a bin holds the nodes
-// within angle acos(cos_half) of its axis and between r_min and r_max from the centroid.
+// Nodes are stored grouped by direction from the centroid (a cube map, ~10 nodes a bin: a
+// small patch of surface), each bin with the bounding sphere of its nodes, so that a contact
+// looks only at the patches that reach the other body's box or ball. Neighbouring bins form
+// groups (2 x 2 cells of the map) with spheres of their own: a two-level hierarchy.
 struct NodeBin {
-  Vec3 axis;
-  double cos_half = 1, r_min = 0, r_max = 0;
+  Vec3 centre;          // body frame [m]
+  double radius = 0;    // every node of the bin is within this distance of centre [m]
   std::uint32_t begin = 0, end = 0;
 };
 
@@ -94,6 +106,7 @@ struct LevelSetShape {
   LevelSetGrid grid;
   std::vector<SurfaceNode> nodes;          // on phi = 0, body frame, grouped by bin
   std::vector<NodeBin> bins;               // derived from nodes (index_nodes)
+  std::vector<NodeBin> groups;             // bins in groups of ~4 (begin, end index bins)
   double volume = 0;                       // [m^3]
   Vec3 inertia_per_density;                // principal moments / density [m^5]
   double bounding_radius = 0;              // max |node| [m]

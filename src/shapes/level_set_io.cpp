@@ -54,6 +54,7 @@ std::vector<LevelSetShape> read_template_library(const std::string& path) {
     if (s.grid.n[0] < 2 || s.grid.n[1] < 2 || s.grid.n[2] < 2 || s.grid.phi.size() != expected ||
         s.nodes.empty() || !(s.grid.spacing > 0) || !(s.grid.quantum > 0))
       throw InputError(path + ": template \"" + s.name + "\" is inconsistent (grid size, quantum or nodes)");
+    s.grid.update_slope();
     index_nodes(s);
   }
   return shapes;

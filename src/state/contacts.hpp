@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/quat.hpp"
 #include "core/vec3.hpp"
 
 namespace grainlab {
@@ -36,6 +37,16 @@ struct HistoryColumns {
   void set(std::size_t q, const ContactHistory& h) { shear[q] = h.shear; roll[q] = h.roll; twist[q] = h.twist; }
 };
 
+// A pair of level-set grains found apart stays apart until their relative motion could close
+// `gap`, a lower bound of how far some node must move (in the other grain's frame) to
+// penetrate (narrowphase::LevelSetContact::clearance). The pose at that evaluation is kept;
+// the pair is skipped while the motion since is below the gap. gap = 0: evaluate.
+struct PairClearance {
+  Vec3 d;          // x_a - x_b at the evaluation [m]
+  Quat qa, qb;     // orientations then
+  double gap = 0;  // [m]
+};
+
 constexpr std::uint64_t pair_key(std::uint32_t id_a, std::uint32_t id_b) {
   return id_a < id_b ? (std::uint64_t{id_a} << 32) | id_b : (std::uint64_t{id_b} << 32) | id_a;
 }
@@ -47,6 +58,7 @@ struct PairContacts {
   std::vector<Vec3> force;            // on a [N]
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
   std::vector<double> overlap;        // > 0 touching, 0 otherwise [m]
+  std::vector<PairClearance> clearance;  // level-set worlds only (else empty); reset on rebuild
   // Contacts where particle i is a are the contiguous range [a_start[i], a_start[i+1]);
   // those where it is b are listed in b_adj[b_start[i] .. b_start[i+1]), ascending in a.
   std::vector<std::uint32_t> a_start, b_start, b_adj;

@@ -142,12 +142,8 @@ TEST(LevelSet, DirectionBinsCoverEveryNode) {
   for (const NodeBin& b : s.bins) {
     EXPECT_EQ(b.begin, covered);
     covered = b.end;
-    for (std::uint32_t k = b.begin; k < b.end; ++k) {
-      const Vec3 p = s.nodes[k].position();
-      EXPECT_GE(dot(p, b.axis) / norm(p), b.cos_half);
-      EXPECT_GE(norm(p), b.r_min);
-      EXPECT_LE(norm(p), b.r_max);
-    }
+    for (std::uint32_t k = b.begin; k < b.end; ++k) EXPECT_LE(norm(s.nodes[k].position() - b.centre), b.radius);
+    EXPECT_LT(b.radius, 0.5 * s.bounding_radius) << "a bin is a small patch";
   }
   EXPECT_EQ(covered, s.nodes.size());
   EXPECT_GT(s.bins.size(), 50u);

@@ -108,3 +108,53 @@ TEST(LevelSetContact, SphereOnPlane) {
 
 }  // namespace
 }  // namespace grainlab::narrowphase
+
+namespace grainlab::narrowphase {
+namespace {
+
+TEST(LevelSetContact, ClearanceIsConservative) {
+  // Two boxy superellipsoids (the YADE benchmark's shape 0) near contact in random poses: for
+  // a pair found apart with clearance g, no motion with motion_bound < g makes it touch.
+  const Vec3 ax{0.58e-2, 1e-2, 0.83e-2};
+  const auto a = shapes::make_level_set_shape("s0", shapes::superellipsoid_implicit(ax, 0.1, 0.5), -1.0 * ax, ax,
+                                              2 * 0.58e-2 / 20, 1000);
+  const auto b = shapes::make_level_set_shape("s3", shapes::superellipsoid_implicit({0.5e-2, 0.7e-2, 1e-2}, 1.4, 1.2),
+                                              {-0.5e-2, -0.7e-2, -1e-2}, {0.5e-2, 0.7e-2, 1e-2}, 1e-3 / 2, 1000);
+  Rng rng(7);
+  auto random_quat = [&] {
+    return quat_from_rotation_vector({rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)});
+  };
+  int apart = 0, useful = 0, moved = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Pose pb{{0, 0, 0}, random_quat()};
+    const Vec3 dir = normalized(Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+    const Pose pa{rng.uniform(1.0e-2, 2.0e-2) * dir, random_quat()};
+    const LevelSetContact c = levelset_levelset(a, pa, b, pb);
+    if (c.touching) {
+      EXPECT_EQ(c.clearance, 0.0);
+      continue;
+    }
+    ++apart;
+    if (c.clearance <= 0) continue;
+    ++useful;
+    // Random small motions scaled to use up to the whole clearance.
+    for (int k = 0; k < 20; ++k) {
+      const Vec3 step{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const Vec3 rot_a{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const Vec3 rot_b{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const double s = rng.uniform(0.1, 1.0) * c.clearance;
+      Pose qa{pa.x + s * step, normalized(quat_from_rotation_vector((s / 0.03) * rot_a) * pa.q)};
+      Pose qb{pb.x, normalized(quat_from_rotation_vector((s / 0.03) * rot_b) * pb.q)};
+      const double m = motion_bound(pa.x - pb.x, pa.q, pb.q, qa.x - qb.x, qa.q, qb.q, 1.05e-2);
+      if (m >= c.clearance) continue;
+      ++moved;
+      EXPECT_FALSE(levelset_levelset(a, qa, b, qb).touching) << "trial " << trial << " clearance " << c.clearance;
+    }
+  }
+  EXPECT_GT(apart, 100);
+  EXPECT_GT(useful, apart / 2) << "the bound is usually positive";
+  EXPECT_GT(moved, 500);
+}
+
+}  // namespace
+}  // namespace grainlab::narrowphase
