@@ -52,7 +52,7 @@ inline narrowphase::LevelSetContact grain_geometry(const Shapes& shapes, const B
 template <class N, class T, class R, class W, class C, bool kGrains>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
-                                     Vec3& ta) {
+                                     Vec3& ta, std::uint64_t& node_checks) {
   const Vec3 d = a.x - ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
   const double rsum = ri + rj;
@@ -83,6 +83,7 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
                                   std::max(ri, rj)) < c.clearance[q].gap)
       return separated();
     const narrowphase::LevelSetContact g = grain_geometry(shapes, a, ps, j);
+    node_checks += g.nodes_checked;
     if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
     if (!g.touching) return separated();
     k.n = g.normal;
@@ -112,29 +113,33 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
 // ascending partner id) and sums their force and torque on i on the fly; the b side is
 // stored per contact for the scatter.
 template <class N, class T, class R, class W, class C, bool kGrains>
-void pair_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, double dt) {
+std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, double dt) {
   const std::size_t n = ps.size();
-  auto one = [&](std::size_t i) {
+  auto one = [&](std::size_t i) -> std::uint64_t {
     Vec3 fa{}, ta{};
+    std::uint64_t checks = 0;
     const std::uint32_t q0 = c.a_start[i], q1 = c.a_start[i + 1];
-    if (q0 == q1) { c.a_force[i] = {}; c.a_torque[i] = {}; return; }
+    if (q0 == q1) { c.a_force[i] = {}; c.a_torque[i] = {}; return 0; }
     const BodyA a{ps.pos[i],       ps.vel[i],   ps.omega[i],    ps.radius[i], ps.contact_inv_mass[i],
                   ps.mass[i],      ps.material[i], ps.shape[i], ps.ori[i]};
     for (std::uint32_t q = q0; q < q1; ++q)
-      fa += pair_contact<N, T, R, W, C, kGrains>(table, shapes, ps, c, a, c.b[q], q, dt, ta).force;
+      fa += pair_contact<N, T, R, W, C, kGrains>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks).force;
     c.a_force[i] = fa;
     c.a_torque[i] = ta;
+    return checks;
   };
   // Each particle writes only its own outputs, so the schedule does not change results.
   // Spheres: static (cheap, even work). Grains: dynamic, since a grain contact costs hundreds
   // of node checks and contacts crowd where the specimen is dense.
+  std::uint64_t checks = 0;  // an integer sum: the same for any schedule
   if constexpr (kGrains) {
-#pragma omp parallel for schedule(dynamic, 16) if (c.size() >= 64)
-    for (std::size_t i = 0; i < n; ++i) one(i);
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
+    for (std::size_t i = 0; i < n; ++i) checks += one(i);
   } else {
 #pragma omp parallel for schedule(static) if (c.size() >= kMinParallel)
     for (std::size_t i = 0; i < n; ++i) one(i);
   }
+  return checks;
 }
 
 template <class N, class T, class R, class W, class C>
@@ -190,14 +195,16 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
 
 }  // namespace
 
-void evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
-                    PairContacts& c, double dt) {
+std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
+                             const ParticleStore& ps, PairContacts& c, double dt) {
+  std::uint64_t checks = 0;
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
-    if (shapes.empty()) pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt);
-    else pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt);
+    if (shapes.empty()) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt);
+    else checks = pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt);
   });
+  return checks;
 }
 
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,

@@ -16,9 +16,10 @@ namespace grainlab::contact {
 // The level-set templates that ParticleStore::shape indexes.
 using Shapes = std::vector<shapes::LevelSetShape>;
 
-// dt = 0 evaluates forces without advancing the history springs (initial forces).
-void evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
-                    PairContacts& c, double dt);
+// dt = 0 evaluates forces without advancing the history springs (initial forces). Returns
+// the number of level-set nodes looked up in another grain's grid (0 for spheres).
+std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
+                             const ParticleStore& ps, PairContacts& c, double dt);
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                     const std::vector<Wall>& walls, WallContacts& c, double dt);
 // Sets ps.force and ps.torque to the sum of contact forces (gravity is added by the integrator).

@@ -297,7 +297,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     for (double o : w.wall_contacts.overlap) touching += o > 0;
     info["stages"] = {{"integrate_s", t.integrate}, {"neighbors_s", t.neighbors}, {"pair_forces_s", t.pair_forces},
                       {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter}, {"steps", t.steps},
-                      {"candidate_evaluations", t.contact_evaluations}, {"final_contacts", touching}};
+                      {"candidate_evaluations", t.contact_evaluations}, {"node_checks", t.node_checks},
+                      {"final_contacts", touching}};
     // Time inside step() only (no set-up, output or checkpoints): what peers call loop time.
     info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter;
   }

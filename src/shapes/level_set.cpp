@@ -60,7 +60,7 @@ double LevelSetGrid::interpolate(const Vec3& x, Vec3& grad) const {
 }
 
 double LevelSetGrid::value_gradient(const Vec3& x, Vec3& grad) const { return interpolate<true>(x, grad); }
-double LevelSetGrid::value_gradient_if_inside(const Vec3& x, Vec3& grad) const { return interpolate<false>(x, grad); }
+template double LevelSetGrid::interpolate<false>(const Vec3&, Vec3&) const;
 
 void LevelSetGrid::set_phi(const std::vector<double>& values) {
   double top = 0;

@@ -41,13 +41,16 @@ struct LevelSetGrid {
   // at the nearest boundary point plus the distance to it (an upper bound: never a false contact).
   double value(const Vec3& x) const;
   double value_gradient(const Vec3& x, Vec3& gradient) const;
-  // The same, the gradient computed only where the value is negative (the contact test).
-  double value_gradient_if_inside(const Vec3& x, Vec3& gradient) const;
+  // The same, the gradient computed only where the value is negative (the contact test);
+  // inlined, with a fast path for points inside the grid.
+  inline double value_gradient_if_inside(const Vec3& x, Vec3& gradient) const;
   std::size_t bytes() const { return phi.size() * sizeof(std::int16_t); }
 
  private:
   template <bool kAlwaysGradient>
   double interpolate(const Vec3& x, Vec3& gradient) const;
+  template <bool kAlwaysGradient>
+  double interpolate_inside(double ux, double uy, double uz, Vec3& gradient) const;
 };
 
 // Inside-outside function of a shape: negative inside, positive outside, zero on the surface.
@@ -136,6 +139,37 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
 // enclose it, and the nodes are placed on the grid's zero level instead of f's.
 LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& source, double spacing,
                                    std::size_t surface_nodes);
+
+// Trilinear interpolation at grid coordinates u known to lie in [0, n - 1) on every axis.
+template <bool kAlwaysGradient>
+inline double LevelSetGrid::interpolate_inside(double ux, double uy, double uz, Vec3& grad) const {
+  const int i = int(ux), j = int(uy), k = int(uz);
+  const double fx = ux - i, fy = uy - j, fz = uz - k;
+  const std::size_t sy = std::size_t(n[0]), sz = std::size_t(n[0]) * n[1];
+  const std::int16_t* p = phi.data() + index(i, j, k);
+  const double c000 = p[0], c100 = p[1], c010 = p[sy], c110 = p[sy + 1];
+  const double c001 = p[sz], c101 = p[sz + 1], c011 = p[sz + sy], c111 = p[sz + sy + 1];
+  const double gx = 1 - fx, gy = 1 - fy, gz = 1 - fz;
+  const double c00 = c000 * gx + c100 * fx, c10 = c010 * gx + c110 * fx;
+  const double c01 = c001 * gx + c101 * fx, c11 = c011 * gx + c111 * fx;
+  const double c0 = c00 * gy + c10 * fy, c1 = c01 * gy + c11 * fy;
+  const double v = quantum * (c0 * gz + c1 * fz);
+  if (kAlwaysGradient || v < 0) {
+    const double gs = quantum / spacing;
+    grad.x = ((c100 - c000) * gy * gz + (c110 - c010) * fy * gz + (c101 - c001) * gy * fz + (c111 - c011) * fy * fz) * gs;
+    grad.y = ((c10 - c00) * gz + (c11 - c01) * fz) * gs;
+    grad.z = (c1 - c0) * gs;
+  }
+  return v;
+}
+
+inline double LevelSetGrid::value_gradient_if_inside(const Vec3& x, Vec3& grad) const {
+  const double inv = 1.0 / spacing;
+  const double ux = (x.x - origin.x) * inv, uy = (x.y - origin.y) * inv, uz = (x.z - origin.z) * inv;
+  if (ux >= 0 && uy >= 0 && uz >= 0 && ux < n[0] - 1 && uy < n[1] - 1 && uz < n[2] - 1)
+    return interpolate_inside<false>(ux, uy, uz, grad);
+  return interpolate<false>(x, grad);
+}
 
 }  // namespace grainlab::shapes
 

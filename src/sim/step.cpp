@@ -49,7 +49,7 @@ void step(World& w) {
   if (w.neighbors.needs_rebuild(w.particles, w.walls))           // skin exceeded
     w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts);
   lap(tm.neighbors);
-  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt);
+  tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt);
   lap(tm.pair_forces);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.wall_contacts, dt);
   lap(tm.wall_forces);

@@ -20,6 +20,7 @@ struct StageTimes {
   double integrate = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, scatter = 0;
   std::uint64_t steps = 0;
   std::uint64_t contact_evaluations = 0;  // candidate pairs + wall candidates evaluated
+  std::uint64_t node_checks = 0;          // level-set nodes looked up in another grain's grid
 };
 
 struct World {
