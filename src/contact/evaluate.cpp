@@ -80,7 +80,7 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     const bool both = a.shape != ParticleStore::kSphere && ps.shape[j] != ParticleStore::kSphere;
     if (both && c.clearance[q].gap > 0 &&
         narrowphase::motion_bound(c.clearance[q].d, c.clearance[q].qa, c.clearance[q].qb, d, a.q, ps.ori[j],
-                                  std::max(ri, rj)) < c.clearance[q].gap)
+                                  shapes[a.shape].reach, shapes[ps.shape[j]].reach) < c.clearance[q].gap)
       return separated();
     const narrowphase::LevelSetContact g = grain_geometry(shapes, a, ps, j);
     node_checks += g.nodes_checked;

@@ -49,23 +49,6 @@ struct LevelSetContact {
 LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
                                   const Pose& pb);
 
-// Upper bound of how far any point of a (within r_max of its centroid) has moved relative to
-// b's body frame, and b's relative to a's, between two poses of the pair (d = x_a - x_b):
-// |d - d0| + (|d0| + r_max) (theta_a + theta_b), with each rotation angle bounded by
-// theta <= 2.23 |q - q0| (q and -q being the same rotation). While it stays below the
-// clearance of the first pose, the pair cannot touch.
-inline double motion_bound(const Vec3& d0, const Quat& qa0, const Quat& qb0, const Vec3& d, const Quat& qa,
-                           const Quat& qb, double r_max) {
-  auto angle = [](const Quat& q, const Quat& q0) {
-    const double dp = (q.w - q0.w) * (q.w - q0.w) + (q.x - q0.x) * (q.x - q0.x) + (q.y - q0.y) * (q.y - q0.y) +
-                      (q.z - q0.z) * (q.z - q0.z);
-    const double dm = (q.w + q0.w) * (q.w + q0.w) + (q.x + q0.x) * (q.x + q0.x) + (q.y + q0.y) * (q.y + q0.y) +
-                      (q.z + q0.z) * (q.z + q0.z);
-    return 2.23 * std::sqrt(std::min(dp, dm));
-  };
-  return norm(d - d0) + (norm(d0) + r_max) * (angle(qa, qa0) + angle(qb, qb0));
-}
-
 // The same reduction against an infinite plane (point, unit normal towards the grain):
 // V = sum A_k d_k over nodes below the plane, R* = the grain's equivalent radius.
 LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& point, const Vec3& normal);
@@ -77,5 +60,26 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
 // A sphere (centre c, radius r) against a level-set grain a: the grain's nodes inside the exact
 // sphere, reduced like the other pairs; normal from the sphere to the grain, R* = r R_a / (r + R_a).
 LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& c, double r);
+
+// Upper bound of how far any node of a that could penetrate b has moved relative to b's body
+// frame (and b's relative to a's) between two poses of the pair (d = x_a - x_b):
+//   |d - d0| + L_a theta_a + L_b theta_b,
+// L = shapes::LevelSetShape::reach (every node, and every point that can be inside the grain,
+// lies within L of its centroid). For a node p of a that is at y in b's frame now: y - y0 =
+// R_b0^T (change of x - x_b) + (R_b^T - R_b0^T)(x - x_b), with |x - x_b| = |y| <= L_b and
+// |change of R_a p| <= theta_a L_a. Rotation angles are bounded by theta <= 2.23 |q - q0|
+// (q and -q being the same rotation). While the bound stays below the clearance of the first
+// pose, the pair cannot touch.
+inline double motion_bound(const Vec3& d0, const Quat& qa0, const Quat& qb0, const Vec3& d, const Quat& qa,
+                           const Quat& qb, double reach_a, double reach_b) {
+  auto angle = [](const Quat& q, const Quat& q0) {
+    const double dp = (q.w - q0.w) * (q.w - q0.w) + (q.x - q0.x) * (q.x - q0.x) + (q.y - q0.y) * (q.y - q0.y) +
+                      (q.z - q0.z) * (q.z - q0.z);
+    const double dm = (q.w + q0.w) * (q.w + q0.w) + (q.x + q0.x) * (q.x + q0.x) + (q.y + q0.y) * (q.y + q0.y) +
+                      (q.z + q0.z) * (q.z + q0.z);
+    return 2.23 * std::sqrt(std::min(dp, dm));
+  };
+  return norm(d - d0) + reach_a * angle(qa, qa0) + reach_b * angle(qb, qb0);
+}
 
 }  // namespace grainlab::narrowphase

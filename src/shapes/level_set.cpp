@@ -231,9 +231,10 @@ std::size_t LevelSetShape::bytes() const {
 
 void index_nodes(LevelSetShape& s) {
   // Cube map: the face of the largest direction component, then an m x m cell on it (m even);
-  // 2 x 2 cells form a group. Keys sort the bins of a group together.
+  // 2 x 2 cells form a group. Keys sort the bins of a group together. ~6 nodes a bin (1,000
+  // nodes: 6 x 6 cells a face) measured fastest on the YADE benchmark packing (5: -2 %, 10: +2 %, 20: +9 %).
   const std::size_t nn = s.nodes.size();
-  const int m2 = std::max(1, int(std::lround(std::sqrt(double(nn) / (6.0 * 4.0 * 10.0)))));
+  const int m2 = std::max(1, int(std::lround(std::sqrt(double(nn) / (6.0 * 4.0 * 6.0)))));
   const int m = 2 * m2;
   auto bin_of = [m, m2](const Vec3& p) {
     const Vec3 a{std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)};
@@ -305,6 +306,9 @@ void index_nodes(LevelSetShape& s) {
   for (const SurfaceNode& n : s.nodes) grow(n.position());
   s.box_lo = lo;
   s.box_hi = hi;
+  s.reach = 0;
+  for (int corner = 0; corner < 8; ++corner)
+    s.reach = std::max(s.reach, norm(Vec3{corner & 1 ? hi.x : lo.x, corner & 2 ? hi.y : lo.y, corner & 4 ? hi.z : lo.z}));
 }
 
 LevelSetShape scaled(const LevelSetShape& s, double f, const std::string& name) {

@@ -115,6 +115,7 @@ struct LevelSetShape {
   double bounding_radius = 0;              // max |node| [m]
   double equivalent_radius = 0;            // (3 V / 4 pi)^(1/3) [m]
   Vec3 box_lo, box_hi;                     // body-frame box holding the solid (derived) [m]
+  double reach = 0;                        // farthest corner of that box from the centroid [m]
   // Where the template sat in its source (a CT volume, a mesh): body -> source coordinates.
   Vec3 source_centroid;                    // [m]
   Quat source_frame;

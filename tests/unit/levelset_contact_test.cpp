@@ -143,9 +143,12 @@ TEST(LevelSetContact, ClearanceIsConservative) {
       const Vec3 rot_a{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
       const Vec3 rot_b{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
       const double s = rng.uniform(0.1, 1.0) * c.clearance;
-      Pose qa{pa.x + s * step, normalized(quat_from_rotation_vector((s / 0.03) * rot_a) * pa.q)};
-      Pose qb{pb.x, normalized(quat_from_rotation_vector((s / 0.03) * rot_b) * pb.q)};
-      const double m = motion_bound(pa.x - pb.x, pa.q, pb.q, qa.x - qb.x, qa.q, qb.q, 1.05e-2);
+      // Rotations about the centroid and (for b) about a point off it, so that both terms count.
+      const Quat ra = quat_from_rotation_vector((s / 0.02) * rot_a), rb = quat_from_rotation_vector((s / 0.02) * rot_b);
+      const Vec3 pivot{0.004, -0.002, 0.003};
+      Pose qa{pa.x + s * step, normalized(ra * pa.q)};
+      Pose qb{pivot + rotate(rb, pb.x - pivot), normalized(rb * pb.q)};
+      const double m = motion_bound(pa.x - pb.x, pa.q, pb.q, qa.x - qb.x, qa.q, qb.q, a.reach, b.reach);
       if (m >= c.clearance) continue;
       ++moved;
       EXPECT_FALSE(levelset_levelset(a, qa, b, qb).touching) << "trial " << trial << " clearance " << c.clearance;
