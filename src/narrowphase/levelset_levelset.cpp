@@ -214,22 +214,36 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   double volume = 0;
   Vec3 nsum, psum;
   std::size_t inside = 0;
-  // For a plane the gap is linear in the node's body position: cull before rotating.
+  // For a plane the gap is linear in the node's body position: whole groups and bins above
+  // the plane are skipped, the rest culled before rotating.
   const bool plane = wall.kind == WallKind::Plane;
   const Vec3 nb = rotate(conj(pa.q), wall.normal);
   const double h0 = dot(pa.x - wall.point, wall.normal);
   const Rotation to_world(pa.q);
-  for (const shapes::SurfaceNode& n : a.nodes) {
+  auto node = [&](const shapes::SurfaceNode& n) {
     const Vec3 p = n.position();
-    if (plane && h0 + dot(p, nb) >= 0) continue;
+    if (plane && h0 + dot(p, nb) >= 0) return;
     const Vec3 x = pa.x + to_world(p);
     const WallGap g = wall_gap(wall, x, 0.0);
-    if (g.gap >= 0 || !g.in_range) continue;
+    if (g.gap >= 0 || !g.in_range) return;
     ++inside;
     const double w = double(n.area) * -g.gap;
     volume += w;
     nsum += w * g.normal;
     psum += w * x;
+  };
+  if (plane) {
+    auto above = [&](const shapes::NodeBin& b) { return h0 + dot(b.centre, nb) >= b.radius; };
+    for (const shapes::NodeBin& grp : a.groups) {
+      if (above(grp)) continue;
+      for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
+        const shapes::NodeBin& b = a.bins[bi];
+        if (above(b)) continue;
+        for (std::uint32_t k = b.begin; k < b.end; ++k) node(a.nodes[k]);
+      }
+    }
+  } else {
+    for (const shapes::SurfaceNode& n : a.nodes) node(n);
   }
   LevelSetContact c = reduce(volume, nsum, psum, volume, a.equivalent_radius);
   c.nodes_checked = a.nodes.size();
