@@ -198,10 +198,12 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
   // Clearances are dropped (each pair is evaluated once again): cheap, as rebuilds are rare.
   const bool grains = std::any_of(ps.shape.begin(), ps.shape.end(), [](std::uint32_t s) { return s != ParticleStore::kSphere; });
   next_pairs_.clearance.assign(grains ? np : 0, PairClearance{});
+  next_pairs_.normal.assign(grains ? np : 0, Vec3{});
+  next_pairs_.point.assign(grains ? np : 0, Vec3{});
   std::fill(next_pairs_.overlap.begin(), next_pairs_.overlap.end(), 0.0);
   std::fill(next_walls_.overlap.begin(), next_walls_.overlap.end(), 0.0);
   for (auto* v : {&next_pairs_.force, &next_pairs_.torque_b}) std::fill(v->begin(), v->end(), Vec3{});
-  for (auto* v : {&next_walls_.force, &next_walls_.torque, &next_walls_.couple, &next_walls_.point})
+  for (auto* v : {&next_walls_.force, &next_walls_.torque, &next_walls_.couple, &next_walls_.point, &next_walls_.normal})
     std::fill(v->begin(), v->end(), Vec3{});
 
   // Carry history by key from the previous lists, then from checkpoint data if given.

@@ -91,6 +91,8 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     k.r_eff = g.r_eff;
     la = g.point - a.x;
     lb = g.point - ps.pos[j];
+    c.normal[q] = g.normal;
+    c.point[q] = g.point;
   }
   const double inv_m = a.inv_m + ps.contact_inv_mass[j];
   k.m_eff = inv_m > 0 ? 1.0 / inv_m : a.m * ps.mass[j] / (a.m + ps.mass[j]);
@@ -190,6 +192,7 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
     c.couple[q] = res.couple;
     c.torque[q] = cross(la, res.force) + res.couple;
     c.point[q] = point;
+    c.normal[q] = k.n;
   }
 }
 

@@ -448,8 +448,8 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
             reach = std::max(reach, s.bounding_radius);
           }
         g.placement_radius_max = reach;
-      } else {
-        r.known({"size_classes"});
+      } else if (r.has("size_classes")) {
+        r.fail("size_classes", "only for level-set grains (with template = ...)");
       }
       const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
       const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
@@ -529,15 +529,18 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         // whole lines starting with '#').
         std::string first;
         if (!(ls >> first) || first[0] == '#') continue;
-        double x, y, z;
+        double x = 0, y = 0, z = 0;
         Quat q;
         std::string tn;
+        std::size_t used = 0;
         try {
-          x = std::stod(first);
+          x = std::stod(first, &used);
         } catch (...) {
-          throw InputError(at + "expected 'x y z qw qx qy qz template', got \"" + first + "\"");
+          used = 0;
         }
-        if (!(ls >> y >> z >> q.w >> q.x >> q.y >> q.z >> tn) || !std::isfinite(x + y + z + q.w + q.x + q.y + q.z))
+        std::string extra;
+        if (used != first.size() || !(ls >> y >> z >> q.w >> q.x >> q.y >> q.z >> tn) || (ls >> extra) ||
+            !std::isfinite(x + y + z + q.w + q.x + q.y + q.z))
           throw InputError(at + "expected 'x y z qw qx qy qz template' (position [m], unit quaternion, [[template]] name)");
         const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
         if (std::fabs(qn - 1.0) > 1e-3)
@@ -546,7 +549,8 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         if (!ks)
           throw InputError(at + "unknown template \"" + tn + "\"; defined: " + (catalog.listed().empty() ? "none" : catalog.listed()));
         if (ks->size() != 1)
-          throw InputError(at + "\"" + tn + "\" is a group of templates; name one member, e.g. \"" + w.templates[ks->front()].name + "\"");
+          throw InputError(at + "\"" + tn + "\" is a group of " + std::to_string(ks->size()) +
+                           " templates; name one member, e.g. \"" + w.templates[ks->front()].name + "\"");
         const std::uint32_t ti = ks->front();
         auto [it, fresh] = kind_of.emplace(ti, kinds.size());
         if (fresh) {

@@ -192,9 +192,9 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
         push(std::move(s));
       }
     }
-    // Register the members, then the group (or the single template) under `name`.
-    if (group.size() > 1)
-      for (std::uint32_t k : group) add(templates[k].name, k, r);
+    // Register the members (named name#key), then the group (or the single template) under `name`.
+    for (std::uint32_t k : group)
+      if (templates[k].name != name) add(templates[k].name, k, r);
     if (names_.count(name)) r.fail("name", "template \"" + name + "\" is defined twice");
     names_[name] = group;
     listed_ += (listed_.empty() ? "\"" : ", \"") + name + "\"";

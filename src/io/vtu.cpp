@@ -152,18 +152,21 @@ void write_contacts_vtu(const World& w, const std::string& path) {
     overlap.push_back(o);
     kind.push_back(k); id_a.push_back(a); id_b.push_back(b);
   };
+  // normal_force along the contact normal: stored for grain contacts and walls, the line of
+  // centres for two spheres.
   const auto& c = w.contacts;
+  const bool stored = !c.normal.empty();
   for (std::size_t q = 0; q < c.size(); ++q) {
     if (c.overlap[q] <= 0) continue;
     const Vec3 xa = ps.pos[c.a[q]], xb = ps.pos[c.b[q]];
-    add(xa, xb, c.force[q], normalized(xa - xb), c.overlap[q], 0, ps.id[c.a[q]], ps.id[c.b[q]]);
+    const Vec3 n = stored && norm2(c.normal[q]) > 0 ? c.normal[q] : normalized(xa - xb);
+    add(xa, xb, c.force[q], n, c.overlap[q], 0, ps.id[c.a[q]], ps.id[c.b[q]]);
   }
   const auto& wc = w.wall_contacts;
   for (std::size_t q = 0; q < wc.size(); ++q) {
     if (wc.overlap[q] <= 0) continue;
     const Vec3 xa = ps.pos[wc.particle[q]];
-    add(xa, wc.point[q], wc.force[q], normalized(xa - wc.point[q]), wc.overlap[q], 1, ps.id[wc.particle[q]],
-        std::int64_t(wc.wall[q]));
+    add(xa, wc.point[q], wc.force[q], wc.normal[q], wc.overlap[q], 1, ps.id[wc.particle[q]], std::int64_t(wc.wall[q]));
   }
   std::vector<std::uint8_t> types(kind.size(), 3);  // VTK_LINE
   write_unstructured(path, pts.size() / 3, pts, conn, offs, types, {},

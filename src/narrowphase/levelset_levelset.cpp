@@ -181,9 +181,9 @@ LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa
                              ab.weight + ba.weight, r_eff);
   c.nodes_checked = ab.checked + ba.checked;
   c.nodes_inside = ab.inside + ba.inside;
-  // A margin of 1e-6 of the smaller grain covers rounding (nodes are stored as floats).
+  // A margin of 1e-7 of the smaller grain covers rounding (nodes are floats: 6e-8 relative).
   if (!c.touching)
-    c.clearance = std::max(0.0, std::min(ab.clearance, ba.clearance) - 1e-6 * std::min(a.bounding_radius, b.bounding_radius));
+    c.clearance = std::max(0.0, std::min(ab.clearance, ba.clearance) - 1e-7 * std::min(a.bounding_radius, b.bounding_radius));
   return c;
 }
 

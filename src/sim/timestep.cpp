@@ -36,7 +36,9 @@ TimeStepReport time_step_report(const World& w, double v_ref) {
     const auto m = ps.material[i];
     used[m] = true;
     m_min[m] = std::min(m_min[m], ps.mass[i]);
-    r_min[m] = std::min(r_min[m], ps.radius[i]);
+    // Size of a grain: its equivalent-volume radius (its radius is the bounding one).
+    const double size = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    r_min[m] = std::min(r_min[m], size);
     r.total_mass += ps.mass[i];
   }
   const bool hertz = std::holds_alternative<contact::normal::Hertz>(w.law.normal);

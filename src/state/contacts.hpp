@@ -59,6 +59,9 @@ struct PairContacts {
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
   std::vector<double> overlap;        // > 0 touching, 0 otherwise [m]
   std::vector<PairClearance> clearance;  // level-set worlds only (else empty); reset on rebuild
+  // Level-set worlds only (else empty): contact normal (from b to a) and point of touching
+  // pairs; for two spheres they follow from the centres.
+  std::vector<Vec3> normal, point;
   // Contacts where particle i is a are the contiguous range [a_start[i], a_start[i+1]);
   // those where it is b are listed in b_adj[b_start[i] .. b_start[i+1]), ascending in a.
   std::vector<std::uint32_t> a_start, b_start, b_adj;
@@ -80,13 +83,14 @@ struct WallContacts {
   std::vector<Vec3> torque;           // on the particle, about its centre [N m]
   std::vector<Vec3> couple;           // pure couple on the particle (rolling, twisting) [N m]
   std::vector<Vec3> point;            // contact point [m]
+  std::vector<Vec3> normal;           // unit, from the wall to the particle
   std::vector<double> overlap;        // [m]
   std::vector<std::uint32_t> start;   // CSR over particles
 
   std::size_t size() const { return particle.size(); }
   void resize(std::size_t n) {
     particle.resize(n); wall.resize(n); history.resize(n); force.resize(n);
-    torque.resize(n); couple.resize(n); point.resize(n); overlap.resize(n);
+    torque.resize(n); couple.resize(n); point.resize(n); normal.resize(n); overlap.resize(n);
   }
 };
 

@@ -201,6 +201,8 @@ material = "sand"
   bad_line("0 0 0.006 1 0 0 0 pebble", {"bad_grains.txt:2", "unknown template \"pebble\"", "\"egg\""});
   bad_line("0 0 0.006 2 0 0 0 egg", {"bad_grains.txt:2", "unit quaternion"});
   bad_line("0 0 0.006 1 0 0 egg", {"bad_grains.txt:2", "x y z qw qx qy qz template"});
+  bad_line("0 0 0.006 1 0 0 0 egg 7", {"bad_grains.txt:2", "x y z qw qx qy qz template"});
+  bad_line("0x 0 0.006 1 0 0 0 egg", {"bad_grains.txt:2", "x y z qw qx qy qz template"});
 }
 
 TEST(TemplateScenarios, KeysOfOtherKindsAreErrors) {
@@ -211,6 +213,16 @@ kind = "sand"
 semi_axes = [1e-3, 8e-4, 6e-4]
 exponents = [0.5, 0.5]
 )", {"exponents", "not a parameter of kind = \"sand\""});
+  expect_error(kHead + R"(
+[[generate]]
+count = 3
+material = "sand"
+radius = 1e-3
+size_classes = 4
+region = "box"
+min = [0, 0, 0]
+max = [0.01, 0.01, 0.01]
+)", {"size_classes", "only for level-set grains"});
   expect_error(kHead + R"(
 [[template]]
 name = "g"
