@@ -96,13 +96,10 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
   return 0;
 }
 
-// Builds the scenario's [[template]] shapes, prints one line each and optionally writes them
-// as a template library (load it again with kind = "file": no rebuilding).
+// Builds the [[template]] shapes of a file (nothing else in it is read), prints one line each
+// and optionally writes them as a template library (load it with kind = "file": no rebuilding).
 int cmd_templates(const std::string& file, const std::vector<std::string>& sets, const std::string& library) {
-  io::Scenario sc = file.empty() ? io::load_scenario(io::default_scenario_text(), "<built-in default>", sets)
-                                 : io::load_scenario_file(file, sets);
-  const auto& ts = sc.world.templates;
-  if (ts.empty()) throw InputError(sc.name + ": the scenario defines no [[template]]");
+  const std::vector<shapes::LevelSetShape> ts = io::load_templates_file(file, sets);
   std::printf("%-24s %12s %12s %12s %7s %14s %9s\n", "name", "volume[m3]", "r_eq[m]", "r_bound[m]", "nodes", "grid", "kB");
   std::size_t bytes = 0;
   for (const auto& t : ts) {
@@ -235,7 +232,7 @@ int main(int argc, char** argv) {
 
   std::string library;
   auto* tpl = app.add_subcommand("templates", "build the scenario's level-set templates, list them, save a library");
-  tpl->add_option("scenario", file, "scenario file (TOML)");
+  tpl->add_option("scenario", file, "file with [[template]] tables (other tables are not read)")->required();
   tpl->add_option("--set", sets, "override a scenario key")->allow_extra_args(false);
   tpl->add_option("-o,--output", library, "write the templates to this library file (read it with kind = \"file\")");
 

@@ -660,12 +660,38 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   return sc;
 }
 
-Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+namespace {
+std::string read_text(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw InputError(path + ": cannot open scenario file");
   std::stringstream s;
   s << f.rdbuf();
-  return load_scenario(s.str(), path, overrides);
+  return s.str();
+}
+}  // namespace
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  return load_scenario(read_text(path), path, overrides);
+}
+
+std::vector<shapes::LevelSetShape> load_templates_file(const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(read_text(path), path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": invalid TOML: " << e.description();
+    throw InputError(s.str());
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  std::vector<shapes::LevelSetShape> templates;
+  const toml::array* a = root["template"].as_array();
+  if (!a) throw InputError(path + ": defines no [[template]]");
+  const std::string base_dir =
+      std::filesystem::path(path).has_parent_path() ? std::filesystem::path(path).parent_path().string() : std::string(".");
+  TemplateCatalog catalog;
+  catalog.read(*a, path, base_dir, templates);
+  return templates;
 }
 
 }  // namespace grainlab::io

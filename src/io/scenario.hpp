@@ -39,6 +39,9 @@ struct Scenario {
 Scenario load_scenario(const std::string& text, const std::string& name, const std::vector<std::string>& overrides,
                        const Checkpoint* restart = nullptr);
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides);
+// Only the [[template]] tables of a file (the rest is not read): for `grainlab templates`,
+// which builds template libraries, e.g. from a CT volume, without a simulation around them.
+std::vector<shapes::LevelSetShape> load_templates_file(const std::string& path, const std::vector<std::string>& overrides);
 
 // The built-in default: ~5,000 polydisperse spheres poured into a cylinder and settled.
 const char* default_scenario_text();
