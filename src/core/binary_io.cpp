@@ -6,13 +6,11 @@
 
 namespace grainlab {
 
-namespace {
 std::uint64_t fnv1a(const char* p, std::size_t n) {
   std::uint64_t h = 1469598103934665603ULL;
   for (std::size_t i = 0; i < n; ++i) { h ^= static_cast<unsigned char>(p[i]); h *= 1099511628211ULL; }
   return h;
 }
-}  // namespace
 
 void write_binary_file(const std::string& path, const char (&magic)[8], std::uint32_t version, const std::string& payload) {
   std::string buf(magic, 8);

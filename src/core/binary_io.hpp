@@ -65,6 +65,9 @@ struct BinaryReader {
   }
 };
 
+// FNV-1a hash of n bytes (the checksum of these files).
+std::uint64_t fnv1a(const char* p, std::size_t n);
+
 // Writes magic + version + payload + checksum to path (atomically).
 void write_binary_file(const std::string& path, const char (&magic)[8], std::uint32_t version, const std::string& payload);
 // Reads and checks a file written by write_binary_file; returns the whole buffer and sets

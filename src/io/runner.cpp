@@ -187,9 +187,16 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     std::sort(found.begin(), found.end());
     for (auto& f : found) kept_checkpoints.push_back(f.second);
   }
+  // Level-set templates once per folder, next to the checkpoints that refer to them by hash.
+  std::uint64_t templates_hash = 0;
+  if (!w.templates.empty()) {
+    templates_hash = shapes::template_library_hash(w.templates);
+    const std::string lib = templates_file((out / "checkpoints").string());
+    if (!opt.restart || opt.restart->templates.empty() || !fs::exists(lib)) shapes::write_template_library(lib, w.templates);
+  }
   auto checkpoint = [&]() {
     const std::string p = (out / "checkpoints" / fmt::format("step_{:012}.ckpt", w.step)).string();
-    write_checkpoint(capture(w, sc.text, sc.name), p);
+    write_checkpoint(capture(w, sc.text, sc.name, templates_hash), p);
     kept_checkpoints.push_back(p);
     while (int(kept_checkpoints.size()) > sc.output.checkpoints_kept) {
       fs::remove(kept_checkpoints.front());

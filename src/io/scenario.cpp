@@ -322,7 +322,8 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
 
   // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
   TemplateCatalog catalog;
-  if (const toml::array* a = top.array("template")) catalog.read(*a, name, base_dir, w.templates);
+  const std::vector<shapes::LevelSetShape>* saved = restart && !restart->templates.empty() ? &restart->templates : nullptr;
+  if (const toml::array* a = top.array("template")) catalog.read(*a, name, base_dir, w.templates, saved);
   // One template named by key `key` of r (a group name is refused: it means several).
   auto single_template = [&](const TableReader& r, const std::string& key, const std::string& tn) {
     const auto& ks = catalog.find(r, key, tn);
@@ -587,6 +588,11 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     for (std::uint32_t s : ps.shape)
       if (s != ParticleStore::kSphere && s >= w.templates.size())
         throw InputError(name + ": the checkpoint refers to more [[template]] shapes than the scenario has");
+    if (restart->templates_hash != 0 && shapes::template_library_hash(w.templates) != restart->templates_hash)
+      throw InputError(name + ": the level-set templates " +
+                       (restart->templates.empty() ? std::string("rebuilt from the scenario") : std::string("of the scenario")) +
+                       " differ from those the checkpoint was made with (a source file or a [[template]] key changed?); "
+                       "keep checkpoints/templates.gllib next to the checkpoint, or restart with the original scenario");
   }
   if (ps.size() == 0)
     throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");

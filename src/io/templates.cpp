@@ -57,7 +57,9 @@ const std::vector<std::uint32_t>* TemplateCatalog::lookup(const std::string& nam
 }
 
 void TemplateCatalog::read(const toml::array& tables, const std::string& file, const std::string& base_dir,
-                           std::vector<shapes::LevelSetShape>& templates) {
+                           std::vector<shapes::LevelSetShape>& templates,
+                           const std::vector<shapes::LevelSetShape>* prebuilt) {
+  std::size_t cursor = 0;  // next prebuilt template
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const toml::table* t = tables.get(i)->as_table();
     if (!t) throw InputError(file + ": template must be an array of tables: write [[template]]");
@@ -89,7 +91,17 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       templates.push_back(std::move(s));
     };
     auto member = [&](const std::string& key) { return name + "#" + key; };
-    if (kind == "sphere" || kind == "ellipsoid" || kind == "superellipsoid") {
+    if (prebuilt) {
+      // The table's own templates: "name", or its members "name#...", consecutive.
+      for (const char* key : own.at(kind)) r.known({key});
+      r.finish();
+      while (cursor < prebuilt->size() &&
+             ((*prebuilt)[cursor].name == name || (*prebuilt)[cursor].name.rfind(name + "#", 0) == 0))
+        push((*prebuilt)[cursor++]);
+      if (group.empty())
+        r.fail("name", "the templates saved with the checkpoint have no \"" + name +
+                           "\"; restart with the scenario the checkpoint was made with");
+    } else if (kind == "sphere" || kind == "ellipsoid" || kind == "superellipsoid") {
       shapes::Implicit f;
       Vec3 half;
       if (kind == "sphere") {

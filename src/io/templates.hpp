@@ -20,9 +20,10 @@ namespace grainlab::io {
 class TemplateCatalog {
  public:
   // Reads every [[template]] table, appending the shapes to `templates`. Relative paths are
-  // taken from base_dir (the scenario file's folder).
+  // taken from base_dir (the scenario file's folder). With `prebuilt` (the templates saved
+  // with a checkpoint, in table order) the shapes are taken from there instead of built.
   void read(const toml::array& tables, const std::string& file, const std::string& base_dir,
-            std::vector<shapes::LevelSetShape>& templates);
+            std::vector<shapes::LevelSetShape>& templates, const std::vector<shapes::LevelSetShape>* prebuilt = nullptr);
   // The template indices that `name` refers to; fails on `r` (key `key`) for an unknown name.
   const std::vector<std::uint32_t>& find(const TableReader& r, const std::string& key, const std::string& name) const;
   // The same without failing: nullptr for an unknown name.

@@ -180,5 +180,7 @@ namespace grainlab::shapes {
 // load many times. Throws InputError naming the file for a missing or corrupt library.
 void write_template_library(const std::string& path, const std::vector<LevelSetShape>& shapes);
 std::vector<LevelSetShape> read_template_library(const std::string& path);
+// Hash of the library contents (equal hashes: identical templates, bit for bit).
+std::uint64_t template_library_hash(const std::vector<LevelSetShape>& shapes);
 
 }  // namespace grainlab::shapes

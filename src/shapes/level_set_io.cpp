@@ -8,7 +8,8 @@ constexpr char kMagic[8] = {'G', 'L', 'L', 'S', 'L', 'I', 'B', '1'};
 constexpr std::uint32_t kVersion = 2;  // 2: 16-bit grids, float nodes, source pose
 }  // namespace
 
-void write_template_library(const std::string& path, const std::vector<LevelSetShape>& shapes) {
+namespace {
+std::string serialize(const std::vector<LevelSetShape>& shapes) {
   BinaryWriter w;
   w.pod(std::uint64_t(shapes.size()));
   for (const LevelSetShape& s : shapes) {
@@ -26,7 +27,17 @@ void write_template_library(const std::string& path, const std::vector<LevelSetS
     w.pod(s.source_centroid);
     w.pod(s.source_frame);
   }
-  write_binary_file(path, kMagic, kVersion, w.buf);
+  return std::move(w.buf);
+}
+}  // namespace
+
+void write_template_library(const std::string& path, const std::vector<LevelSetShape>& shapes) {
+  write_binary_file(path, kMagic, kVersion, serialize(shapes));
+}
+
+std::uint64_t template_library_hash(const std::vector<LevelSetShape>& shapes) {
+  const std::string b = serialize(shapes);
+  return fnv1a(b.data(), b.size());
 }
 
 std::vector<LevelSetShape> read_template_library(const std::string& path) {

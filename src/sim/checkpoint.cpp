@@ -15,7 +15,7 @@ namespace grainlab {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 3;  // 2: principal moments of inertia (Vec3); 3: shape column
+constexpr std::uint32_t kVersion = 4;  // 2: principal moments (Vec3); 3: shape column; 4: templates hash
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -23,8 +23,14 @@ struct WallState {  // the POD part of a wall
 
 }  // namespace
 
-Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name) {
+std::string templates_file(const std::string& checkpoint_dir) {
+  return (std::filesystem::path(checkpoint_dir) / "templates.gllib").string();
+}
+
+Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
+                   std::uint64_t templates_hash) {
   Checkpoint c;
+  c.templates_hash = templates_hash;
   c.scenario_text = scenario_text;
   c.scenario_name = scenario_name;
   c.step = w.step;
@@ -62,6 +68,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque});
   wr.vec(c.pair_history);
   wr.vec(c.wall_history);
+  wr.pod(c.templates_hash);
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -95,6 +102,16 @@ Checkpoint read_checkpoint(const std::string& path) {
   }
   rd.vec(c.pair_history);
   rd.vec(c.wall_history);
+  c.templates_hash = rd.pod<std::uint64_t>();
+  if (c.templates_hash != 0) {
+    const std::string lib = templates_file(std::filesystem::path(path).parent_path().string());
+    if (std::filesystem::exists(lib)) {
+      c.templates = shapes::read_template_library(lib);
+      if (shapes::template_library_hash(c.templates) != c.templates_hash)
+        throw InputError(lib + ": these templates are not the ones of checkpoint " + path +
+                         " (the folder holds checkpoints of another run?)");
+    }
+  }
   return c;
 }
 

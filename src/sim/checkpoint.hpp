@@ -23,11 +23,21 @@ struct Checkpoint {
   std::vector<Wall> walls;
   std::vector<SavedHistory> pair_history;   // touching pairs, ascending key
   std::vector<SavedHistory> wall_history;   // touching wall contacts, ascending key
+  // Level-set templates: they are kept once per output folder, in checkpoints/templates.gllib
+  // next to the checkpoints (a checkpoint stores only their hash), so that a restart neither
+  // rebuilds them nor needs their source files (CT volumes, meshes).
+  std::uint64_t templates_hash = 0;         // template_library_hash of the world's templates; 0: none
+  std::vector<shapes::LevelSetShape> templates;  // filled by read_checkpoint from that file, if present
 };
 
-Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name);
+// The file holding the templates of the checkpoints in `checkpoint_dir`.
+std::string templates_file(const std::string& checkpoint_dir);
+
+Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
+                   std::uint64_t templates_hash = 0);
 void write_checkpoint(const Checkpoint& c, const std::string& path);
-// Throws InputError naming the file if it is missing, truncated or corrupt.
+// Throws InputError naming the file if it is missing, truncated or corrupt. Reads the
+// templates file next to it when the checkpoint has templates and the file matches its hash.
 Checkpoint read_checkpoint(const std::string& path);
 // Put the checkpoint's state into a world built from the same scenario and rebuild its
 // neighbour lists with the saved history (forces stay those saved; prepare() is not called).

@@ -1,0 +1,109 @@
+// Level-set templates travel with checkpoints: a restart takes them from
+// checkpoints/templates.gllib (no rebuilding, no source files needed) and continues bitwise;
+// without that file they are rebuilt from the scenario and checked against the checkpoint.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "helpers.hpp"
+#include "imaging/label_volume.hpp"
+#include "sim/checkpoint.hpp"
+
+namespace grainlab::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(LevelSetRestart, TemplatesComeFromTheCheckpointFolder) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "grainlab_ls_restart";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "checkpoints");
+  // Two voxel grains (a ball and an elongated blob) from a TIFF stack.
+  imaging::LabelVolume vol;
+  vol.n = {40, 20, 20};
+  vol.label.assign(40 * 20 * 20, 0);
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 40; ++i) {
+        if (norm(Vec3{i - 9.5, j - 9.5, k - 9.5}) < 7) vol.label[vol.index(i, j, k)] = 1;
+        if (norm(Vec3{(i - 29.5) / 1.4, j - 9.5, k - 9.5}) < 6) vol.label[vol.index(i, j, k)] = 2;
+      }
+  const fs::path tif = dir / "grains.tif";
+  imaging::write_tiff_stack(tif.string(), vol, 8);
+  const std::string toml = R"([simulation]
+steps = 400
+dt = 2e-6
+[[material]]
+name = "m"
+density = 2650
+youngs_modulus = 1e7
+restitution = 0.5
+friction = 0.4
+[[template]]
+name = "ct"
+kind = "voxels"
+path = "grains.tif"
+label = "all"
+voxel_size = 5e-5
+surface_nodes = 300
+[[wall]]
+type = "plane"
+normal = [0, 0, 1]
+material = "m"
+[[particle]]
+material = "m"
+template = "ct#1"
+position = [0, 0, 0.0004]
+velocity = [0, 0, -0.2]
+[[particle]]
+material = "m"
+template = "ct#2"
+position = [0.0003, 0.0001, 0.0012]
+orientation = [0.9, 0.1, 0.3, 0.2]
+velocity = [0, 0, -0.3]
+)";
+  const std::string name = (dir / "case.toml").string();
+  auto straight = io::load_scenario(toml, name, {});
+  prepare(straight.world);
+  for (int s = 0; s < 400; ++s) step(straight.world);
+
+  auto first = io::load_scenario(toml, name, {});
+  prepare(first.world);
+  for (int s = 0; s < 200; ++s) step(first.world);
+  const std::uint64_t hash = shapes::template_library_hash(first.world.templates);
+  shapes::write_template_library(templates_file((dir / "checkpoints").string()), first.world.templates);
+  const std::string ckpt = (dir / "checkpoints" / "step.ckpt").string();
+  write_checkpoint(capture(first.world, first.text, first.name, hash), ckpt);
+  fs::remove(tif);  // the source is gone
+
+  const Checkpoint c = read_checkpoint(ckpt);
+  ASSERT_EQ(c.templates.size(), 2u);
+  auto second = io::load_scenario(c.scenario_text, name, {}, &c);
+  restore(second.world, c);
+  for (int s = 0; s < 200; ++s) step(second.world);
+  EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
+
+  // Without the templates file and without the source: an error that names the source.
+  fs::remove(templates_file((dir / "checkpoints").string()));
+  const Checkpoint bare = read_checkpoint(ckpt);
+  EXPECT_TRUE(bare.templates.empty());
+  try {
+    io::load_scenario(bare.scenario_text, name, {}, &bare);
+    ADD_FAILURE() << "restart without templates or source";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grains.tif"), std::string::npos) << e.what();
+  }
+  // A changed [[template]] key: the rebuilt templates differ from the checkpoint's.
+  imaging::write_tiff_stack(tif.string(), vol, 8);
+  try {
+    io::load_scenario(bare.scenario_text, name, {"template.0.surface_nodes=301"}, &bare);
+    ADD_FAILURE() << "changed templates accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("differ from those the checkpoint was made with"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace grainlab::test
