@@ -26,7 +26,22 @@ double spacing_for(TableReader& r, double smallest_diameter) {
                   "[m]; between 1/200 and 1/4 of the smallest diameter (default 1/20)");
 }
 
-std::size_t node_count(TableReader& r) { return std::size_t(r.integer("surface_nodes", 1000, 4, 1'000'000)); }
+// surface_nodes (a count) or node_spacing (a distance [m]; the count follows from the area).
+struct NodeTarget {
+  std::size_t count = 1000;
+  double spacing = 0;
+};
+NodeTarget node_count(TableReader& r) {
+  NodeTarget t;
+  if (r.has("node_spacing")) {
+    if (r.has("surface_nodes")) r.fail("node_spacing", "give surface_nodes or node_spacing, not both");
+    t.spacing = r.number("node_spacing", std::nullopt, 1e-300, 1e300, "[m], > 0: the mean distance between surface nodes");
+  } else {
+    t.count = std::size_t(r.integer("surface_nodes", 1000, 4, 1'000'000));
+  }
+  r.known({"surface_nodes", "node_spacing"});
+  return t;
+}
 
 Vec3 semi_axes(TableReader& r) {
   const auto s = r.numbers("semi_axes", 3);
@@ -70,15 +85,15 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
         r.choice("kind", std::nullopt, {"sphere", "ellipsoid", "superellipsoid", "sand", "voxels", "stl", "file"});
     // Keys of other kinds are errors, not silently ignored.
     const std::map<std::string, std::vector<const char*>> own = {
-        {"sphere", {"radius", "grid_spacing", "surface_nodes"}},
-        {"ellipsoid", {"semi_axes", "grid_spacing", "surface_nodes"}},
-        {"superellipsoid", {"semi_axes", "exponents", "grid_spacing", "surface_nodes"}},
-        {"sand", {"semi_axes", "roughness", "angularity", "seed", "variants", "grid_spacing", "surface_nodes"}},
-        {"voxels", {"path", "label", "voxel_size", "grid_spacing", "surface_nodes"}},
-        {"stl", {"path", "scale", "grid_spacing", "surface_nodes"}},
+        {"sphere", {"radius", "grid_spacing", "surface_nodes", "node_spacing"}},
+        {"ellipsoid", {"semi_axes", "grid_spacing", "surface_nodes", "node_spacing"}},
+        {"superellipsoid", {"semi_axes", "exponents", "grid_spacing", "surface_nodes", "node_spacing"}},
+        {"sand", {"semi_axes", "roughness", "angularity", "seed", "variants", "grid_spacing", "surface_nodes", "node_spacing"}},
+        {"voxels", {"path", "label", "voxel_size", "grid_spacing", "surface_nodes", "node_spacing"}},
+        {"stl", {"path", "scale", "grid_spacing", "surface_nodes", "node_spacing"}},
         {"file", {"path"}}};
     for (const char* key : {"radius", "semi_axes", "exponents", "roughness", "angularity", "seed", "variants", "path",
-                            "label", "voxel_size", "scale", "grid_spacing", "surface_nodes"}) {
+                            "label", "voxel_size", "scale", "grid_spacing", "surface_nodes", "node_spacing"}) {
       const auto& mine = own.at(kind);
       if (std::find_if(mine.begin(), mine.end(), [&](const char* k) { return std::string(k) == key; }) != mine.end())
         continue;
@@ -120,9 +135,9 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
         }
       }
       const double spacing = spacing_for(r, 2 * std::min({half.x, half.y, half.z}));
-      const std::size_t nodes = node_count(r);
+      const NodeTarget nodes = node_count(r);
       r.finish();
-      push(shapes::make_level_set_shape(name, f, -1.0 * half, half, spacing, nodes));
+      push(shapes::make_level_set_shape(name, {f, -1.0 * half, half, 0.0}, spacing, nodes.count, nodes.spacing));
     } else if (kind == "sand") {
       shapes::SandParams p;
       p.semi_axes = semi_axes(r);
@@ -131,19 +146,20 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       const auto seed = std::uint64_t(r.integer("seed", 1, 0, std::int64_t(1) << 62));
       const auto variants = std::size_t(r.integer("variants", 1, 1, 1'000'000));
       const double spacing = spacing_for(r, 2 * std::min({p.semi_axes.x, p.semi_axes.y, p.semi_axes.z}));
-      const std::size_t nodes = node_count(r);
+      const NodeTarget nodes = node_count(r);
       r.finish();
       for (std::size_t v = 0; v < variants; ++v) {
         p.seed = seed + v;
         const shapes::ShapeSource src = shapes::sand_source(p);
-        push(shapes::make_level_set_shape(variants > 1 ? member(std::to_string(v)) : name, src, spacing, nodes));
+        push(shapes::make_level_set_shape(variants > 1 ? member(std::to_string(v)) : name, src, spacing, nodes.count,
+                                          nodes.spacing));
       }
     } else if (kind == "voxels") {
       const std::string path = resolve(base_dir, r.string("path", std::nullopt));
       const double voxel = r.number("voxel_size", std::nullopt, 1e-300, kBig, "[m] edge of one voxel, > 0");
       const double spacing = r.number("grid_spacing", voxel, voxel / 8, 8 * voxel,
                                       "[m]; between 1/8 and 8 voxel sizes (default 1 voxel)");
-      const std::size_t nodes = node_count(r);
+      const NodeTarget nodes = node_count(r);
       bool all = false;
       std::uint32_t label = 0;
       if (r.has("label") && t->get("label")->is_string()) {
@@ -170,7 +186,7 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
           r.fail("label", "label " + std::to_string(l) + " of " + path + " has only " + std::to_string(box.voxels) +
                               " voxels; a grain needs at least 8 (remove it from the volume or raise the resolution)");
         const shapes::ShapeSource src = shapes::voxel_source(*vol, l, voxel, path, &box);
-        push(shapes::make_level_set_shape(all ? member(std::to_string(l)) : name, src, spacing, nodes));
+        push(shapes::make_level_set_shape(all ? member(std::to_string(l)) : name, src, spacing, nodes.count, nodes.spacing));
       }
       if (!found)
         r.fail("label", all ? path + " holds no label > 0" : "label " + std::to_string(label) + " is not in " + path);
@@ -185,9 +201,9 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       }
       const Vec3 size = src.hi - src.lo;
       const double spacing = spacing_for(r, std::min({size.x, size.y, size.z}));
-      const std::size_t nodes = node_count(r);
+      const NodeTarget nodes = node_count(r);
       r.finish();
-      push(shapes::make_level_set_shape(name, src, spacing, nodes));
+      push(shapes::make_level_set_shape(name, src, spacing, nodes.count, nodes.spacing));
     } else {  // file
       const std::string path = resolve(base_dir, r.string("path", std::nullopt));
       r.finish();

@@ -104,11 +104,13 @@ Sums nodes_in_grid(const shapes::LevelSetShape& m, const Pose& pm, const shapes:
   const Rotation to_s(conj(ps.q) * pm.q);                // m body -> s body
   const Vec3 offset = rotate(conj(ps.q), pm.x - ps.x);  // m origin in s body
   const Vec3 lo = s.box_lo, hi = s.box_hi;
+  const Vec3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
   Vec3 nsum, psum;
   // A bin (patch of m's surface) counts if its bounding sphere meets s's solid box; a node
   // if it lies in the box. Only those nodes are looked up in s's grid.
   // The clearance is the least of: (distance to the box - radius) of a culled group or bin,
-  // the distance to the box of a culled node, phi / (sqrt(3) slope) of a node looked up.
+  // the largest per-axis excess of a culled node over the box (a lower bound of its distance to
+// the box), phi / (sqrt(3) slope) of a node looked up.
   double clear = out.clearance;
   auto misses = [&](const shapes::NodeBin& b) {
     const double d2 = box_distance2(offset + to_s(b.centre), lo, hi);
@@ -125,8 +127,11 @@ Sums nodes_in_grid(const shapes::LevelSetShape& m, const Pose& pm, const shapes:
       for (std::uint32_t k = b.begin; k < b.end; ++k) {
         const shapes::SurfaceNode& n = m.nodes[k];
         const Vec3 y = offset + to_s(n.position());
-        if (const double d2 = box_distance2(y, lo, hi); d2 > 0) {
-          if (d2 < clear * clear) clear = std::sqrt(d2);
+        // Outside the box: the largest per-axis excess bounds the distance to it from below.
+        const double excess = std::max(std::max(std::fabs(y.x - mid.x) - half.x, std::fabs(y.y - mid.y) - half.y),
+                                       std::fabs(y.z - mid.z) - half.z);
+        if (excess > 0) {
+          clear = std::min(clear, excess);
           continue;
         }
         ++out.checked;

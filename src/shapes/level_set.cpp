@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 
+#include "core/error.hpp"
+
 namespace grainlab::shapes {
 
 namespace {
@@ -335,7 +337,7 @@ LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, c
 }
 
 LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& source, double spacing,
-                                   std::size_t surface_nodes) {
+                                   std::size_t surface_nodes, double node_spacing) {
   const Implicit& f = source.f;
   const Vec3 lo = source.lo, hi = source.hi;
   // 1. Mass properties in the input frame, 2. the shape again in its principal frame:
@@ -388,26 +390,40 @@ LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& s
   // offset surface (a known volume) the grid's own zero level is the surface.
   const LevelSetGrid& grid = s.grid;
   const Implicit surface = source.volume > 0 ? Implicit([&grid](const Vec3& y) { return grid.value(y); }) : fb;
-  const std::size_t nn = std::max<std::size_t>(surface_nodes, 1);
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   const double r_far = norm(bhi - blo);
-  s.nodes.reserve(nn);
-  for (std::size_t q = 0; q < nn; ++q) {
-    const double z = 1.0 - (2.0 * q + 1.0) / double(nn);
-    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
-    const Vec3 u{rho * std::cos(golden * q), rho * std::sin(golden * q), z};
-    double r0 = 0, r1 = 0;
-    while (r1 < r_far && surface(r1 * u) < 0) { r0 = r1; r1 += 0.25 * spacing; }
-    for (int it = 0; it < 60; ++it) {
-      const double rm = 0.5 * (r0 + r1);
-      (surface(rm * u) < 0 ? r0 : r1) = rm;
+  auto place = [&](std::size_t nn) {
+    std::vector<SurfaceNode> nodes;
+    nodes.reserve(nn);
+    for (std::size_t q = 0; q < nn; ++q) {
+      const double z = 1.0 - (2.0 * q + 1.0) / double(nn);
+      const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+      const Vec3 u{rho * std::cos(golden * q), rho * std::sin(golden * q), z};
+      double r0 = 0, r1 = 0;
+      while (r1 < r_far && surface(r1 * u) < 0) { r0 = r1; r1 += 0.25 * spacing; }
+      for (int it = 0; it < 60; ++it) {
+        const double rm = 0.5 * (r0 + r1);
+        (surface(rm * u) < 0 ? r0 : r1) = rm;
+      }
+      const Vec3 x = 0.5 * (r0 + r1) * u;
+      Vec3 grad;
+      s.grid.value_gradient(x, grad);
+      const double cosang = std::max(0.2, std::fabs(dot(normalized(grad), u)));
+      nodes.push_back({float(x.x), float(x.y), float(x.z), float(norm2(x) * (4.0 * kPi / double(nn)) / cosang)});
     }
-    const Vec3 x = 0.5 * (r0 + r1) * u;
-    Vec3 grad;
-    s.grid.value_gradient(x, grad);
-    const double cosang = std::max(0.2, std::fabs(dot(normalized(grad), u)));
-    s.nodes.push_back({float(x.x), float(x.y), float(x.z), float(norm2(x) * (4.0 * kPi / double(nn)) / cosang)});
+    return nodes;
+  };
+  std::size_t count = std::max<std::size_t>(surface_nodes, 1);
+  if (node_spacing > 0) {  // the count that gives this spacing: area / spacing^2, area from 1,000 nodes
+    double area = 0;
+    for (const SurfaceNode& n : place(1000)) area += n.area;
+    const double wanted = area / (node_spacing * node_spacing);
+    if (!(wanted <= 1e6))
+      throw InputError("template \"" + name + "\": node_spacing " + std::to_string(node_spacing) + " m asks for " +
+                       std::to_string(wanted) + " surface nodes (more than 1,000,000); use a larger spacing");
+    count = std::max<std::size_t>(4, std::size_t(std::lround(wanted)));
   }
+  s.nodes = place(count);
   s.source_centroid = c;
   s.source_frame = R;
   index_nodes(s);

@@ -137,9 +137,10 @@ LevelSetShape scaled(const LevelSetShape& s, double factor, const std::string& n
 LevelSetShape make_level_set_shape(const std::string& name, const Implicit& f, const Vec3& lo, const Vec3& hi,
                                    double spacing, std::size_t surface_nodes);
 // With a known volume, the grid's surface is offset (phi shifted, found by secant steps) to
-// enclose it, and the nodes are placed on the grid's zero level instead of f's.
+// enclose it, and the nodes are placed on the grid's zero level instead of f's. With
+// node_spacing > 0 [m] the node count is area / node_spacing^2 instead of surface_nodes.
 LevelSetShape make_level_set_shape(const std::string& name, const ShapeSource& source, double spacing,
-                                   std::size_t surface_nodes);
+                                   std::size_t surface_nodes, double node_spacing = 0);
 
 // Trilinear interpolation at grid coordinates u known to lie in [0, n - 1) on every axis.
 template <bool kAlwaysGradient>

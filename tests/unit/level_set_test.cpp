@@ -193,3 +193,19 @@ TEST(LevelSet, TemplateLibraryRoundTrip) {
 
 }  // namespace
 }  // namespace grainlab::shapes
+
+namespace grainlab::shapes {
+namespace {
+
+TEST(LevelSet, NodeSpacingSetsTheCount) {
+  // A sphere of radius 1 mm with nodes 0.1 mm apart: 4 pi R^2 / s^2 = 1257 nodes.
+  const double r = 1e-3;
+  const LevelSetShape s = make_level_set_shape("ball", ShapeSource{sphere_implicit(r), {-r, -r, -r}, {r, r, r}, 0.0},
+                                               1e-4, 0, 1e-4);
+  EXPECT_NEAR(double(s.nodes.size()), 4 * M_PI * r * r / 1e-8, 15.0);
+  EXPECT_THROW(make_level_set_shape("ball", ShapeSource{sphere_implicit(r), {-r, -r, -r}, {r, r, r}, 0.0}, 1e-4, 0, 1e-7),
+               InputError);
+}
+
+}  // namespace
+}  // namespace grainlab::shapes
