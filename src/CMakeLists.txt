@@ -1,5 +1,5 @@
 # One library target per folder; dependencies point one way:
-# core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/integrate <- sim <- io/scenarios <- apps
+# core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/bonds/integrate <- sim <- io/scenarios <- apps
 add_library(grainlab_core STATIC core/binary_io.cpp)
 target_include_directories(grainlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
@@ -25,13 +25,16 @@ target_link_libraries(grainlab_contact PUBLIC grainlab_state grainlab_narrowphas
 add_library(grainlab_broadphase STATIC broadphase/neighbor_list.cpp)
 target_link_libraries(grainlab_broadphase PUBLIC grainlab_state)
 
+add_library(grainlab_bonds STATIC bonds/bonds.cpp)
+target_link_libraries(grainlab_bonds PUBLIC grainlab_state)
+
 add_library(grainlab_integrate STATIC integrate/verlet.cpp)
 target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 
 add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp)
-target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate)
+target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds)
 
-add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp)
+add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim)
 
 add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)

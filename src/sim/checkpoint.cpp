@@ -15,7 +15,8 @@ namespace grainlab {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
-constexpr std::uint32_t kVersion = 4;  // 2: principal moments (Vec3); 3: shape column; 4: templates hash
+// 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column
+constexpr std::uint32_t kVersion = 5;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -63,6 +64,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.vec(p.pos); wr.vec(p.vel); wr.vec(p.ori); wr.vec(p.omega); wr.vec(p.force); wr.vec(p.torque);
   wr.vec(p.radius); wr.vec(p.mass); wr.vec(p.inertia); wr.vec(p.material); wr.vec(p.fixed); wr.vec(p.id);
   wr.vec(p.shape);
+  wr.vec(p.group);
   wr.pod(std::uint64_t(c.walls.size()));
   for (const Wall& w : c.walls)
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque});
@@ -88,9 +90,11 @@ Checkpoint read_checkpoint(const std::string& path) {
   rd.vec(p.pos); rd.vec(p.vel); rd.vec(p.ori); rd.vec(p.omega); rd.vec(p.force); rd.vec(p.torque);
   rd.vec(p.radius); rd.vec(p.mass); rd.vec(p.inertia); rd.vec(p.material); rd.vec(p.fixed); rd.vec(p.id);
   rd.vec(p.shape);
+  rd.vec(p.group);
   const std::size_t n = p.pos.size();
   for (auto sz : {p.vel.size(), p.ori.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
-                  p.mass.size(), p.inertia.size(), p.material.size(), p.fixed.size(), p.id.size(), p.shape.size()})
+                  p.mass.size(), p.inertia.size(), p.material.size(), p.fixed.size(), p.id.size(), p.shape.size(),
+                  p.group.size()})
     if (sz != n) throw InputError(path + ": checkpoint is corrupt (particle columns differ in length)");
   const auto nw = rd.pod<std::uint64_t>();
   if (nw > 1'000'000) throw InputError(path + ": checkpoint is corrupt (wall count)");

@@ -29,6 +29,9 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs,
   w.wall_contacts.history = wall_history;
   contact::scatter(w.contacts, w.wall_contacts, w.particles);
   contact::measure_walls(w.wall_contacts, w.walls);
+  bonds::evaluate_bonds(w.bonds, w.particles, 0.0);
+  bonds::evaluate_pressure(w.membrane, w.particles);
+  bonds::add_forces(w.bonds, w.membrane, w.particles);
 }
 
 void step(World& w) {
@@ -56,6 +59,12 @@ void step(World& w) {
   contact::scatter(w.contacts, w.wall_contacts, w.particles);    // fixed order per particle
   contact::measure_walls(w.wall_contacts, w.walls);
   lap(tm.scatter);
+  if (w.bonds.size() + w.membrane.size() > 0) {                  // bonds and cell pressure
+    bonds::evaluate_bonds(w.bonds, w.particles, dt);
+    bonds::evaluate_pressure(w.membrane, w.particles);
+    bonds::add_forces(w.bonds, w.membrane, w.particles);         // fixed order per particle
+    lap(tm.bonds);
+  }
   integrate::kick(w.particles, w.integration, 0.5 * dt);         // v(t + dt)
   lap(tm.integrate);
   tm.contact_evaluations += w.contacts.size() + w.wall_contacts.size();

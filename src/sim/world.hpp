@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "bonds/bonds.hpp"
 #include "boundaries/walls.hpp"
 #include "broadphase/neighbor_list.hpp"
 #include "state/contacts.hpp"
@@ -17,7 +18,7 @@ namespace grainlab {
 
 // Wall time spent in each stage of step(), for performance reports [s].
 struct StageTimes {
-  double integrate = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, scatter = 0;
+  double integrate = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, scatter = 0, bonds = 0;
   std::uint64_t steps = 0;
   std::uint64_t contact_evaluations = 0;  // candidate pairs + wall candidates evaluated
   std::uint64_t node_checks = 0;          // level-set nodes looked up in another grain's grid
@@ -34,6 +35,8 @@ struct World {
   broadphase::NeighborList neighbors;
   PairContacts contacts;
   WallContacts wall_contacts;
+  bonds::BondStore bonds;                 // bonded pairs (membranes, contact bonds)
+  bonds::MembraneFaces membrane;          // faces carrying the cell pressure
   integrate::Params integration;
   double dt = 0;              // [s]
   double time = 0;            // [s]

@@ -39,6 +39,9 @@ struct ParticleStore {
   std::vector<std::uint8_t> fixed;  // DofMask
   std::vector<std::uint32_t> id;    // stable id of each dense slot
   std::vector<std::uint32_t> shape; // kSphere, or the index of a level-set template
+  // Contact group: particles of the same non-zero group never touch each other (the spheres
+  // of a bonded membrane, whose neighbours are held by bonds instead). 0: touches everything.
+  std::vector<std::uint32_t> group;
   // Derived (not checkpointed): 1/m for contacts, 0 where translation is fixed [1/kg].
   std::vector<double> contact_inv_mass;
 
@@ -68,7 +71,7 @@ struct ParticleStore {
     force.push_back({}); torque.push_back({});
     const double I = 0.4 * m * r * r;
     radius.push_back(r); mass.push_back(m); inertia.push_back({I, I, I});
-    material.push_back(mat); fixed.push_back(0); id.push_back(new_id); shape.push_back(kSphere);
+    material.push_back(mat); fixed.push_back(0); id.push_back(new_id); shape.push_back(kSphere); group.push_back(0);
     return static_cast<std::uint32_t>(pos.size() - 1);
   }
 

@@ -1,0 +1,77 @@
+#include "scenarios/membrane.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace grainlab::scenarios {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+void choose_membrane_counts(MembraneDef& def, std::size_t spheres) {
+  // n_around * n_rows = N with (2 pi R / n_around) * sqrt(3)/2 = H / (n_rows - 1).
+  const double area = 2 * kPi * def.radius * def.height;
+  const double a = std::sqrt(area / (std::sqrt(3.0) / 2.0 * double(std::max<std::size_t>(spheres, 1))));
+  def.around = std::max<std::size_t>(6, std::size_t(std::lround(2 * kPi * def.radius / a)));
+  def.around += def.around % 2;  // even: the half-turned rows close around the circle
+  def.rows = std::max<std::size_t>(2, std::size_t(std::lround(def.height / (std::sqrt(3.0) / 2.0 * a))) + 1);
+}
+
+Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondStore& bonds, bonds::MembraneFaces& faces) {
+  if (def.around < 6 || def.rows < 2) throw InputError("membrane: needs at least 6 spheres around and 2 rows");
+  Membrane m;
+  m.first = std::uint32_t(ps.size());
+  m.around = def.around;
+  m.rows = def.rows;
+  const double dz = def.height / double(def.rows - 1);
+  const double step = 2 * kPi / double(def.around);
+  auto index = [&](std::size_t row, std::size_t k) {
+    return std::uint32_t(m.first + row * def.around + (k % def.around));
+  };
+  for (std::size_t row = 0; row < def.rows; ++row)
+    for (std::size_t k = 0; k < def.around; ++k) {
+      const double angle = (double(k) + (row % 2 ? 0.5 : 0.0)) * step;
+      const Vec3 x = def.base_center + Vec3{def.radius * std::cos(angle), def.radius * std::sin(angle), dz * double(row)};
+      const std::uint32_t i = ps.add_sphere(x, def.sphere_radius, def.density, def.material);
+      ps.group[i] = def.group;
+    }
+  auto bond = [&](std::uint32_t i, std::uint32_t j) {
+    bonds.add(i, j, norm(ps.pos[i] - ps.pos[j]), def.bond_kn, def.bond_ks);
+  };
+  // The row above of sphere k in row r: in an even row sphere k lies between k - 1 and k of
+  // the (half-turned) odd row above; in an odd row, between k and k + 1 of the even row above.
+  for (std::size_t row = 0; row < def.rows; ++row)
+    for (std::size_t k = 0; k < def.around; ++k) {
+      const std::uint32_t i = index(row, k);
+      bond(i, index(row, k + 1));
+      if (row + 1 == def.rows) continue;
+      const std::size_t left = row % 2 ? k : k + def.around - 1, right = row % 2 ? k + 1 : k;
+      const std::uint32_t ul = index(row + 1, left), ur = index(row + 1, right);
+      bond(i, ul);
+      bond(i, ur);
+      // Two triangles per sphere and row gap: (i, i+1, upper right) and (i, upper right, upper left),
+      // counter-clockwise seen from outside (angle grows to the right, z upwards).
+      faces.vertex.push_back({i, index(row, k + 1), ur});
+      faces.vertex.push_back({i, ur, ul});
+    }
+  bonds.finalize(ps.size());
+  // Orientation check: every face normal must point away from the axis.
+  for (auto& t : faces.vertex) {
+    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0 - def.base_center;
+    const Vec3 radial{c.x, c.y, 0.0};
+    if (dot(cross(ps.pos[t[1]] - ps.pos[t[0]], ps.pos[t[2]] - ps.pos[t[0]]), radial) < 0) std::swap(t[1], t[2]);
+  }
+  for (std::size_t k = 0; k < def.around; ++k) {
+    m.bottom.push_back(index(0, k));
+    m.top.push_back(index(def.rows - 1, k));
+  }
+  faces.bottom_ring = m.bottom;
+  faces.top_ring = m.top;
+  faces.finalize(ps.size());
+  return m;
+}
+
+}  // namespace grainlab::scenarios

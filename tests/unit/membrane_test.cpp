@@ -1,0 +1,265 @@
+// Bonded-sphere membrane: lattice topology, volume of a known cylinder and barrel, pressure
+// resultant, a bonded pair's oscillation, and a membrane pressed onto an empty rigid core
+// (radial balance, nothing escapes, faces stay outward under large deformation).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bonds/bonds.hpp"
+#include "helpers.hpp"
+#include "scenarios/membrane.hpp"
+#include "sim/step.hpp"
+
+namespace grainlab::test {
+namespace {
+
+scenarios::MembraneDef membrane_def(std::size_t spheres) {
+  scenarios::MembraneDef d;
+  d.base_center = {0, 0, 0};
+  d.radius = 5e-3;
+  d.height = 10e-3;
+  d.sphere_radius = 0.25e-3;
+  d.density = 1000;
+  d.bond_kn = d.bond_ks = 100;
+  scenarios::choose_membrane_counts(d, spheres);
+  return d;
+}
+
+TEST(Membrane, HexagonalLatticeTopology) {
+  ParticleStore ps;
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  const auto d = membrane_def(2000);
+  const auto m = scenarios::build_membrane(d, ps, bs, mf);
+  EXPECT_NEAR(double(ps.size()), 2000, 150);
+  EXPECT_EQ(ps.size(), m.around * m.rows);
+  // Neighbour spacing around and between rows within a few % of each other (near equilateral).
+  const double around = 2 * M_PI * d.radius / double(m.around), up = d.height / double(m.rows - 1);
+  EXPECT_NEAR(up / (around * std::sqrt(3.0) / 2.0), 1.0, 0.08);
+  std::vector<int> degree(ps.size(), 0);
+  for (std::size_t q = 0; q < bs.size(); ++q) { ++degree[bs.a[q]]; ++degree[bs.b[q]]; }
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const std::size_t row = (i - m.first) / m.around;
+    EXPECT_EQ(degree[i], row == 0 || row + 1 == m.rows ? 4 : 6) << i;
+    EXPECT_EQ(ps.group[i], 1u);
+  }
+  // Open cylinder (an annulus): V - E + F = 0, and every face points outwards.
+  EXPECT_EQ(std::int64_t(ps.size()) - std::int64_t(bs.size()) + std::int64_t(mf.size()), 0);
+  for (const auto& t : mf.vertex) {
+    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0;
+    EXPECT_GT(dot(cross(ps.pos[t[1]] - ps.pos[t[0]], ps.pos[t[2]] - ps.pos[t[0]]), Vec3{c.x, c.y, 0}), 0);
+  }
+}
+
+TEST(Membrane, VolumeOfACylinderAndABarrel) {
+  ParticleStore ps;
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  const auto d = membrane_def(4000);
+  const auto m = scenarios::build_membrane(d, ps, bs, mf);
+  // The lattice polyhedron is inscribed in the cylinder: error ~ (2 pi / n)^2 / 6.
+  const double chord = std::pow(2 * M_PI / double(m.around), 2) / 6;
+  const double cyl = M_PI * d.radius * d.radius * d.height;
+  EXPECT_NEAR(bonds::enclosed_volume(mf, ps) / cyl, 1.0, 1.5 * chord);
+  EXPECT_LT(bonds::enclosed_volume(mf, ps), cyl);
+  EXPECT_NEAR(bonds::total_face_area(mf, ps) / (2 * M_PI * d.radius * d.height), 1.0, 1.5 * chord);
+  // Barrel r(z) = R (1 + b sin(pi z / H)): V = pi R^2 H (1 + 4 b / pi + b^2 / 2).
+  const double b = 0.15;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const Vec3 x = ps.pos[i];
+    const double s = 1 + b * std::sin(M_PI * x.z / d.height);
+    ps.pos[i] = {x.x * s, x.y * s, x.z};
+  }
+  const double barrel = cyl * (1 + 4 * b / M_PI + b * b / 2);
+  // Rows are discrete in z too: allow the chord error plus that of the row spacing.
+  const double rows = std::pow(M_PI / double(m.rows - 1), 2) / 12;
+  EXPECT_NEAR(bonds::enclosed_volume(mf, ps) / barrel, 1.0, 1.5 * (chord + rows));
+}
+
+TEST(Membrane, PressureResultantIsPressureTimesProjectedArea) {
+  ParticleStore ps;
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  const auto d = membrane_def(3000);
+  scenarios::build_membrane(d, ps, bs, mf);
+  mf.pressure = 1e5;
+  bonds::evaluate_pressure(mf, ps);
+  // Sum of inward radial components = p x lateral area; the net force vanishes (the open ends
+  // aside: their caps carry no pressure, so the axial parts cancel by symmetry).
+  double radial = 0;
+  Vec3 net;
+  for (std::size_t f = 0; f < mf.size(); ++f) {
+    const auto& t = mf.vertex[f];
+    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0;
+    radial -= 3 * dot(mf.force[f], normalized(Vec3{c.x, c.y, 0}));
+    net += 3 * mf.force[f];
+  }
+  EXPECT_NEAR(radial / (mf.pressure * bonds::total_face_area(mf, ps)), 1.0, 2e-3);
+  EXPECT_LT(norm(net), 1e-9 * radial);
+}
+
+TEST(Bonds, PairOscillatesAtTheSpringFrequency) {
+  // Two equal spheres joined by a bond of stiffness k, stretched by 1 %: x(t) = cos(w t) with
+  // w = sqrt(2 k / m); the shear spring holds a transverse push the same way.
+  ParticleStore ps;
+  ps.add_sphere({0, 0, 0}, 1e-3, 1000, 0);
+  ps.add_sphere({2e-3, 0, 0}, 1e-3, 1000, 0);
+  bonds::BondStore bs;
+  bonds::MembraneFaces none;
+  bs.add(0, 1, 2e-3, 50, 50);
+  bs.finalize(2);
+  ps.pos[1].x = 2.02e-3;
+  const double m = ps.mass[0], w = std::sqrt(2 * 50 / m), dt = 2e-3 / w;
+  ps.force.assign(2, Vec3{});
+  bonds::evaluate_bonds(bs, ps, 0);
+  bonds::add_forces(bs, none, ps);
+  const int steps = int(std::round(M_PI / w / dt));  // half a period: stretch -> compression
+  for (int s = 0; s < steps; ++s) {
+    for (int i = 0; i < 2; ++i) { ps.vel[i] += (0.5 * dt / m) * ps.force[i]; ps.pos[i] += dt * ps.vel[i]; }
+    ps.force.assign(2, Vec3{});
+    bonds::evaluate_bonds(bs, ps, dt);
+    bonds::add_forces(bs, none, ps);
+    for (int i = 0; i < 2; ++i) ps.vel[i] += (0.5 * dt / m) * ps.force[i];
+  }
+  const double stretch = ps.pos[1].x - ps.pos[0].x - 2e-3;
+  EXPECT_NEAR(stretch / -0.02e-3, std::cos(w * steps * dt) / std::cos(M_PI), 2e-3);
+  // A strength breaks it for good.
+  bonds::BondStore weak;
+  weak.add(0, 1, 2e-3, 50, 50, /*tensile=*/1e-4);
+  weak.finalize(2);
+  ps.pos[0] = {0, 0, 0};
+  ps.pos[1] = {2.01e-3, 0, 0};  // 50 N/m x 10 um = 5e-4 N > 1e-4 N
+  bonds::evaluate_bonds(weak, ps, dt);
+  EXPECT_EQ(weak.broken[0], 1);
+  EXPECT_EQ(norm(weak.force[0]), 0.0);
+}
+
+TEST(Membrane, PressedOntoARigidCoreNothingEscapes) {
+  // Membrane (end rows fixed) around an empty rigid core 0.1 mm inside its spheres; a cell
+  // pressure of 100 kPa presses it on: the core's radial reaction balances p x area (within
+  // the hoop compression of the bonds), every sphere stays outside the core, and the faces
+  // stay outward.
+  const double R = 5e-3, r = 0.25e-3, core = R - r - 1e-4;
+  auto sc = scenario(R"([simulation]
+steps = 1
+dt = 1e-7
+gravity = [0, 0, 0]
+local_damping = 0.7
+[contact]
+normal = "linear"
+damping = "none"
+tangential = "none"
+[[material]]
+name = "skin"
+density = 1000
+normal_stiffness = 3e4
+[[wall]]
+name = "core"
+type = "cylinder"
+point = [0, 0, -0.002]
+radius = )" + std::to_string(core) + R"(
+length = 0.014
+inside = false
+material = "skin"
+[[particle]]
+material = "skin"
+radius = 1e-4
+position = [0, 0, -0.004]
+fixed = true
+)");
+  World& w = sc.world;
+  // Bonds of 100 N/m (the LS-DEM study's): stiff against the in-plane drive of the pressure
+  // (~p x spacing = 40 N/m), soft enough that the hoop compression carries < 1 % of it.
+  const auto d = membrane_def(2000);
+  const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
+  for (std::uint32_t i : m.bottom) w.particles.fixed[i] = kFixAll;
+  for (std::uint32_t i : m.top) w.particles.fixed[i] = kFixAll;
+  w.membrane.pressure = 1e5;
+  prepare(w);
+  for (int s = 0; s < 20000; ++s) step(w);
+  // Radial reaction of the core against the pressure on the spheres' faces, over the middle
+  // half of the height (near the fixed end rows the bonds carry part of the pressure).
+  auto middle = [&](std::size_t i) {
+    const double z = w.particles.pos[i].z;
+    return z > 0.25 * d.height && z < 0.75 * d.height;
+  };
+  double reaction = 0;
+  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q) {
+    const std::uint32_t i = w.wall_contacts.particle[q];
+    const Vec3 x = w.particles.pos[i];
+    if (middle(i)) reaction += dot(w.wall_contacts.force[q], normalized(Vec3{x.x, x.y, 0}));
+  }
+  double pressed = 0, vmax = 0;
+  for (std::size_t i = m.first; i < w.particles.size(); ++i) {
+    const Vec3 x = w.particles.pos[i];
+    EXPECT_GT(std::hypot(x.x, x.y), core) << "sphere " << i << " inside the core";
+    vmax = std::max(vmax, norm(w.particles.vel[i]));
+    if (!middle(i)) continue;
+    for (std::uint32_t e = w.membrane.start[i]; e < w.membrane.start[i + 1]; ++e)
+      pressed -= dot(w.membrane.force[w.membrane.faces_of[e]], normalized(Vec3{x.x, x.y, 0}));
+  }
+  EXPECT_LT(vmax, 1e-3) << "at rest";
+  EXPECT_GT(pressed, 0.0);
+  EXPECT_NEAR(reaction / pressed, 1.0, 0.01);
+  for (const auto& t : w.membrane.vertex) {
+    const Vec3 c = (w.particles.pos[t[0]] + w.particles.pos[t[1]] + w.particles.pos[t[2]]) / 3.0;
+    const Vec3 n = cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]]);
+    EXPECT_GT(dot(n, Vec3{c.x, c.y, 0}), 0);
+  }
+}
+
+TEST(Membrane, InflatedToLargeStrainKeepsItsLattice) {
+  // End rows fixed, an inner overpressure (cell pressure -15 kPa) inflates the membrane into a
+  // barrel with over 15 % hoop strain at mid-height: every face stays outward and non-degenerate,
+  // the enclosed volume grows, and the shape stays axisymmetric.
+  auto sc = scenario(R"([simulation]
+steps = 1
+dt = 2e-6
+gravity = [0, 0, 0]
+local_damping = 0.7
+[[material]]
+name = "skin"
+density = 1000
+youngs_modulus = 1e6
+[[particle]]
+material = "skin"
+radius = 1e-4
+position = [0, 0, -0.004]
+fixed = true
+)");
+  World& w = sc.world;
+  const auto d = membrane_def(1500);
+  const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
+  for (std::uint32_t i : m.bottom) w.particles.fixed[i] = kFixAll;
+  for (std::uint32_t i : m.top) w.particles.fixed[i] = kFixAll;
+  w.domain_lo = {-0.02, -0.02, -0.02};
+  w.domain_hi = {0.02, 0.02, 0.03};
+  const double v0 = bonds::enclosed_volume(w.membrane, w.particles);
+  std::vector<double> area0;
+  for (const auto& t : w.membrane.vertex)
+    area0.push_back(norm(cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]])));
+  w.membrane.pressure = -15e3;
+  prepare(w);
+  for (int s = 0; s < 20000; ++s) step(w);
+  double r_mid_min = 1e9, r_mid_max = 0;
+  for (std::size_t i = m.first; i < w.particles.size(); ++i) {
+    const Vec3 x = w.particles.pos[i];
+    if (std::fabs(x.z - 0.5 * d.height) < 0.6 * d.height / double(m.rows - 1)) {
+      r_mid_min = std::min(r_mid_min, std::hypot(x.x, x.y));
+      r_mid_max = std::max(r_mid_max, std::hypot(x.x, x.y));
+    }
+  }
+  EXPECT_GT(r_mid_min / d.radius, 1.15) << "inflated";
+  EXPECT_LT((r_mid_max - r_mid_min) / r_mid_min, 0.01) << "axisymmetric";
+  EXPECT_GT(bonds::enclosed_volume(w.membrane, w.particles), 1.2 * v0);
+  for (std::size_t f = 0; f < w.membrane.size(); ++f) {
+    const auto& t = w.membrane.vertex[f];
+    const Vec3 c = (w.particles.pos[t[0]] + w.particles.pos[t[1]] + w.particles.pos[t[2]]) / 3.0;
+    const Vec3 n = cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]]);
+    EXPECT_GT(dot(n, Vec3{c.x, c.y, 0}), 0) << "face " << f;
+    EXPECT_GT(norm(n), 0.5 * area0[f]) << "face " << f;
+  }
+}
+
+}  // namespace
+}  // namespace grainlab::test
