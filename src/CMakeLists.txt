@@ -34,7 +34,8 @@ target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp)
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds)
 
-add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp)
+add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
+            scenarios/triaxial.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim)
 
 add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)

@@ -22,6 +22,7 @@ struct Wall {
   double radius = 0;          // cylinder [m]
   double length = 0;          // cylinder extent from `point` along the axis [m]
   bool inside = true;         // cylinder: particles are inside it
+  bool active = true;         // switched off (e.g. a mould once the membrane holds the specimen): no contacts
   std::uint32_t material = 0;
   Vec3 velocity;              // prescribed translation [m/s]
   Vec3 angular_velocity;      // prescribed rotation about `point` [rad/s]

@@ -164,6 +164,7 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
       std::sort(cand.begin(), cand.end());
       for (std::uint32_t j : cand) { pa.push_back(i); pb.push_back(j); }
       for (std::size_t w = 0; w < nw; ++w) {
+        if (!walls[w].active) continue;
         const WallGap g = wall_gap(walls[w], xi, ri);
         bool near = g.gap < skin;
         if (near && walls[w].kind == WallKind::Cylinder) {

@@ -15,11 +15,12 @@ namespace grainlab {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
-// 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column
+// 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall switch
 constexpr std::uint32_t kVersion = 5;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
+  double active;  // 1 or 0 (a double: no padding bytes in the file)
 };
 
 }  // namespace
@@ -67,7 +68,8 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.vec(p.group);
   wr.pod(std::uint64_t(c.walls.size()));
   for (const Wall& w : c.walls)
-    wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque});
+    wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque,
+                     w.active ? 1.0 : 0.0});
   wr.vec(c.pair_history);
   wr.vec(c.wall_history);
   wr.pod(c.templates_hash);
@@ -102,7 +104,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   for (Wall& w : c.walls) {
     const auto s = rd.pod<WallState>();
     w.point = s.point; w.normal = s.normal; w.velocity = s.velocity; w.angular_velocity = s.angular_velocity;
-    w.displacement = s.displacement; w.force = s.force; w.torque = s.torque;
+    w.displacement = s.displacement; w.force = s.force; w.torque = s.torque; w.active = s.active != 0.0;
   }
   rd.vec(c.pair_history);
   rd.vec(c.wall_history);
@@ -128,7 +130,7 @@ void restore(World& w, const Checkpoint& c) {
     Wall& d = w.walls[i];
     const Wall& s = c.walls[i];
     d.point = s.point; d.normal = s.normal; d.velocity = s.velocity; d.angular_velocity = s.angular_velocity;
-    d.displacement = s.displacement; d.force = s.force; d.torque = s.torque;
+    d.displacement = s.displacement; d.force = s.force; d.torque = s.torque; d.active = s.active;
   }
   w.step = c.step;
   w.time = c.time;

@@ -1,0 +1,184 @@
+#include "scenarios/triaxial.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace grainlab::scenarios {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint64_t kSettledSteps = 200;  // isotropic stage: steps in a row within tolerance
+
+// Compressive force the particles exert on a platen, and the stiffness of its contacts (sum of
+// secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness).
+struct PlatenLoad {
+  double force = 0;      // [N]
+  double stiffness = 0;  // [N/m]
+};
+PlatenLoad platen_load(const World& w, std::uint32_t wall) {
+  PlatenLoad l;
+  const Wall& p = w.walls[wall];
+  l.force = -dot(p.force, p.normal);
+  const WallContacts& c = w.wall_contacts;
+  for (std::size_t q = 0; q < c.size(); ++q)
+    if (c.wall[q] == wall && c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+  return l;
+}
+
+}  // namespace
+
+const char* stage_name(TriaxialStage s) {
+  switch (s) {
+    case TriaxialStage::Compaction: return "compaction";
+    case TriaxialStage::Isotropic: return "isotropic";
+    case TriaxialStage::Shear: return "shear";
+    case TriaxialStage::Done: return "done";
+  }
+  return "?";
+}
+
+TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
+  const std::size_t nw = w.walls.size();
+  if (def.bottom_platen >= nw || def.top_platen >= nw || def.mould >= nw)
+    throw InputError("triaxial: platen or mould wall index out of range");
+  const Wall& bottom = w.walls[def.bottom_platen];
+  const Wall& top = w.walls[def.top_platen];
+  const Wall& mould = w.walls[def.mould];
+  if (bottom.kind != WallKind::Plane || top.kind != WallKind::Plane || std::fabs(bottom.normal.z - 1) > 1e-9 ||
+      std::fabs(top.normal.z + 1) > 1e-9)
+    throw InputError("triaxial: the platens must be planes with normals +z (bottom) and -z (top)");
+  if (mould.kind != WallKind::Cylinder || !mould.inside || std::fabs(std::fabs(mould.normal.z) - 1) > 1e-9)
+    throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
+  if (!(def.membrane_sphere_radius > 0)) throw InputError("triaxial: membrane sphere radius must be > 0");
+  TriaxialState st;
+  st.stage = TriaxialStage::Compaction;
+  st.height0 = dot(top.point - bottom.point, bottom.normal);
+  return st;
+}
+
+void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
+  const Wall& bottom = w.walls[def.bottom_platen];
+  const Wall& top = w.walls[def.top_platen];
+  Wall& mould = w.walls[def.mould];
+  const double rm = def.membrane_sphere_radius;
+  MembraneDef md;
+  md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
+  md.radius = mould.radius + rm;
+  md.height = top.point.z - bottom.point.z - 2 * rm;
+  if (!(md.height > 4 * rm)) throw InputError("triaxial: the platens are too close for a membrane");
+  md.sphere_radius = rm;
+  md.density = def.membrane_density;
+  md.material = def.membrane_material;
+  std::uint32_t group = 0;
+  for (std::uint32_t g : w.particles.group) group = std::max(group, g);
+  md.group = group + 1;
+  md.bond_kn = def.bond_kn;
+  md.bond_ks = def.bond_ks;
+  choose_membrane_counts(md, def.membrane_spheres);
+  st.membrane = build_membrane(md, w.particles, w.bonds, w.membrane);
+  // End rows ride on their platens: their height follows the platen (prescribed vertical
+  // velocity); they stay free to move radially, so that the cell pressure on the end rows
+  // reaches the specimen instead of being held by fixed rings.
+  for (std::uint32_t i : st.membrane.bottom) w.particles.fixed[i] = kFixZ | kFixRotation;
+  for (std::uint32_t i : st.membrane.top) w.particles.fixed[i] = kFixZ | kFixRotation;
+  w.membrane.pressure = def.cell_pressure;
+  mould.active = false;
+  w.particles.update_derived();
+  w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts);  // history carried by key
+  st.stage = TriaxialStage::Isotropic;
+  st.settled_checks = 0;
+  const TriaxialMeasures m = measure_triaxial(w, def, st);
+  st.height0 = m.height;
+  st.volume0 = m.volume;
+}
+
+void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
+  Wall& top = w.walls[def.top_platen];
+  Wall& bottom = w.walls[def.bottom_platen];
+  bottom.velocity = {};
+  const double p = def.cell_pressure;
+  double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
+  auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
+    const PlatenLoad load = platen_load(w, def.top_platen);
+    const double target = p * area;
+    return load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt) : def.max_platen_speed;
+  };
+  if (st.stage == TriaxialStage::Compaction) {
+    const Wall& mould = w.walls[def.mould];
+    const double area = kPi * mould.radius * mould.radius;
+    speed = servo(area);
+    const bool settled = std::fabs(platen_load(w, def.top_platen).force / (p * area) - 1) < def.tolerance;
+    st.settled_checks = settled ? st.settled_checks + 1 : 0;
+    if (st.settled_checks >= kSettledSteps) build_triaxial_membrane(w, def, st);  // -> isotropic
+  }
+  if (st.stage == TriaxialStage::Compaction) {
+    top.velocity = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed) * top.normal;
+    return;
+  }
+  const TriaxialMeasures m = measure_triaxial(w, def, st);
+  if (st.stage == TriaxialStage::Isotropic) {
+    speed = servo(m.volume / m.height);  // p x the current cross-section
+    const bool settled = std::fabs(m.sigma_axial / p - 1) < def.tolerance && std::fabs(m.sigma_radial / p - 1) < def.tolerance;
+    st.settled_checks = settled ? st.settled_checks + 1 : 0;
+    if (st.settled_checks == 1) st.window_volume = m.volume;
+    if (st.settled_checks >= kSettledSteps && std::fabs(m.volume / st.window_volume - 1) >= def.creep_tolerance)
+      st.settled_checks = 0;  // still creeping: start the window again
+    if (st.settled_checks >= kSettledSteps) {
+      st.stage = TriaxialStage::Shear;
+      st.height0 = m.height;
+      st.volume0 = m.volume;
+    }
+  }
+  if (st.stage == TriaxialStage::Shear) {
+    speed = def.strain_rate * st.height0;
+    if (m.axial_strain >= def.target_axial_strain) st.stage = TriaxialStage::Done;
+  }
+  if (st.stage == TriaxialStage::Done) speed = 0;
+  speed = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed);
+  top.velocity = speed * top.normal;
+  for (std::uint32_t i : st.membrane.top) w.particles.vel[i].z = top.velocity.z;
+  for (std::uint32_t i : st.membrane.bottom) w.particles.vel[i].z = bottom.velocity.z;
+  w.membrane.pressure = p;
+}
+
+TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st) {
+  TriaxialMeasures m;
+  const Wall& top = w.walls[def.top_platen];
+  const Wall& bottom = w.walls[def.bottom_platen];
+  m.height = dot(top.point - bottom.point, bottom.normal);
+  // The membrane's centre surface spans its end rows; its mean cross-section, moved in by the
+  // sphere radius, is the specimen's: V = (sqrt(A_c) - sqrt(pi) r_m)^2 H.
+  const ParticleStore& ps = w.particles;
+  const double rm = def.membrane_sphere_radius;
+  const double hc = ps.pos[st.membrane.top.front()].z - ps.pos[st.membrane.bottom.front()].z;
+  const double ac = bonds::enclosed_volume(w.membrane, ps) / hc;
+  const double r_in = std::sqrt(ac / kPi) - rm;
+  const double area = kPi * r_in * r_in;
+  m.volume = area * m.height;
+  m.sigma_axial = -dot(top.force, top.normal) / area;
+  // Radial stress: the grains' radial push on the membrane spheres over the lateral area.
+  const std::uint32_t g = ps.group[st.membrane.first];
+  double radial = 0;
+  const PairContacts& c = w.contacts;
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    if (c.overlap[q] <= 0) continue;
+    const bool a_in = ps.group[c.a[q]] == g, b_in = ps.group[c.b[q]] == g;
+    if (a_in == b_in) continue;
+    const std::uint32_t mi = a_in ? c.a[q] : c.b[q];
+    const Vec3 f_on_membrane = a_in ? c.force[q] : -1.0 * c.force[q];
+    const Vec3 x = ps.pos[mi] - w.walls[def.mould].point;  // from the axis
+    radial += dot(f_on_membrane, normalized(Vec3{x.x, x.y, 0}));
+  }
+  m.sigma_radial = radial / (2 * kPi * r_in * m.height);
+  if (st.height0 > 0) m.axial_strain = (st.height0 - m.height) / st.height0;
+  if (st.volume0 > 0) m.volumetric_strain = (st.volume0 - m.volume) / st.volume0;
+  m.q = m.sigma_axial - m.sigma_radial;
+  m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
+  m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
+  return m;
+}
+
+}  // namespace grainlab::scenarios

@@ -1,0 +1,71 @@
+// Triaxial test control (issue 4, in progress): a specimen between two plane platens, held
+// first by a rigid cylindrical mould, then confined by a bonded-sphere membrane built around
+// it (the PFC3D study's method (a)) that carries the cell pressure. Stages:
+//   compaction - in the mould, top platen servo-controlled to sigma_axial = p; ends when the
+//               axial stress has been within `tolerance` of p for a while; then the membrane
+//               is built at the mould and the mould switched off;
+//   isotropic - top platen servo-controlled to sigma_axial = p, membrane at p; ends when the
+//               measured axial and radial stresses have stayed within `tolerance` of p for
+//               200 steps while the volume changed by less than `creep_tolerance`;
+//   shear     - top platen driven down at the axial strain rate, membrane at p, to the target
+//               axial strain (drained, constant cell pressure).
+// Strains and stresses are positive in compression; a dilating specimen has a negative
+// volumetric strain.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "scenarios/membrane.hpp"
+#include "sim/world.hpp"
+
+namespace grainlab::scenarios {
+
+struct TriaxialDef {
+  std::uint32_t bottom_platen = 0, top_platen = 1;  // plane walls, normals towards the specimen
+  std::uint32_t mould = 2;                          // cylinder wall, switched off when the membrane is built
+  double cell_pressure = 1e5;                       // [Pa]
+  double strain_rate = 0.01;                        // shear stage [1/s]
+  double target_axial_strain = 0.1;                 // end of the shear stage [-]
+  double tolerance = 0.02;                          // isotropic stage: |sigma / p - 1| [-]
+  double creep_tolerance = 1e-4;                    // ... and |volume change| / volume over the window [-]
+  double servo_factor = 0.2;                        // platen step as a share of the force error / wall stiffness
+  double max_platen_speed = 0.1;                    // [m/s]
+  // Membrane: spheres of this radius touching the mould from outside, `spheres` of them.
+  std::size_t membrane_spheres = 2000;
+  double membrane_sphere_radius = 0;                // [m]
+  double membrane_density = 1000;                   // [kg/m^3]
+  std::uint32_t membrane_material = 0;
+  double bond_kn = 100, bond_ks = 100;              // [N/m]
+};
+
+enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
+const char* stage_name(TriaxialStage s);
+
+struct TriaxialState {
+  TriaxialStage stage = TriaxialStage::Compaction;
+  Membrane membrane;
+  double height0 = 0, volume0 = 0;  // at the start of the shear stage (strain references) [m], [m^3]
+  std::uint64_t settled_checks = 0; // consecutive steps within tolerance (isotropic stage)
+  double window_volume = 0;         // volume when those steps began [m^3]
+};
+
+// What history.csv reports, from the current state.
+struct TriaxialMeasures {
+  double height = 0;             // platen gap [m]
+  double volume = 0;             // specimen volume inside the membrane [m^3]
+  double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
+  double sigma_axial = 0, sigma_radial = 0;         // [Pa], compression positive
+  double q = 0, p = 0, stress_ratio = 0;
+};
+
+// Checks the walls and starts the compaction stage.
+TriaxialState start_triaxial(const World& w, const TriaxialDef& def);
+// Builds the membrane around the specimen (at the mould, from platen to platen), switches
+// the mould off and starts the isotropic stage (called by control_triaxial after compaction).
+void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st);
+// Before each step: the stage's platen velocity (servo or strain rate), the membrane's end
+// rows moving with their platens, the cell pressure; stage changes.
+void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st);
+TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st);
+
+}  // namespace grainlab::scenarios

@@ -1,0 +1,120 @@
+// Triaxial control (method (a)): compaction in a rigid mould, then a bonded membrane built
+// around the specimen; the hydrostatic stage reaches the cell pressure in the measured axial
+// and radial stresses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "scenarios/triaxial.hpp"
+
+namespace grainlab::test {
+namespace {
+
+// 500 spheres (r 0.45-0.55 mm) poured loosely into a mould of radius 4 mm between platens.
+const char* kSpecimen = R"([simulation]
+steps = 1
+dt = 1e-5
+gravity = [0, 0, 0]
+local_damping = 0.7
+seed = 3
+[contact]
+normal = "linear"
+damping = "none"
+tangential = "linear"
+[[material]]
+name = "grain"
+density = 2650
+normal_stiffness = 1e3
+friction = 0.3
+[[material]]
+name = "skin"
+density = 5000
+normal_stiffness = 1e3
+friction = 0.0
+[[material_pair]]
+materials = ["grain", "skin"]
+friction = 0.0
+[[wall]]
+name = "bottom"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 0, 1]
+material = "grain"
+[[wall]]
+name = "top"
+type = "plane"
+point = [0, 0, 0.02]
+normal = [0, 0, -1]
+material = "grain"
+[[wall]]
+name = "mould"
+type = "cylinder"
+point = [0, 0, -0.001]
+radius = 0.004
+length = 0.022
+material = "grain"
+[[generate]]
+count = 500
+material = "grain"
+radius_range = [4.5e-4, 5.5e-4]
+region = "cylinder"
+base_center = [0, 0, 0]
+cylinder_radius = 0.004
+height = 0.02
+)";
+
+TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  scenarios::TriaxialDef def;
+  def.bottom_platen = 0;
+  def.top_platen = 1;
+  def.mould = 2;
+  def.cell_pressure = 1e4;
+  def.membrane_spheres = 1200;
+  def.membrane_sphere_radius = 2.5e-4;
+  def.membrane_density = 5000;
+  def.membrane_material = 1;
+  // Bonds of 8 N/m: above the in-plane drive of the pressure (p x spacing = 3.7 N/m), so the
+  // membrane is stable, with about the LS-DEM study's ratio (100 N/m at 100 kPa, 0.39 mm).
+  def.bond_kn = def.bond_ks = 8;
+  def.max_platen_speed = 0.2;
+  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  prepare(w);
+  std::uint64_t compaction_end = 0;
+  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+    if (!compaction_end && st.stage == scenarios::TriaxialStage::Isotropic) compaction_end = w.step;
+  }
+  ASSERT_GT(compaction_end, 0u) << "compaction never settled";
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m = scenarios::measure_triaxial(w, def, st);
+  std::printf("compaction until step %llu, isotropic until %llu: sigma_a %.4g, sigma_r %.4g, membrane %zu spheres\n",
+              static_cast<unsigned long long>(compaction_end), static_cast<unsigned long long>(w.step), m.sigma_axial,
+              m.sigma_radial, st.membrane.around * st.membrane.rows);
+  EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_NEAR(m.sigma_radial / def.cell_pressure, 1.0, 0.02);
+  // The specimen is dense and held: no grain outside the membrane or the platens.
+  for (std::size_t i = 0; i < 500; ++i) {
+    const Vec3 x = w.particles.pos[i];
+    EXPECT_LT(std::hypot(x.x, x.y), 0.004 + 1e-3) << i;
+    EXPECT_GT(x.z, 0.0);
+    EXPECT_LT(x.z, w.walls[1].point.z);
+  }
+  EXPECT_FALSE(w.walls[2].active) << "the mould is off";
+  // Held for 3,000 more steps (platen at rest), the state stays within the tolerance.
+  def.strain_rate = 0;
+  for (int s = 0; s < 3000; ++s) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+  }
+  const auto later = scenarios::measure_triaxial(w, def, st);
+  EXPECT_NEAR(later.sigma_axial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_NEAR(later.sigma_radial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
+}
+
+}  // namespace
+}  // namespace grainlab::test
