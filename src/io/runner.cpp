@@ -1,5 +1,7 @@
 #include "io/runner.hpp"
 
+#include <optional>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,21 +34,55 @@ namespace {
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
-std::string history_header(const World& w) {
+// The triaxial columns (docs/outputs.md): names fixed by issue 4.
+constexpr const char* kTriaxialColumns =
+    ",stage,axial_strain,volumetric_strain,sigma_axial,sigma_radial,q,p,stress_ratio,platen_tilt,platen_lateral_x,"
+    "platen_lateral_y,inertial_number";
+
+std::string history_header(const World& w, bool triaxial) {
   std::string units = "# units: step [-], time [s], energies [J], n_contacts [-], max_overlap [m]";
   std::string h = "step,time,kinetic_energy,rotational_energy,potential_energy,n_contacts,max_overlap";
   if (!w.walls.empty()) units += ", wall forces <name>_fx.. [N], wall torques about the wall point <name>_tx.. [N m]";
   for (const Wall& wall : w.walls)
     for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) h += "," + wall.name + "_" + c;
+  if (triaxial) {
+    units += "; triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
+             "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
+             "inertial_number [-]";
+    h += kTriaxialColumns;
+  }
   return units + "\n" + h + "\n";
 }
 
-std::string history_row(const World& w, const Diagnostics& d) {
+struct TriaxialRow {
+  const scenarios::TriaxialDef* def;
+  const scenarios::TriaxialState* state;
+  Vec3 top_start;  // top platen point when the run started [m]
+};
+
+std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow* tri) {
   std::string r = fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}", w.step, w.time, d.kinetic_energy,
                               d.rotational_energy, d.potential_energy, d.n_contacts, d.max_overlap);
   for (const Wall& wall : w.walls)
     r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", wall.force.x, wall.force.y, wall.force.z,
                      wall.torque.x, wall.torque.y, wall.torque.z);
+  if (tri) {
+    const scenarios::TriaxialState& st = *tri->state;
+    const Wall& top = w.walls[tri->def->top_platen];
+    // Tilt: the angle of the top platen's normal from the vertical; lateral: the horizontal
+    // travel of its point since the start.
+    const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
+    const Vec3 lateral = top.point - tri->top_start;
+    if (st.stage == scenarios::TriaxialStage::Compaction) {
+      r += fmt::format(",{},,,,,,,,{:.17g},{:.17g},{:.17g},", scenarios::stage_name(st.stage), tilt, lateral.x, lateral.y);
+    } else {
+      const scenarios::TriaxialMeasures m = scenarios::measure_triaxial(w, *tri->def, st);
+      r += fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+                       scenarios::stage_name(st.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial,
+                       m.sigma_radial, m.q, m.p, m.stress_ratio, tilt, lateral.x, lateral.y,
+                       scenarios::inertial_number(w, *tri->def, st, m.p));
+    }
+  }
   return r + "\n";
 }
 
@@ -121,7 +157,17 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     prepare(w);
   }
   const std::uint64_t end_step = sc.total_steps;
-  const std::string header = history_header(w);
+  // A triaxial test: its controller runs before every step.
+  std::optional<scenarios::TriaxialState> tri;
+  if (sc.triaxial) {
+    if (opt.restart && !opt.restart->controller.empty())
+      tri = scenarios::load_triaxial(opt.restart->controller, "checkpoint (triaxial state)");
+    else
+      tri = scenarios::start_triaxial(w, *sc.triaxial);
+  }
+  const TriaxialRow tri_row{sc.triaxial ? &*sc.triaxial : nullptr, tri ? &*tri : nullptr,
+                            sc.triaxial ? w.walls[sc.triaxial->top_platen].point : Vec3{}};
+  const std::string header = history_header(w, tri.has_value());
   const std::string history_path = (out / "history.csv").string();
   if (opt.restart && fs::exists(history_path)) truncate_history(history_path, start_step, header);
   else { std::ofstream(history_path, std::ios::trunc) << header; }
@@ -196,7 +242,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   }
   auto checkpoint = [&]() {
     const std::string p = (out / "checkpoints" / fmt::format("step_{:012}.ckpt", w.step)).string();
-    write_checkpoint(capture(w, sc.text, sc.name, templates_hash), p);
+    write_checkpoint(capture(w, sc.text, sc.name, templates_hash, tri ? scenarios::save_triaxial(*tri) : std::string()), p);
     kept_checkpoints.push_back(p);
     while (int(kept_checkpoints.size()) > sc.output.checkpoints_kept) {
       fs::remove(kept_checkpoints.front());
@@ -221,7 +267,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     }
   };
   auto record = [&](const Diagnostics& d) {
-    const std::string row = history_row(w, d);
+    const std::string row = history_row(w, d, tri ? &tri_row : nullptr);
     std::fputs(row.c_str(), history);
   };
 
@@ -242,11 +288,15 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       }
     }
     while (w.step < end_step) {
+      if (tri) scenarios::control_triaxial(w, *sc.triaxial, *tri);
       step(w);
       const std::uint64_t s = w.step;
-      const bool want_history = s % sc.output.history_every == 0 || s == end_step;
-      const bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || s == end_step);
-      const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || s == end_step;
+      // A finished triaxial test ends the run (its last state is recorded in full).
+      const bool done = tri && tri->stage == scenarios::TriaxialStage::Done;
+      const bool last = s == end_step || done;
+      const bool want_history = s % sc.output.history_every == 0 || last;
+      const bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || last);
+      const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
         const Diagnostics d = diagnose(w);
@@ -258,6 +308,11 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       if (stop) {
         res.status = RunStatus::Interrupted;
         res.message = fmt::format("interrupted at step {}; checkpoint written; continue with --restart", s);
+        break;
+      }
+      if (done) {
+        res.message = fmt::format("triaxial test done at step {} (axial strain {:.4g})", s,
+                                  scenarios::measure_triaxial(w, *sc.triaxial, *tri).axial_strain);
         break;
       }
       if (opt.progress) {

@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "contact/registry.hpp"
 #include "io/templates.hpp"
+#include "io/triaxial_table.hpp"
 #include "io/toml_reader.hpp"
 #include "scenarios/generate.hpp"
 #include "scenarios/spatial_order.hpp"
@@ -317,6 +318,17 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       }
       r.finish();
       w.walls.push_back(wall);
+    }
+  }
+
+  // [triaxial] (after walls and materials, which it names)
+  if (const toml::table* t = top.table("triaxial")) {
+    TableReader r(*t, "triaxial", name);
+    sc.triaxial = read_triaxial_table(r, w);
+    try {
+      (void)scenarios::start_triaxial(w, *sc.triaxial);
+    } catch (const InputError& e) {
+      r.fail("bottom_platen", e.what());
     }
   }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/triaxial.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/timestep.hpp"
 #include "sim/world.hpp"
@@ -32,6 +33,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   TimeStepReport time_step;
   bool dt_from_file = false;
+  std::optional<scenarios::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
 };
 
 // Parses, applies "key.path=value" overrides, validates and builds the world. With a

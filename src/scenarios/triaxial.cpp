@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 
 namespace grainlab::scenarios {
@@ -10,7 +11,6 @@ namespace grainlab::scenarios {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint64_t kSettledSteps = 200;  // isotropic stage: steps in a row within tolerance
 
 // Compressive force the particles exert on a platen, and the stiffness of its contacts (sum of
 // secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness).
@@ -112,7 +112,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     speed = servo(area);
     const bool settled = std::fabs(platen_load(w, def.top_platen).force / (p * area) - 1) < def.tolerance;
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
-    if (st.settled_checks >= kSettledSteps) build_triaxial_membrane(w, def, st);  // -> isotropic
+    if (st.settled_checks >= def.settle_steps) build_triaxial_membrane(w, def, st);  // -> isotropic
   }
   if (st.stage == TriaxialStage::Compaction) {
     top.velocity = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed) * top.normal;
@@ -124,9 +124,9 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     const bool settled = std::fabs(m.sigma_axial / p - 1) < def.tolerance && std::fabs(m.sigma_radial / p - 1) < def.tolerance;
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
     if (st.settled_checks == 1) st.window_volume = m.volume;
-    if (st.settled_checks >= kSettledSteps && std::fabs(m.volume / st.window_volume - 1) >= def.creep_tolerance)
+    if (st.settled_checks >= def.settle_steps && std::fabs(m.volume / st.window_volume - 1) >= def.creep_tolerance)
       st.settled_checks = 0;  // still creeping: start the window again
-    if (st.settled_checks >= kSettledSteps) {
+    if (st.settled_checks >= def.settle_steps) {
       st.stage = TriaxialStage::Shear;
       st.height0 = m.height;
       st.volume0 = m.volume;
@@ -179,6 +179,56 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
   m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
   m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
   return m;
+}
+
+std::string save_triaxial(const TriaxialState& st) {
+  BinaryWriter w;
+  w.pod(std::uint8_t(st.stage));
+  w.pod(st.membrane.first);
+  w.pod(std::uint64_t(st.membrane.around));
+  w.pod(std::uint64_t(st.membrane.rows));
+  w.vec(st.membrane.bottom);
+  w.vec(st.membrane.top);
+  w.pod(st.height0);
+  w.pod(st.volume0);
+  w.pod(st.settled_checks);
+  w.pod(st.window_volume);
+  return std::move(w.buf);
+}
+
+TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
+  BinaryReader r{bytes, 0, what};
+  TriaxialState st;
+  const auto stage = r.pod<std::uint8_t>();
+  if (stage > std::uint8_t(TriaxialStage::Done)) throw InputError(what + ": corrupt triaxial state (stage)");
+  st.stage = TriaxialStage(stage);
+  st.membrane.first = r.pod<std::uint32_t>();
+  st.membrane.around = r.pod<std::uint64_t>();
+  st.membrane.rows = r.pod<std::uint64_t>();
+  r.vec(st.membrane.bottom);
+  r.vec(st.membrane.top);
+  st.height0 = r.pod<double>();
+  st.volume0 = r.pod<double>();
+  st.settled_checks = r.pod<std::uint64_t>();
+  st.window_volume = r.pod<double>();
+  return st;
+}
+
+double inertial_number(const World& w, const TriaxialDef& def, const TriaxialState& st, double mean_stress) {
+  if (st.stage != TriaxialStage::Shear || !(mean_stress > 0)) return 0;
+  const ParticleStore& ps = w.particles;
+  double d = 0, rho = 0;
+  std::size_t n = 0;
+  const std::size_t grains = st.membrane.top.empty() ? ps.size() : st.membrane.first;
+  for (std::size_t i = 0; i < grains; ++i) {
+    if (ps.fixed[i] == kFixAll) continue;
+    const double r_eq = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    d += 2 * r_eq;
+    rho += ps.mass[i] / (4.0 / 3.0 * kPi * r_eq * r_eq * r_eq);
+    ++n;
+  }
+  if (n == 0) return 0;
+  return def.strain_rate * (d / double(n)) * std::sqrt((rho / double(n)) / mean_stress);
 }
 
 }  // namespace grainlab::scenarios

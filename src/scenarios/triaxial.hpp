@@ -14,6 +14,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "scenarios/membrane.hpp"
 #include "sim/world.hpp"
@@ -36,6 +37,7 @@ struct TriaxialDef {
   double membrane_density = 1000;                   // [kg/m^3]
   std::uint32_t membrane_material = 0;
   double bond_kn = 100, bond_ks = 100;              // [N/m]
+  std::uint64_t settle_steps = 200;                 // steps in a row a stage must stay settled
 };
 
 enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
@@ -67,5 +69,13 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
 // rows moving with their platens, the cell pressure; stage changes.
 void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st);
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st);
+
+// The state as bytes for checkpoints, and back (throws InputError naming `what` if corrupt).
+std::string save_triaxial(const TriaxialState& st);
+TriaxialState load_triaxial(const std::string& bytes, const std::string& what);
+
+// Inertial number I = (strain rate) d sqrt(rho / p) of the shear stage, with d the mean grain
+// diameter and rho their density (0 outside the shear stage).
+double inertial_number(const World& w, const TriaxialDef& def, const TriaxialState& st, double mean_stress);
 
 }  // namespace grainlab::scenarios

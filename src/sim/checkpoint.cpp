@@ -30,9 +30,12 @@ std::string templates_file(const std::string& checkpoint_dir) {
 }
 
 Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
-                   std::uint64_t templates_hash) {
+                   std::uint64_t templates_hash, const std::string& controller) {
   Checkpoint c;
   c.templates_hash = templates_hash;
+  c.controller = controller;
+  c.bonds = w.bonds;
+  c.membrane = w.membrane;
   c.scenario_text = scenario_text;
   c.scenario_name = scenario_name;
   c.step = w.step;
@@ -73,6 +76,12 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.vec(c.pair_history);
   wr.vec(c.wall_history);
   wr.pod(c.templates_hash);
+  const bonds::BondStore& b = c.bonds;
+  wr.vec(b.a); wr.vec(b.b); wr.vec(b.rest_length); wr.vec(b.kn); wr.vec(b.ks); wr.vec(b.tensile_strength);
+  wr.vec(b.shear_strength); wr.vec(b.shear); wr.vec(b.normal); wr.vec(b.broken); wr.vec(b.force);
+  wr.vec(c.membrane.vertex); wr.vec(c.membrane.force); wr.pod(c.membrane.pressure);
+  wr.vec(c.membrane.bottom_ring); wr.vec(c.membrane.top_ring);
+  wr.str(c.controller);
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -109,6 +118,22 @@ Checkpoint read_checkpoint(const std::string& path) {
   rd.vec(c.pair_history);
   rd.vec(c.wall_history);
   c.templates_hash = rd.pod<std::uint64_t>();
+  bonds::BondStore& b = c.bonds;
+  rd.vec(b.a); rd.vec(b.b); rd.vec(b.rest_length); rd.vec(b.kn); rd.vec(b.ks); rd.vec(b.tensile_strength);
+  rd.vec(b.shear_strength); rd.vec(b.shear); rd.vec(b.normal); rd.vec(b.broken); rd.vec(b.force);
+  for (auto sz : {b.b.size(), b.rest_length.size(), b.kn.size(), b.ks.size(), b.tensile_strength.size(),
+                  b.shear_strength.size(), b.shear.size(), b.normal.size(), b.broken.size(), b.force.size()})
+    if (sz != b.a.size()) throw InputError(path + ": checkpoint is corrupt (bond columns differ in length)");
+  rd.vec(c.membrane.vertex); rd.vec(c.membrane.force);
+  c.membrane.pressure = rd.pod<double>();
+  rd.vec(c.membrane.bottom_ring); rd.vec(c.membrane.top_ring);
+  if (c.membrane.force.size() != c.membrane.vertex.size())
+    throw InputError(path + ": checkpoint is corrupt (membrane columns differ in length)");
+  for (std::uint32_t i : b.a) if (i >= n) throw InputError(path + ": checkpoint is corrupt (bond to a missing particle)");
+  for (std::uint32_t i : b.b) if (i >= n) throw InputError(path + ": checkpoint is corrupt (bond to a missing particle)");
+  for (const auto& t : c.membrane.vertex)
+    for (std::uint32_t i : t) if (i >= n) throw InputError(path + ": checkpoint is corrupt (face of a missing particle)");
+  c.controller = rd.str();
   if (c.templates_hash != 0) {
     const std::string lib = templates_file(std::filesystem::path(path).parent_path().string());
     if (std::filesystem::exists(lib)) {
@@ -135,6 +160,11 @@ void restore(World& w, const Checkpoint& c) {
   w.step = c.step;
   w.time = c.time;
   w.dt = c.dt;
+  w.bonds = c.bonds;
+  w.bonds.finalize(w.particles.size());  // rebuilds the per-particle ranges (order is kept)
+  w.membrane = c.membrane;
+  w.membrane.finalize(w.particles.size());
+  w.membrane.force = c.membrane.force;
   // Rebuild lists, restore history; keep the saved forces (they are the ones of the last
   // step, which the first half kick needs, and recomputing them would advance the springs).
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);

@@ -26,6 +26,9 @@ struct Checkpoint {
   // Level-set templates: they are kept once per output folder, in checkpoints/templates.gllib
   // next to the checkpoints (a checkpoint stores only their hash), so that a restart neither
   // rebuilds them nor needs their source files (CT volumes, meshes).
+  bonds::BondStore bonds;                    // bonds and membrane faces with their state
+  bonds::MembraneFaces membrane;
+  std::string controller;                    // opaque state of a test controller (triaxial), written by io
   std::uint64_t templates_hash = 0;         // template_library_hash of the world's templates; 0: none
   std::vector<shapes::LevelSetShape> templates;  // filled by read_checkpoint from that file, if present
 };
@@ -34,7 +37,7 @@ struct Checkpoint {
 std::string templates_file(const std::string& checkpoint_dir);
 
 Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
-                   std::uint64_t templates_hash = 0);
+                   std::uint64_t templates_hash = 0, const std::string& controller = {});
 void write_checkpoint(const Checkpoint& c, const std::string& path);
 // Throws InputError naming the file if it is missing, truncated or corrupt. Reads the
 // templates file next to it when the checkpoint has templates and the file matches its hash.

@@ -1,0 +1,57 @@
+#include "io/triaxial_table.hpp"
+
+#include <string>
+
+namespace grainlab::io {
+
+namespace {
+
+std::uint32_t wall_named(TableReader& r, const World& w, const char* key, const char* def) {
+  const std::string name = r.string(key, std::string(def));
+  std::string names;
+  for (std::size_t i = 0; i < w.walls.size(); ++i) {
+    if (w.walls[i].name == name) return std::uint32_t(i);
+    names += (names.empty() ? "\"" : ", \"") + w.walls[i].name + "\"";
+  }
+  r.fail(key, "no [[wall]] named \"" + name + "\"; defined: " + (names.empty() ? "none" : names));
+}
+
+}  // namespace
+
+scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
+  scenarios::TriaxialDef d;
+  d.bottom_platen = wall_named(r, w, "bottom_platen", "bottom");
+  d.top_platen = wall_named(r, w, "top_platen", "top");
+  d.mould = wall_named(r, w, "mould", "mould");
+  d.cell_pressure = r.number("cell_pressure", std::nullopt, 1e-300, 1e12, "[Pa], > 0");
+  d.strain_rate = r.number("axial_strain_rate", 0.01, 0.0, 1e6, "[1/s], >= 0 (compression)");
+  d.target_axial_strain = r.number("target_axial_strain", 0.1, 0.0, 0.9, "[-], 0 to 0.9");
+  d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / cell_pressure - 1| that counts as reached");
+  d.creep_tolerance = r.number("creep_tolerance", 1e-4, 1e-9, 0.1, "[-]: relative volume change allowed over settle_steps");
+  d.settle_steps = std::uint64_t(r.integer("settle_steps", 200, 1, std::int64_t(1) << 40));
+  d.servo_factor = r.number("servo_factor", 0.2, 1e-6, 1.0, "share of (force error / platen contact stiffness) moved per step");
+  d.max_platen_speed = r.number("max_platen_speed", 0.1, 1e-300, 1e6, "[m/s], > 0");
+  const toml::table* mt = r.table("membrane");
+  if (!mt) r.fail("membrane", "missing [triaxial.membrane] (spheres, sphere_radius, material, ...)");
+  TableReader m(*mt, r.path() + ".membrane", r.file());
+  d.membrane_spheres = std::size_t(m.integer("spheres", 2000, 60, 10'000'000));
+  d.membrane_sphere_radius = m.number("sphere_radius", std::nullopt, 1e-300, 1e3, "[m], > 0");
+  d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
+  {
+    const std::string mat = m.string("material", std::nullopt);
+    bool found = false;
+    std::string names;
+    for (std::size_t i = 0; i < w.materials.size(); ++i) {
+      if (w.materials[i].name == mat) { d.membrane_material = std::uint32_t(i); found = true; }
+      names += (names.empty() ? "\"" : ", \"") + w.materials[i].name + "\"";
+    }
+    if (!found) m.fail("material", "unknown material \"" + mat + "\"; defined: " + names);
+  }
+  d.bond_kn = m.number("bond_normal_stiffness", 100, 0.0, 1e30, "[N/m]");
+  d.bond_ks = m.number("bond_shear_stiffness", d.bond_kn, 0.0, 1e30, "[N/m]");
+  m.finish();
+  r.finish();
+  return d;
+}
+
+}  // namespace grainlab::io
