@@ -285,5 +285,66 @@ material = "m"
         self.assertEqual(r.returncode, 2)
 
 
+EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples")
+
+
+class Triaxial(unittest.TestCase):
+    """The triaxial example: stress-ratio history the same bits on 1 and 2 threads, a restart
+    in the middle of shearing continues bitwise, and the columns of issue 4 are there."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="grainlab_triaxial_")
+        cls.scenario = os.path.join(EXAMPLES, "triaxial_spheres.toml")
+        cls.outs = {}
+        for t in (1, 2):
+            out = os.path.join(cls.tmp, "j%d" % t)
+            r = run("run", cls.scenario, "-o", out, "-q", "-j", str(t), "--set", "output.checkpoint_every=2000",
+                    "--set", "output.frame_every=0")
+            assert r.returncode == 0, r.stderr
+            cls.outs[t] = out
+
+    def test_columns_and_stages(self):
+        rows = read_csv(os.path.join(self.outs[1], "history.csv"))
+        for col in ("stage", "axial_strain", "volumetric_strain", "sigma_axial", "sigma_radial", "q", "p",
+                    "stress_ratio", "platen_tilt", "platen_lateral_x", "platen_lateral_y", "inertial_number"):
+            self.assertIn(col, rows[0])
+        stages = [r["stage"] for r in rows]
+        self.assertEqual(stages[0], "compaction")
+        for s in ("isotropic", "shear", "done"):
+            self.assertIn(s, stages)
+        last = rows[-1]
+        self.assertAlmostEqual(float(last["axial_strain"]), 0.1, delta=0.002)
+        # Quasi-static shearing of frictional spheres: the stress ratio rises well above 1,
+        # the cell pressure holds, the inertial number is below 1e-3.
+        shear = [r for r in rows if r["stage"] == "shear"]
+        self.assertGreater(max(float(r["stress_ratio"]) for r in shear), 1.8)
+        for r in shear:
+            self.assertAlmostEqual(float(r["sigma_radial"]) / 1e5, 1.0, delta=0.05)
+            self.assertLess(float(r["inertial_number"]), 1e-3)
+        info = read_json(os.path.join(self.outs[1], "run.json"))
+        self.assertEqual(info["status"], "completed")
+        self.assertIn("triaxial test done", info["message"])
+
+    def test_same_bits_on_any_thread_count(self):
+        with open(os.path.join(self.outs[1], "history.csv")) as a, open(os.path.join(self.outs[2], "history.csv")) as b:
+            self.assertEqual(a.read(), b.read())
+
+    def test_restart_during_shearing_is_bitwise(self):
+        rows = read_csv(os.path.join(self.outs[1], "history.csv"))
+        first_shear = next(int(r["step"]) for r in rows if r["stage"] == "shear")
+        ck = (first_shear // 2000 + 1) * 2000  # the first checkpoint inside the shear stage
+        out = os.path.join(self.tmp, "restarted")
+        r = run("run", "--restart", os.path.join(self.outs[1], "checkpoints", "step_%012d.ckpt" % ck), "-o", out,
+                "-q", "-j", "1")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        def data(folder):
+            with open(os.path.join(folder, "history.csv")) as f:
+                return [l for l in f if not l.startswith("#")]
+        a, b = data(self.outs[1]), data(out)
+        self.assertEqual(a[-1], b[-1])
+        self.assertEqual(a[-5:], b[-5:])
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
