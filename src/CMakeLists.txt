@@ -41,4 +41,5 @@ target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim)
 add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/triaxial_table.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
 target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})
 target_link_libraries(grainlab_io PUBLIC grainlab_scenarios grainlab_shapes grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}"
+                           PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -345,6 +346,13 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   }
   if (opt.progress && tty) std::fprintf(stderr, "\n");
   std::fclose(history);
+  // The summary plot of a triaxial run (matplotlib from Debian; a missing one costs a warning).
+  if (tri && tri->stage != scenarios::TriaxialStage::Compaction && tri->stage != scenarios::TriaxialStage::Isotropic) {
+    const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" +
+                            out.string() + "' > /dev/null 2>&1";
+    if (std::system(cmd.c_str()) != 0)
+      std::fprintf(stderr, "warning: no triaxial.png (needs /usr/bin/python3 with matplotlib: %s)\n", cmd.c_str());
+  }
   res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   res.steps_done = w.step - start_step;
   res.particle_steps_per_second = double(res.steps_done) * double(n) / std::max(res.wall_seconds, 1e-9);

@@ -325,6 +325,8 @@ class Triaxial(unittest.TestCase):
         info = read_json(os.path.join(self.outs[1], "run.json"))
         self.assertEqual(info["status"], "completed")
         self.assertIn("triaxial test done", info["message"])
+        with open(os.path.join(self.outs[1], "triaxial.png"), "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 
     def test_same_bits_on_any_thread_count(self):
         with open(os.path.join(self.outs[1], "history.csv")) as a, open(os.path.join(self.outs[2], "history.csv")) as b:
