@@ -81,59 +81,90 @@ std::string ordinal_path(const char* name, std::size_t i) { return std::string(n
 }  // namespace
 
 const char* default_scenario_text() {
-  return R"(# Built-in default: ~5,000 polydisperse glass-like spheres (r = 1 mm +/- 20 %) poured
-# into a cylinder of radius 15 mm and settled under gravity for 0.4 s.
-# The Young's modulus is lowered (50 MPa) so that the run takes a minute or two; the
-# contact law is Hertz-Mindlin with restitution 0.5 and friction 0.5.
+  return R"(# Built-in default (the main job): a drained triaxial compression test of ~4,000 spheres
+# (r 0.4-0.6 mm, linear springs, friction 0.5) with a bonded-sphere membrane. The specimen is
+# compacted densely in a rigid mould (frictionless while compacting), the membrane (~6,000
+# spheres of 0.25 mm, bonds 100 N/m) is built around it and the mould removed (method (a)),
+# the specimen is consolidated to 100 kPa and sheared at an axial strain rate of 5 /s
+# (inertial number ~7e-4) to 15 % axial strain. history.csv has the triaxial columns;
+# triaxial.png plots the stress ratio and volumetric strain.
 [simulation]
-duration = 0.4        # [s]
-gravity = [0, 0, -9.81]
+dt = 5e-6                 # [s]
+steps = 200000            # upper bound; the run ends when the test is done
+gravity = [0, 0, 0]
+local_damping = 0.3
 seed = 1
-local_damping = 0.0
 
 [output]
 history_every = 200
-frame_every = 4000
+frame_every = 5000
 checkpoint_every = 20000
 
 [contact]
-normal = "hertz"
-tangential = "mindlin"
+normal = "linear"
+tangential = "linear"
+damping = "none"
 
 [[material]]
-name = "glass"
-density = 2500
-youngs_modulus = 5e7
-poisson_ratio = 0.25
-restitution = 0.5
+name = "grain"
+density = 2650            # [kg/m^3]
+normal_stiffness = 1e4    # [N/m]
 friction = 0.5
 
+[[material]]
+name = "membrane"
+density = 5000            # [kg/m^3]
+normal_stiffness = 1e4    # [N/m]
+friction = 0.0
+
+[[material_pair]]
+materials = ["grain", "membrane"]
+friction = 0.0
+
 [[wall]]
-name = "floor"
+name = "bottom"
 type = "plane"
 point = [0, 0, 0]
 normal = [0, 0, 1]
-material = "glass"
+material = "grain"
 
 [[wall]]
-name = "cylinder"
+name = "top"
+type = "plane"
+point = [0, 0, 0.056]
+normal = [0, 0, -1]
+material = "grain"
+
+[[wall]]
+name = "mould"
 type = "cylinder"
-point = [0, 0, 0]
-axis = [0, 0, 1]
-radius = 0.015
-length = 0.2
-inside = true
-material = "glass"
+point = [0, 0, -0.001]
+radius = 0.0065
+length = 0.058
+material = "grain"
 
 [[generate]]
-count = 5000
-material = "glass"
-radius_range = [0.0008, 0.0012]
+count = 4000
+material = "grain"
+radius_range = [4e-4, 6e-4]
 region = "cylinder"
-base_center = [0, 0, 0.002]
-cylinder_radius = 0.0148
-height = 0.118
-velocity = [0, 0, -0.5]
+base_center = [0, 0, 0]
+cylinder_radius = 0.0065
+height = 0.056
+
+[triaxial]
+cell_pressure = 1e5          # [Pa]
+axial_strain_rate = 5.0      # [1/s]
+target_axial_strain = 0.15
+max_platen_speed = 0.5       # [m/s]
+compaction_friction = 0.0    # dense specimen
+
+[triaxial.membrane]
+spheres = 6000
+sphere_radius = 2.5e-4       # [m]
+density = 5000               # [kg/m^3]
+material = "membrane"
+bond_normal_stiffness = 100  # [N/m]
 )";
 }
 

@@ -45,7 +45,7 @@ Scenario load_scenario_file(const std::string& path, const std::vector<std::stri
 // which builds template libraries, e.g. from a CT volume, without a simulation around them.
 std::vector<shapes::LevelSetShape> load_templates_file(const std::string& path, const std::vector<std::string>& overrides);
 
-// The built-in default: ~5,000 polydisperse spheres poured into a cylinder and settled.
+// The built-in default (the main job): a triaxial test of ~4,000 spheres with a membrane.
 const char* default_scenario_text();
 
 }  // namespace grainlab::io

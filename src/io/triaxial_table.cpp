@@ -31,6 +31,9 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   d.settle_steps = std::uint64_t(r.integer("settle_steps", 200, 1, std::int64_t(1) << 40));
   d.servo_factor = r.number("servo_factor", 0.2, 1e-6, 1.0, "share of (force error / platen contact stiffness) moved per step");
   d.max_platen_speed = r.number("max_platen_speed", 0.1, 1e-300, 1e6, "[m/s], > 0");
+  if (r.has("compaction_friction"))
+    d.compaction_friction = r.number("compaction_friction", std::nullopt, 0.0, 1e3, ">= 0: grain friction while compacting");
+  r.known({"compaction_friction"});
   const toml::table* mt = r.table("membrane");
   if (!mt) r.fail("membrane", "missing [triaxial.membrane] (spheres, sphere_radius, material, ...)");
   TableReader m(*mt, r.path() + ".membrane", r.file());

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/binary_io.hpp"
+#include "contact/mixing.hpp"
 #include "core/error.hpp"
 
 namespace grainlab::scenarios {
@@ -59,7 +60,24 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
   return st;
 }
 
+namespace {
+// Compaction friction on every material but the membrane's, or the materials' own back.
+void set_compaction_friction(World& w, const TriaxialDef& def, TriaxialState& st, bool on) {
+  if (def.compaction_friction < 0 || on == !st.own_friction.empty()) return;
+  if (on) {
+    for (Material& m : w.materials) st.own_friction.push_back(m.friction);
+    for (std::size_t i = 0; i < w.materials.size(); ++i)
+      if (i != def.membrane_material) w.materials[i].friction = def.compaction_friction;
+  } else {
+    for (std::size_t i = 0; i < w.materials.size(); ++i) w.materials[i].friction = st.own_friction[i];
+    st.own_friction.clear();
+  }
+  w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+}
+}  // namespace
+
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
+  set_compaction_friction(w, def, st, false);
   const Wall& bottom = w.walls[def.bottom_platen];
   const Wall& top = w.walls[def.top_platen];
   Wall& mould = w.walls[def.mould];
@@ -107,6 +125,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     return load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt) : def.max_platen_speed;
   };
   if (st.stage == TriaxialStage::Compaction) {
+    set_compaction_friction(w, def, st, true);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);

@@ -38,6 +38,9 @@ struct TriaxialDef {
   std::uint32_t membrane_material = 0;
   double bond_kn = 100, bond_ks = 100;              // [N/m]
   std::uint64_t settle_steps = 200;                 // steps in a row a stage must stay settled
+  // Friction of the grains' materials during compaction (< 0: their own). A low value packs
+  // the specimen densely; the materials' friction is restored when the membrane is built.
+  double compaction_friction = -1;
 };
 
 enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
@@ -49,6 +52,9 @@ struct TriaxialState {
   double height0 = 0, volume0 = 0;  // at the start of the shear stage (strain references) [m], [m^3]
   std::uint64_t settled_checks = 0; // consecutive steps within tolerance (isotropic stage)
   double window_volume = 0;         // volume when those steps began [m^3]
+  // Not saved in checkpoints: the materials' own frictions while compaction_friction is in
+  // force (a restart rebuilds the world from the scenario and applies it again).
+  std::vector<double> own_friction;
 };
 
 // What history.csv reports, from the current state.

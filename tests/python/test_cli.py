@@ -82,15 +82,17 @@ class Cli(unittest.TestCase):
         assert r.returncode == 0, r.stderr
 
     def test_builtin_default_runs_threaded(self):
-        # The main job, shortened: 5,000 spheres, 2 threads (every loop runs threaded).
+        # The main job (a triaxial test of 4,000 spheres), sheared to 1 % only, 2 threads.
         out = os.path.join(self.tmp, "default")
-        r = run("run", "-o", out, "-j", "2", "-q", "--set", "simulation.duration=0.004")
+        r = run("run", "-o", out, "-j", "2", "-q", "--set", "triaxial.target_axial_strain=0.01")
         self.assertEqual(r.returncode, 0, r.stderr)
         info = read_json(os.path.join(out, "run.json"))
-        self.assertEqual(info["particles"], 5000)
+        self.assertEqual(info["particles"], 4000)
         self.assertEqual(info["status"], "completed")
         rows = read_csv(os.path.join(out, "history.csv"))
-        self.assertGreater(len(rows), 5)
+        self.assertEqual(rows[-1]["stage"], "done")
+        self.assertGreater(float(rows[-1]["stress_ratio"]), 1.5)
+        self.assertTrue(os.path.exists(os.path.join(out, "triaxial.png")))
 
     def test_level_set_grains_output(self):
         toml = """
