@@ -108,6 +108,13 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts);  // history carried by key
   st.stage = TriaxialStage::Isotropic;
   st.settled_checks = 0;
+  if (def.platen_rotation) {
+    const double arm = def.pivot_arm > 0 ? def.pivot_arm : mould.radius;
+    st.pivot.arm = arm;
+    st.pivot.axis = {0, 0, 1};
+    st.pivot.pivot = top.point - arm * top.normal;  // on the axis, above the face
+    st.pivot.inertia = def.platen_inertia > 0 ? def.platen_inertia : disk_inertia_about_face(mould.radius, arm, 7850);
+  }
   const TriaxialMeasures m = measure_triaxial(w, def, st);
   st.height0 = m.height;
   st.volume0 = m.volume;
@@ -157,8 +164,13 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   }
   if (st.stage == TriaxialStage::Done) speed = 0;
   speed = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed);
-  top.velocity = speed * top.normal;
-  for (std::uint32_t i : st.membrane.top) w.particles.vel[i].z = top.velocity.z;
+  if (def.platen_rotation) {
+    drive_pivoted_wall(st.pivot, top, -speed * st.pivot.axis, w.dt);
+  } else {
+    top.velocity = speed * top.normal;
+  }
+  // The top row rides on the platen: the vertical velocity of the platen's material there.
+  for (std::uint32_t i : st.membrane.top) w.particles.vel[i].z = wall_velocity_at(top, w.particles.pos[i]).z;
   for (std::uint32_t i : st.membrane.bottom) w.particles.vel[i].z = bottom.velocity.z;
   w.membrane.pressure = p;
 }
@@ -212,6 +224,7 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.volume0);
   w.pod(st.settled_checks);
   w.pod(st.window_volume);
+  w.pod(st.pivot);
   return std::move(w.buf);
 }
 
@@ -230,6 +243,7 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.volume0 = r.pod<double>();
   st.settled_checks = r.pod<std::uint64_t>();
   st.window_volume = r.pod<double>();
+  st.pivot = r.pod<PivotedWall>();
   return st;
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "boundaries/pivot.hpp"
 #include "scenarios/membrane.hpp"
 #include "sim/world.hpp"
 
@@ -41,6 +42,12 @@ struct TriaxialDef {
   // Friction of the grains' materials during compaction (< 0: their own). A low value packs
   // the specimen densely; the materials' friction is restored when the membrane is built.
   double compaction_friction = -1;
+  // From the isotropic stage on, the top platen may tilt freely about the ram tip, a pivot on
+  // the axis `pivot_arm` above its face (0: the mould radius), with this moment of inertia
+  // about the pivot (0: a steel disk of the mould's radius and the arm's thickness).
+  bool platen_rotation = false;
+  double pivot_arm = 0;       // [m]
+  double platen_inertia = 0;  // [kg m^2]
 };
 
 enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
@@ -55,6 +62,7 @@ struct TriaxialState {
   // Not saved in checkpoints: the materials' own frictions while compaction_friction is in
   // force (a restart rebuilds the world from the scenario and applies it again).
   std::vector<double> own_friction;
+  PivotedWall pivot;                // the top platen's ram tip (platen_rotation)
 };
 
 // What history.csv reports, from the current state.
