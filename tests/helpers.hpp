@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "imaging/label_volume.hpp"
 #include "io/scenario.hpp"
 #include "sim/step.hpp"
 
@@ -44,5 +45,20 @@ friction = 1e3
 rolling_friction = 1e3
 twisting_friction = 1e3
 )";
+
+// A 40 x 20 x 20 label volume with two grains: a ball of radius 7 voxels about voxel
+// (9.5, 9.5, 9.5) and a blob stretched by `stretch` along x about (29.5, 9.5, 9.5).
+inline imaging::LabelVolume two_voxel_grains(std::uint32_t ball, std::uint32_t blob, double stretch) {
+  imaging::LabelVolume vol;
+  vol.n = {40, 20, 20};
+  vol.label.assign(40 * 20 * 20, 0);
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 40; ++i) {
+        if (norm(Vec3{i - 9.5, j - 9.5, k - 9.5}) < 7) vol.label[vol.index(i, j, k)] = ball;
+        if (norm(Vec3{(i - 29.5) / stretch, j - 9.5, k - 9.5}) < 6) vol.label[vol.index(i, j, k)] = blob;
+      }
+  return vol;
+}
 
 }  // namespace grainlab::test

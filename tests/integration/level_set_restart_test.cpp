@@ -20,15 +20,7 @@ TEST(LevelSetRestart, TemplatesComeFromTheCheckpointFolder) {
   fs::remove_all(dir);
   fs::create_directories(dir / "checkpoints");
   // Two voxel grains (a ball and an elongated blob) from a TIFF stack.
-  imaging::LabelVolume vol;
-  vol.n = {40, 20, 20};
-  vol.label.assign(40 * 20 * 20, 0);
-  for (int k = 0; k < 20; ++k)
-    for (int j = 0; j < 20; ++j)
-      for (int i = 0; i < 40; ++i) {
-        if (norm(Vec3{i - 9.5, j - 9.5, k - 9.5}) < 7) vol.label[vol.index(i, j, k)] = 1;
-        if (norm(Vec3{(i - 29.5) / 1.4, j - 9.5, k - 9.5}) < 6) vol.label[vol.index(i, j, k)] = 2;
-      }
+  const imaging::LabelVolume vol = two_voxel_grains(1, 2, 1.4);
   const fs::path tif = dir / "grains.tif";
   imaging::write_tiff_stack(tif.string(), vol, 8);
   const std::string toml = R"([simulation]

@@ -82,15 +82,7 @@ max = [0.03, 0.03, 0.03]
 }
 
 TEST(TemplateScenarios, VoxelLabelsAllAndALibraryRoundTrip) {
-  imaging::LabelVolume vol;
-  vol.n = {40, 20, 20};
-  vol.label.assign(40 * 20 * 20, 0);
-  for (int k = 0; k < 20; ++k)
-    for (int j = 0; j < 20; ++j)
-      for (int i = 0; i < 40; ++i) {
-        if (norm(Vec3{i - 9.5, j - 9.5, k - 9.5}) < 7) vol.label[vol.index(i, j, k)] = 4;
-        if (norm(Vec3{(i - 29.5) / 1.3, j - 9.5, k - 9.5}) < 6) vol.label[vol.index(i, j, k)] = 9;
-      }
+  const imaging::LabelVolume vol = two_voxel_grains(4, 9, 1.3);
   imaging::write_tiff_stack(kTmp + "two_grains.tif", vol, 8);
   const std::string toml = kHead + R"(
 [[template]]

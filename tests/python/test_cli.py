@@ -330,6 +330,22 @@ class Triaxial(unittest.TestCase):
         with open(os.path.join(self.outs[1], "triaxial.png"), "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 
+    def test_dense_specimen_peaks_and_dilates(self):
+        # Compacted without friction, the specimen is dense: with friction 0.5 between spheres
+        # the peak stress ratio lies where DEM studies of dense sphere packings put it
+        # (phi_peak ~ 28-36 deg: sigma1/sigma3 = (1 + sin phi) / (1 - sin phi) = 2.8-3.9),
+        # reached before 8 % axial strain, and the specimen dilates (negative volumetric strain).
+        out = os.path.join(self.tmp, "dense")
+        r = run("run", self.scenario, "-o", out, "-q", "-j", "2", "--set", "triaxial.compaction_friction=0",
+                "--set", "output.frame_every=0")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        shear = [r for r in read_csv(os.path.join(out, "history.csv")) if r["stage"] in ("shear", "done")]
+        peak = max(shear, key=lambda r: float(r["stress_ratio"]))
+        self.assertGreater(float(peak["stress_ratio"]), 2.8)
+        self.assertLess(float(peak["stress_ratio"]), 3.9)
+        self.assertLess(float(peak["axial_strain"]), 0.08)
+        self.assertLess(float(shear[-1]["volumetric_strain"]), -0.005)
+
     def test_same_bits_on_any_thread_count(self):
         with open(os.path.join(self.outs[1], "history.csv")) as a, open(os.path.join(self.outs[2], "history.csv")) as b:
             self.assertEqual(a.read(), b.read())

@@ -13,6 +13,28 @@
 namespace grainlab::test {
 namespace {
 
+// Every face of the membrane points away from the axis (and, with areas0, keeps half its area).
+void expect_faces_outward(const World& w, const std::vector<double>* areas0 = nullptr) {
+  const ParticleStore& ps = w.particles;
+  for (std::size_t f = 0; f < w.membrane.size(); ++f) {
+    const auto& t = w.membrane.vertex[f];
+    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0;
+    const Vec3 n = cross(ps.pos[t[1]] - ps.pos[t[0]], ps.pos[t[2]] - ps.pos[t[0]]);
+    EXPECT_GT(dot(n, Vec3{c.x, c.y, 0}), 0) << "face " << f;
+    if (areas0) {
+      EXPECT_GT(norm(n), 0.5 * (*areas0)[f]) << "face " << f;
+    }
+  }
+}
+
+// A membrane with its end rows held fixed, added to w.
+scenarios::Membrane add_membrane_with_fixed_ends(World& w, const scenarios::MembraneDef& d) {
+  const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
+  for (std::uint32_t i : m.bottom) w.particles.fixed[i] = kFixAll;
+  for (std::uint32_t i : m.top) w.particles.fixed[i] = kFixAll;
+  return m;
+}
+
 scenarios::MembraneDef membrane_def(std::size_t spheres) {
   scenarios::MembraneDef d;
   d.base_center = {0, 0, 0};
@@ -171,9 +193,7 @@ fixed = true
   // Bonds of 100 N/m (the LS-DEM study's): stiff against the in-plane drive of the pressure
   // (~p x spacing = 40 N/m), soft enough that the hoop compression carries < 1 % of it.
   const auto d = membrane_def(2000);
-  const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
-  for (std::uint32_t i : m.bottom) w.particles.fixed[i] = kFixAll;
-  for (std::uint32_t i : m.top) w.particles.fixed[i] = kFixAll;
+  const auto m = add_membrane_with_fixed_ends(w, d);
   w.membrane.pressure = 1e5;
   prepare(w);
   for (int s = 0; s < 20000; ++s) step(w);
@@ -201,11 +221,7 @@ fixed = true
   EXPECT_LT(vmax, 1e-3) << "at rest";
   EXPECT_GT(pressed, 0.0);
   EXPECT_NEAR(reaction / pressed, 1.0, 0.01);
-  for (const auto& t : w.membrane.vertex) {
-    const Vec3 c = (w.particles.pos[t[0]] + w.particles.pos[t[1]] + w.particles.pos[t[2]]) / 3.0;
-    const Vec3 n = cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]]);
-    EXPECT_GT(dot(n, Vec3{c.x, c.y, 0}), 0);
-  }
+  expect_faces_outward(w);
 }
 
 TEST(Membrane, InflatedToLargeStrainKeepsItsLattice) {
@@ -229,9 +245,7 @@ fixed = true
 )");
   World& w = sc.world;
   const auto d = membrane_def(1500);
-  const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
-  for (std::uint32_t i : m.bottom) w.particles.fixed[i] = kFixAll;
-  for (std::uint32_t i : m.top) w.particles.fixed[i] = kFixAll;
+  const auto m = add_membrane_with_fixed_ends(w, d);
   w.domain_lo = {-0.02, -0.02, -0.02};
   w.domain_hi = {0.02, 0.02, 0.03};
   const double v0 = bonds::enclosed_volume(w.membrane, w.particles);
@@ -252,13 +266,7 @@ fixed = true
   EXPECT_GT(r_mid_min / d.radius, 1.15) << "inflated";
   EXPECT_LT((r_mid_max - r_mid_min) / r_mid_min, 0.01) << "axisymmetric";
   EXPECT_GT(bonds::enclosed_volume(w.membrane, w.particles), 1.2 * v0);
-  for (std::size_t f = 0; f < w.membrane.size(); ++f) {
-    const auto& t = w.membrane.vertex[f];
-    const Vec3 c = (w.particles.pos[t[0]] + w.particles.pos[t[1]] + w.particles.pos[t[2]]) / 3.0;
-    const Vec3 n = cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]]);
-    EXPECT_GT(dot(n, Vec3{c.x, c.y, 0}), 0) << "face " << f;
-    EXPECT_GT(norm(n), 0.5 * area0[f]) << "face " << f;
-  }
+  expect_faces_outward(w, &area0);
 }
 
 }  // namespace
