@@ -26,6 +26,7 @@ struct Wall {
   std::uint32_t material = 0;
   Vec3 velocity;              // prescribed translation [m/s]
   Vec3 angular_velocity;      // prescribed rotation about `point` [rad/s]
+  double radial_velocity = 0; // cylinder: rate of change of the radius (a radial servo) [m/s]
   Vec3 displacement;          // translation since the last neighbour rebuild [m]
   double turn_travel = 0;     // bound on surface travel by rotation since then [m]
   // Measured each step: total force and torque (about `point`) exerted by the particles.
@@ -64,6 +65,10 @@ inline void move_wall(Wall& w, double dt, double reach) {
   const Vec3 dx = dt * w.velocity;
   w.point += dx;
   w.displacement += dx;
+  if (w.kind == WallKind::Cylinder && w.radial_velocity != 0) {  // the surface moves by |dr|
+    w.radius += dt * w.radial_velocity;
+    w.turn_travel += std::fabs(dt * w.radial_velocity);
+  }
   if (norm2(w.angular_velocity) > 0) {
     const Vec3 moving = w.kind == WallKind::Cylinder ? cross(w.angular_velocity, w.normal) : w.angular_velocity;
     w.turn_travel += dt * norm(moving) * reach;

@@ -37,7 +37,15 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   d.platen_rotation = r.boolean("platen_rotation", false);
   d.pivot_arm = r.number("pivot_arm", 0.0, 0.0, 1e3, "[m], >= 0 (0: the mould radius)");
   d.platen_inertia = r.number("platen_inertia", 0.0, 0.0, 1e30, "[kg m^2], >= 0 (0: a steel disk)");
+  const std::string confinement = r.choice("confinement", "membrane", {"membrane", "rigid"});
+  d.rigid_confinement = confinement == "rigid";
   const toml::table* mt = r.table("membrane");
+  if (d.rigid_confinement) {
+    if (mt) r.fail("membrane", "confinement = \"rigid\" has no membrane; remove [triaxial.membrane]");
+    if (d.platen_rotation) r.fail("platen_rotation", "not available with confinement = \"rigid\"");
+    r.finish();
+    return d;
+  }
   if (!mt) r.fail("membrane", "missing [triaxial.membrane] (spheres, sphere_radius, material, ...)");
   TableReader m(*mt, r.path() + ".membrane", r.file());
   d.membrane_spheres = std::size_t(m.integer("spheres", 2000, 60, 10'000'000));

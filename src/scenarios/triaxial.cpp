@@ -29,6 +29,22 @@ PlatenLoad platen_load(const World& w, std::uint32_t wall) {
   return l;
 }
 
+// Outward force of the particles on a cylinder wall (sum of radial components) and the
+// secant stiffness of its contacts.
+PlatenLoad radial_load(const World& w, std::uint32_t wall) {
+  PlatenLoad l;
+  const Wall& c = w.walls[wall];
+  const WallContacts& wc = w.wall_contacts;
+  for (std::size_t q = 0; q < wc.size(); ++q) {
+    if (wc.wall[q] != wall || wc.overlap[q] <= 0) continue;
+    Vec3 r = w.particles.pos[wc.particle[q]] - c.point;
+    r -= dot(r, c.normal) * c.normal;
+    l.force -= dot(wc.force[q], normalized(r));  // the contact force is on the particle
+    l.stiffness += std::fabs(dot(wc.force[q], wc.normal[q])) / wc.overlap[q];
+  }
+  return l;
+}
+
 }  // namespace
 
 const char* stage_name(TriaxialStage s) {
@@ -53,7 +69,8 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
     throw InputError("triaxial: the platens must be planes with normals +z (bottom) and -z (top)");
   if (mould.kind != WallKind::Cylinder || !mould.inside || std::fabs(std::fabs(mould.normal.z) - 1) > 1e-9)
     throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
-  if (!(def.membrane_sphere_radius > 0)) throw InputError("triaxial: membrane sphere radius must be > 0");
+  if (!def.rigid_confinement && !(def.membrane_sphere_radius > 0))
+    throw InputError("triaxial: membrane sphere radius must be > 0");
   TriaxialState st;
   st.stage = TriaxialStage::Compaction;
   st.height0 = dot(top.point - bottom.point, bottom.normal);
@@ -78,6 +95,14 @@ void set_compaction_friction(World& w, const TriaxialDef& def, TriaxialState& st
 
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
   set_compaction_friction(w, def, st, false);
+  if (def.rigid_confinement) {  // the mould stays, its radius becomes servo-controlled
+    st.stage = TriaxialStage::Isotropic;
+    st.settled_checks = 0;
+    const TriaxialMeasures m = measure_triaxial(w, def, st);
+    st.height0 = m.height;
+    st.volume0 = m.volume;
+    return;
+  }
   const Wall& bottom = w.walls[def.bottom_platen];
   const Wall& top = w.walls[def.top_platen];
   Wall& mould = w.walls[def.mould];
@@ -164,10 +189,19 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   }
   if (st.stage == TriaxialStage::Done) speed = 0;
   speed = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed);
-  if (def.platen_rotation) {
+  if (def.platen_rotation && !def.rigid_confinement) {
     drive_pivoted_wall(st.pivot, top, -speed * st.pivot.axis, w.dt);
   } else {
     top.velocity = speed * top.normal;
+  }
+  if (def.rigid_confinement) {  // mould radius servo towards sigma_radial = p
+    Wall& mould = w.walls[def.mould];
+    const PlatenLoad load = radial_load(w, def.mould);
+    const double target = p * 2 * kPi * mould.radius * m.height;
+    const double rate = load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt)
+                                           : def.max_platen_speed;
+    mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -std::clamp(rate, -def.max_platen_speed, def.max_platen_speed);
+    return;
   }
   // The top row rides on the platen: the vertical velocity of the platen's material there.
   for (std::uint32_t i : st.membrane.top) w.particles.vel[i].z = wall_velocity_at(top, w.particles.pos[i]).z;
@@ -175,11 +209,33 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   w.membrane.pressure = p;
 }
 
+static void measure_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st, TriaxialMeasures& m);
+
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st) {
   TriaxialMeasures m;
   const Wall& top = w.walls[def.top_platen];
   const Wall& bottom = w.walls[def.bottom_platen];
   m.height = dot(top.point - bottom.point, bottom.normal);
+  if (def.rigid_confinement) {
+    const Wall& mould = w.walls[def.mould];
+    const double area = kPi * mould.radius * mould.radius;
+    m.volume = area * m.height;
+    m.sigma_axial = -dot(top.force, top.normal) / area;
+    m.sigma_radial = radial_load(w, def.mould).force / (2 * kPi * mould.radius * m.height);
+  } else {
+    measure_membrane(w, def, st, m);
+  }
+  if (st.height0 > 0) m.axial_strain = (st.height0 - m.height) / st.height0;
+  if (st.volume0 > 0) m.volumetric_strain = (st.volume0 - m.volume) / st.volume0;
+  m.q = m.sigma_axial - m.sigma_radial;
+  m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
+  m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
+  return m;
+}
+
+// Volume and stresses of a membrane-confined specimen.
+static void measure_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st, TriaxialMeasures& m) {
+  const Wall& top = w.walls[def.top_platen];
   // The membrane's centre surface spans its end rows; its mean cross-section, moved in by the
   // sphere radius, is the specimen's: V = (sqrt(A_c) - sqrt(pi) r_m)^2 H.
   const ParticleStore& ps = w.particles;
@@ -204,12 +260,6 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
     radial += dot(f_on_membrane, normalized(Vec3{x.x, x.y, 0}));
   }
   m.sigma_radial = radial / (2 * kPi * r_in * m.height);
-  if (st.height0 > 0) m.axial_strain = (st.height0 - m.height) / st.height0;
-  if (st.volume0 > 0) m.volumetric_strain = (st.volume0 - m.volume) / st.volume0;
-  m.q = m.sigma_axial - m.sigma_radial;
-  m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
-  m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
-  return m;
 }
 
 std::string save_triaxial(const TriaxialState& st) {

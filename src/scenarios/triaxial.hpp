@@ -46,6 +46,9 @@ struct TriaxialDef {
   // the axis `pivot_arm` above its face (0: the mould radius), with this moment of inertia
   // about the pivot (0: a steel disk of the mould's radius and the arm's thickness).
   bool platen_rotation = false;
+  // Confinement after compaction: the bonded membrane (method (a)), or the rigid mould itself
+  // with its radius servo-controlled to sigma_radial = p (for comparison with rigid-wall codes).
+  bool rigid_confinement = false;
   double pivot_arm = 0;       // [m]
   double platen_inertia = 0;  // [kg m^2]
 };

@@ -15,12 +15,14 @@ namespace grainlab {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
-// 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall switch
+// 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
+// switch and radius, bonds, membrane, controller state
 constexpr std::uint32_t kVersion = 5;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
   double active;  // 1 or 0 (a double: no padding bytes in the file)
+  double radius, radial_velocity;
 };
 
 }  // namespace
@@ -72,7 +74,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.pod(std::uint64_t(c.walls.size()));
   for (const Wall& w : c.walls)
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque,
-                     w.active ? 1.0 : 0.0});
+                     w.active ? 1.0 : 0.0, w.radius, w.radial_velocity});
   wr.vec(c.pair_history);
   wr.vec(c.wall_history);
   wr.pod(c.templates_hash);
@@ -114,6 +116,7 @@ Checkpoint read_checkpoint(const std::string& path) {
     const auto s = rd.pod<WallState>();
     w.point = s.point; w.normal = s.normal; w.velocity = s.velocity; w.angular_velocity = s.angular_velocity;
     w.displacement = s.displacement; w.force = s.force; w.torque = s.torque; w.active = s.active != 0.0;
+    w.radius = s.radius; w.radial_velocity = s.radial_velocity;
   }
   rd.vec(c.pair_history);
   rd.vec(c.wall_history);
@@ -156,6 +159,7 @@ void restore(World& w, const Checkpoint& c) {
     const Wall& s = c.walls[i];
     d.point = s.point; d.normal = s.normal; d.velocity = s.velocity; d.angular_velocity = s.angular_velocity;
     d.displacement = s.displacement; d.force = s.force; d.torque = s.torque; d.active = s.active;
+    d.radius = s.radius; d.radial_velocity = s.radial_velocity;
   }
   w.step = c.step;
   w.time = c.time;

@@ -118,3 +118,36 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
 
 }  // namespace
 }  // namespace grainlab::test
+
+namespace grainlab::test {
+namespace {
+
+TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {
+  // The comparison variant: no membrane; after compaction the mould's radius is servo-
+  // controlled to sigma_radial = p (measured from its contacts), the platen to sigma_axial = p.
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  scenarios::TriaxialDef def;
+  def.bottom_platen = 0;
+  def.top_platen = 1;
+  def.mould = 2;
+  def.cell_pressure = 1e4;
+  def.rigid_confinement = true;
+  def.max_platen_speed = 0.2;
+  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  prepare(w);
+  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+  }
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear);
+  const auto m = scenarios::measure_triaxial(w, def, st);
+  EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_NEAR(m.sigma_radial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_TRUE(w.walls[2].active);
+  EXPECT_LT(w.walls[2].radius, 0.004) << "the mould closed in on the specimen";
+  EXPECT_EQ(w.particles.size(), 500u) << "no membrane";
+}
+
+}  // namespace
+}  // namespace grainlab::test
