@@ -64,14 +64,31 @@ cylinder_radius = 0.004
 height = 0.02
 )";
 
-TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
-  auto sc = scenario(kSpecimen);
-  World& w = sc.world;
+// Walls as in kSpecimen, 10 kPa, a platen fast enough for the loose specimen.
+scenarios::TriaxialDef base_def() {
   scenarios::TriaxialDef def;
   def.bottom_platen = 0;
   def.top_platen = 1;
   def.mould = 2;
   def.cell_pressure = 1e4;
+  def.max_platen_speed = 0.2;
+  return def;
+}
+
+// Runs the controller until shearing starts (or the step budget ends).
+void run_until_shear(World& w, const scenarios::TriaxialDef& def, scenarios::TriaxialState& st, std::uint64_t* compaction_end) {
+  prepare(w);
+  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+    if (compaction_end && !*compaction_end && st.stage == scenarios::TriaxialStage::Isotropic) *compaction_end = w.step;
+  }
+}
+
+TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  scenarios::TriaxialDef def = base_def();
   def.membrane_spheres = 1200;
   def.membrane_sphere_radius = 2.5e-4;
   def.membrane_density = 5000;
@@ -79,15 +96,9 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   // Bonds of 8 N/m: above the in-plane drive of the pressure (p x spacing = 3.7 N/m), so the
   // membrane is stable, with about the LS-DEM study's ratio (100 N/m at 100 kPa, 0.39 mm).
   def.bond_kn = def.bond_ks = 8;
-  def.max_platen_speed = 0.2;
   scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
-  prepare(w);
   std::uint64_t compaction_end = 0;
-  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
-    scenarios::control_triaxial(w, def, st);
-    step(w);
-    if (!compaction_end && st.stage == scenarios::TriaxialStage::Isotropic) compaction_end = w.step;
-  }
+  run_until_shear(w, def, st, &compaction_end);
   ASSERT_GT(compaction_end, 0u) << "compaction never settled";
   ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
   const auto m = scenarios::measure_triaxial(w, def, st);
@@ -116,30 +127,15 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
 }
 
-}  // namespace
-}  // namespace grainlab::test
-
-namespace grainlab::test {
-namespace {
-
 TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {
   // The comparison variant: no membrane; after compaction the mould's radius is servo-
   // controlled to sigma_radial = p (measured from its contacts), the platen to sigma_axial = p.
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  scenarios::TriaxialDef def;
-  def.bottom_platen = 0;
-  def.top_platen = 1;
-  def.mould = 2;
-  def.cell_pressure = 1e4;
+  scenarios::TriaxialDef def = base_def();
   def.rigid_confinement = true;
-  def.max_platen_speed = 0.2;
   scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
-  prepare(w);
-  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
-    scenarios::control_triaxial(w, def, st);
-    step(w);
-  }
+  run_until_shear(w, def, st, nullptr);
   ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear);
   const auto m = scenarios::measure_triaxial(w, def, st);
   EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, 0.02);
