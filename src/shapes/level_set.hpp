@@ -92,7 +92,7 @@ struct SurfaceNode {
   friend bool operator==(const SurfaceNode&, const SurfaceNode&) = default;
 };
 
-// Nodes are stored grouped by direction from the centroid (a cube map, ~10 nodes a bin: a
+// Nodes are stored grouped by direction from the centroid (a cube map, ~6 nodes a bin: a
 // small patch of surface), each bin with the bounding sphere of its nodes, so that a contact
 // looks only at the patches that reach the other body's box or ball. Neighbouring bins form
 // groups (2 x 2 cells of the map) with spheres of their own: a two-level hierarchy.

@@ -101,7 +101,7 @@ TEST(LevelSet, EllipsoidPrincipalFrameAndCentroid) {
 
 TEST(LevelSet, MemoryOfA30CubedGrid) {
   // 54,000 unique avatars with ~30^3 grids and 1,000 nodes fit in a few GB: 16-bit grid
-  // values and float nodes, ~71 kB a grain.
+  // values and float nodes, ~55 kB a grain (3 GB for 54,000).
   const LevelSetShape s = make_level_set_shape("g", ellipsoid_implicit({1e-3, 7e-4, 5e-4}), {-1e-3, -7e-4, -5e-4},
                                                {1e-3, 7e-4, 5e-4}, 2e-3 / 26, 1000);
   std::printf("bytes per template: %zu (grid %zu, %d x %d x %d)\n", s.bytes(), s.grid.bytes(), s.grid.n[0], s.grid.n[1],
