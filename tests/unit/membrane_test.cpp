@@ -35,6 +35,14 @@ scenarios::Membrane add_membrane_with_fixed_ends(World& w, const scenarios::Memb
   return m;
 }
 
+// A scenario needs a particle: one fixed sphere of material "skin", out of the membrane's way.
+const char* kAnchor = R"([[particle]]
+material = "skin"
+radius = 1e-4
+position = [0, 0, -0.004]
+fixed = true
+)";
+
 scenarios::MembraneDef membrane_def(std::size_t spheres) {
   scenarios::MembraneDef d;
   d.base_center = {0, 0, 0};
@@ -183,12 +191,7 @@ radius = )" + std::to_string(core) + R"(
 length = 0.014
 inside = false
 material = "skin"
-[[particle]]
-material = "skin"
-radius = 1e-4
-position = [0, 0, -0.004]
-fixed = true
-)");
+)" + std::string(kAnchor));
   World& w = sc.world;
   // Bonds of 100 N/m (the LS-DEM study's): stiff against the in-plane drive of the pressure
   // (~p x spacing = 40 N/m), soft enough that the hoop compression carries < 1 % of it.
@@ -237,12 +240,7 @@ local_damping = 0.7
 name = "skin"
 density = 1000
 youngs_modulus = 1e6
-[[particle]]
-material = "skin"
-radius = 1e-4
-position = [0, 0, -0.004]
-fixed = true
-)");
+)" + std::string(kAnchor));
   World& w = sc.world;
   const auto d = membrane_def(1500);
   const auto m = add_membrane_with_fixed_ends(w, d);
