@@ -48,9 +48,17 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   }
   if (!mt) r.fail("membrane", "missing [triaxial.membrane] (spheres, sphere_radius, material, ...)");
   TableReader m(*mt, r.path() + ".membrane", r.file());
-  d.membrane_spheres = std::size_t(m.integer("spheres", 2000, 60, 10'000'000));
-  d.membrane_sphere_radius = m.number("sphere_radius", std::nullopt, 1e-300, 1e3, "[m], > 0");
-  d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
+  d.outer_layer = m.choice("method", "around", {"around", "outer_layer"}) == "outer_layer";
+  if (d.outer_layer) {
+    for (const char* k : {"spheres", "sphere_radius", "density"})
+      if (m.has(k)) m.fail(k, "not used by method = \"outer_layer\" (the layer's spheres keep their sizes and masses); remove it");
+    d.layer_thickness = m.number("layer_thickness", 0.0, 0.0, 1e3, "[m], >= 0 (0: the spheres' mean radius)");
+  } else {
+    if (m.has("layer_thickness")) m.fail("layer_thickness", "only for method = \"outer_layer\"; remove it");
+    d.membrane_spheres = std::size_t(m.integer("spheres", 2000, 60, 10'000'000));
+    d.membrane_sphere_radius = m.number("sphere_radius", std::nullopt, 1e-300, 1e3, "[m], > 0");
+    d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
+  }
   {
     const std::string mat = m.string("material", std::nullopt);
     bool found = false;
@@ -63,6 +71,8 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   }
   d.bond_kn = m.number("bond_normal_stiffness", 100, 0.0, 1e30, "[N/m]");
   d.bond_ks = m.number("bond_shear_stiffness", d.bond_kn, 0.0, 1e30, "[N/m]");
+  d.bond_tensile_strength = m.number("bond_tensile_strength", 0.0, 0.0, 1e30, "[N], >= 0 (0: unbreakable)");
+  d.bond_shear_strength = m.number("bond_shear_strength", 0.0, 0.0, 1e30, "[N], >= 0 (0: unbreakable)");
   m.finish();
   r.finish();
   return d;

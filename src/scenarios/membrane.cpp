@@ -23,6 +23,9 @@ void choose_membrane_counts(MembraneDef& def, std::size_t spheres) {
 Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondStore& bonds, bonds::MembraneFaces& faces) {
   if (def.around < 6 || def.rows < 2) throw InputError("membrane: needs at least 6 spheres around and 2 rows");
   Membrane m;
+  m.group = def.group;
+  m.spheres = def.around * def.rows;
+  m.sphere_radius = def.sphere_radius;
   m.first = std::uint32_t(ps.size());
   m.around = def.around;
   m.rows = def.rows;

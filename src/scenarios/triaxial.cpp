@@ -12,20 +12,25 @@ namespace grainlab::scenarios {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr std::uint8_t kStateVersion = 2;  // of save_triaxial's bytes
 
-// Compressive force the particles exert on a platen, and the stiffness of its contacts (sum of
-// secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness).
+// Compressive force the grains exert on a platen, and the stiffness of their contacts (sum of
+// secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness). The
+// membrane's spheres (contact group `membrane`, if not 0) are not the specimen's: an outer-layer
+// membrane's spheres touch the platens too.
 struct PlatenLoad {
   double force = 0;      // [N]
   double stiffness = 0;  // [N/m]
 };
-PlatenLoad platen_load(const World& w, std::uint32_t wall) {
+PlatenLoad platen_load(const World& w, std::uint32_t wall, std::uint32_t membrane) {
   PlatenLoad l;
   const Wall& p = w.walls[wall];
-  l.force = -dot(p.force, p.normal);
   const WallContacts& c = w.wall_contacts;
-  for (std::size_t q = 0; q < c.size(); ++q)
-    if (c.wall[q] == wall && c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    if (c.wall[q] != wall || (membrane != 0 && w.particles.group[c.particle[q]] == membrane)) continue;
+    l.force += dot(c.force[q], p.normal);  // the contact force is on the particle
+    if (c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+  }
   return l;
 }
 
@@ -69,7 +74,7 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
     throw InputError("triaxial: the platens must be planes with normals +z (bottom) and -z (top)");
   if (mould.kind != WallKind::Cylinder || !mould.inside || std::fabs(std::fabs(mould.normal.z) - 1) > 1e-9)
     throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
-  if (!def.rigid_confinement && !(def.membrane_sphere_radius > 0))
+  if (!def.rigid_confinement && !def.outer_layer && !(def.membrane_sphere_radius > 0))
     throw InputError("triaxial: membrane sphere radius must be > 0");
   TriaxialState st;
   st.stage = TriaxialStage::Compaction;
@@ -106,22 +111,50 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   const Wall& bottom = w.walls[def.bottom_platen];
   const Wall& top = w.walls[def.top_platen];
   Wall& mould = w.walls[def.mould];
-  const double rm = def.membrane_sphere_radius;
-  MembraneDef md;
-  md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
-  md.radius = mould.radius + rm;
-  md.height = top.point.z - bottom.point.z - 2 * rm;
-  if (!(md.height > 4 * rm)) throw InputError("triaxial: the platens are too close for a membrane");
-  md.sphere_radius = rm;
-  md.density = def.membrane_density;
-  md.material = def.membrane_material;
   std::uint32_t group = 0;
   for (std::uint32_t g : w.particles.group) group = std::max(group, g);
-  md.group = group + 1;
-  md.bond_kn = def.bond_kn;
-  md.bond_ks = def.bond_ks;
-  choose_membrane_counts(md, def.membrane_spheres);
-  st.membrane = build_membrane(md, w.particles, w.bonds, w.membrane);
+  if (def.outer_layer) {  // method (b)
+    LayerMembraneDef ld;
+    ld.axis_point = mould.point;
+    ld.radius = mould.radius;
+    ld.thickness = def.layer_thickness;
+    if (!(ld.thickness > 0)) {  // the spheres' mean radius
+      double r = 0;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < w.particles.size(); ++i)
+        if (w.particles.shape[i] == ParticleStore::kSphere && w.particles.fixed[i] != kFixAll) { r += w.particles.radius[i]; ++n; }
+      if (n == 0) throw InputError("triaxial: membrane method \"outer_layer\" needs a specimen of spheres");
+      ld.thickness = r / double(n);
+    }
+    ld.material = def.membrane_material;
+    ld.group = group + 1;
+    ld.bond_kn = def.bond_kn;
+    ld.bond_ks = def.bond_ks;
+    ld.tensile_strength = def.bond_tensile_strength;
+    ld.shear_strength = def.bond_shear_strength;
+    st.membrane = turn_layer_into_membrane(ld, w.particles, w.bonds, w.membrane);
+    w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+  } else {  // method (a)
+    const double rm = def.membrane_sphere_radius;
+    MembraneDef md;
+    md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
+    md.radius = mould.radius + rm;
+    md.height = top.point.z - bottom.point.z - 2 * rm;
+    if (!(md.height > 4 * rm)) throw InputError("triaxial: the platens are too close for a membrane");
+    md.sphere_radius = rm;
+    md.density = def.membrane_density;
+    md.material = def.membrane_material;
+    md.group = group + 1;
+    md.bond_kn = def.bond_kn;
+    md.bond_ks = def.bond_ks;
+    choose_membrane_counts(md, def.membrane_spheres);
+    st.membrane = build_membrane(md, w.particles, w.bonds, w.membrane);
+    if (def.bond_tensile_strength > 0 || def.bond_shear_strength > 0)
+      for (std::size_t q = 0; q < w.bonds.size(); ++q) {
+        w.bonds.tensile_strength[q] = def.bond_tensile_strength;
+        w.bonds.shear_strength[q] = def.bond_shear_strength;
+      }
+  }
   // End rows ride on their platens: their height follows the platen (prescribed vertical
   // velocity); they stay free to move radially, so that the cell pressure on the end rows
   // reaches the specimen instead of being held by fixed rings.
@@ -152,7 +185,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   const double p = def.cell_pressure;
   double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
   auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
-    const PlatenLoad load = platen_load(w, def.top_platen);
+    const PlatenLoad load = platen_load(w, def.top_platen, st.membrane.group);
     const double target = p * area;
     return load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt) : def.max_platen_speed;
   };
@@ -161,7 +194,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);
-    const bool settled = std::fabs(platen_load(w, def.top_platen).force / (p * area) - 1) < def.tolerance;
+    const bool settled = std::fabs(platen_load(w, def.top_platen, 0).force / (p * area) - 1) < def.tolerance;
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
     if (st.settled_checks >= def.settle_steps) build_triaxial_membrane(w, def, st);  // -> isotropic
   }
@@ -220,7 +253,7 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     m.volume = area * m.height;
-    m.sigma_axial = -dot(top.force, top.normal) / area;
+    m.sigma_axial = platen_load(w, def.top_platen, 0).force / area;
     m.sigma_radial = radial_load(w, def.mould).force / (2 * kPi * mould.radius * m.height);
   } else {
     measure_membrane(w, def, st, m);
@@ -235,19 +268,23 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
 
 // Volume and stresses of a membrane-confined specimen.
 static void measure_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st, TriaxialMeasures& m) {
-  const Wall& top = w.walls[def.top_platen];
   // The membrane's centre surface spans its end rows; its mean cross-section, moved in by the
   // sphere radius, is the specimen's: V = (sqrt(A_c) - sqrt(pi) r_m)^2 H.
   const ParticleStore& ps = w.particles;
-  const double rm = def.membrane_sphere_radius;
-  const double hc = ps.pos[st.membrane.top.front()].z - ps.pos[st.membrane.bottom.front()].z;
+  const double rm = st.membrane.sphere_radius;
+  auto mean_z = [&](const std::vector<std::uint32_t>& ring) {
+    double z = 0;
+    for (std::uint32_t i : ring) z += ps.pos[i].z;
+    return z / double(ring.size());
+  };
+  const double hc = mean_z(st.membrane.top) - mean_z(st.membrane.bottom);
   const double ac = bonds::enclosed_volume(w.membrane, ps) / hc;
   const double r_in = std::sqrt(ac / kPi) - rm;
   const double area = kPi * r_in * r_in;
   m.volume = area * m.height;
-  m.sigma_axial = -dot(top.force, top.normal) / area;
+  m.sigma_axial = platen_load(w, def.top_platen, st.membrane.group).force / area;
   // Radial stress: the grains' radial push on the membrane spheres over the lateral area.
-  const std::uint32_t g = ps.group[st.membrane.first];
+  const std::uint32_t g = st.membrane.group;
   double radial = 0;
   const PairContacts& c = w.contacts;
   for (std::size_t q = 0; q < c.size(); ++q) {
@@ -264,7 +301,11 @@ static void measure_membrane(const World& w, const TriaxialDef& def, const Triax
 
 std::string save_triaxial(const TriaxialState& st) {
   BinaryWriter w;
+  w.pod(kStateVersion);
   w.pod(std::uint8_t(st.stage));
+  w.pod(st.membrane.group);
+  w.pod(std::uint64_t(st.membrane.spheres));
+  w.pod(st.membrane.sphere_radius);
   w.pod(st.membrane.first);
   w.pod(std::uint64_t(st.membrane.around));
   w.pod(std::uint64_t(st.membrane.rows));
@@ -281,9 +322,14 @@ std::string save_triaxial(const TriaxialState& st) {
 TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   BinaryReader r{bytes, 0, what};
   TriaxialState st;
+  if (r.pod<std::uint8_t>() != kStateVersion)
+    throw InputError(what + ": triaxial state of another grainlab version; restart from the scenario");
   const auto stage = r.pod<std::uint8_t>();
   if (stage > std::uint8_t(TriaxialStage::Done)) throw InputError(what + ": corrupt triaxial state (stage)");
   st.stage = TriaxialStage(stage);
+  st.membrane.group = r.pod<std::uint32_t>();
+  st.membrane.spheres = r.pod<std::uint64_t>();
+  st.membrane.sphere_radius = r.pod<double>();
   st.membrane.first = r.pod<std::uint32_t>();
   st.membrane.around = r.pod<std::uint64_t>();
   st.membrane.rows = r.pod<std::uint64_t>();
@@ -302,9 +348,8 @@ double inertial_number(const World& w, const TriaxialDef& def, const TriaxialSta
   const ParticleStore& ps = w.particles;
   double d = 0, rho = 0;
   std::size_t n = 0;
-  const std::size_t grains = st.membrane.top.empty() ? ps.size() : st.membrane.first;
-  for (std::size_t i = 0; i < grains; ++i) {
-    if (ps.fixed[i] == kFixAll) continue;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.fixed[i] == kFixAll || (st.membrane.group != 0 && ps.group[i] == st.membrane.group)) continue;
     const double r_eq = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
     d += 2 * r_eq;
     rho += ps.mass[i] / (4.0 / 3.0 * kPi * r_eq * r_eq * r_eq);

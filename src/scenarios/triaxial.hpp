@@ -1,9 +1,11 @@
-// Triaxial test control (issue 4, in progress): a specimen between two plane platens, held
-// first by a rigid cylindrical mould, then confined by a bonded-sphere membrane built around
-// it (the PFC3D study's method (a)) that carries the cell pressure. Stages:
+// Triaxial test control: a specimen between two plane platens, held first by a rigid
+// cylindrical mould, then confined by a bonded-sphere membrane that carries the cell pressure,
+// made by one of the PFC3D study's two methods: (a) built around the packed specimen, or (b)
+// the specimen's outer layer turned into membrane; or by the mould itself, servo-controlled.
+// Stages:
 //   compaction - in the mould, top platen servo-controlled to sigma_axial = p; ends when the
 //               axial stress has been within `tolerance` of p for a while; then the membrane
-//               is built at the mould and the mould switched off;
+//               is made and the mould switched off;
 //   isotropic - top platen servo-controlled to sigma_axial = p, membrane at p; ends when the
 //               measured axial and radial stresses have stayed within `tolerance` of p for
 //               200 steps while the volume changed by less than `creep_tolerance`;
@@ -32,12 +34,17 @@ struct TriaxialDef {
   double creep_tolerance = 1e-4;                    // ... and |volume change| / volume over the window [-]
   double servo_factor = 0.2;                        // platen step as a share of the force error / wall stiffness
   double max_platen_speed = 0.1;                    // [m/s]
-  // Membrane: spheres of this radius touching the mould from outside, `spheres` of them.
+  // Membrane, method (a): spheres of this radius touching the mould from outside, `spheres` of
+  // them. Method (b) (outer_layer): the spheres whose outer surface comes within
+  // `layer_thickness` of the mould (0: their mean radius) become the membrane.
+  bool outer_layer = false;
+  double layer_thickness = 0;                       // [m]
   std::size_t membrane_spheres = 2000;
   double membrane_sphere_radius = 0;                // [m]
   double membrane_density = 1000;                   // [kg/m^3]
   std::uint32_t membrane_material = 0;
   double bond_kn = 100, bond_ks = 100;              // [N/m]
+  double bond_tensile_strength = 0, bond_shear_strength = 0;  // [N]; 0: unbreakable
   std::uint64_t settle_steps = 200;                 // steps in a row a stage must stay settled
   // Friction of the grains' materials during compaction (< 0: their own). A low value packs
   // the specimen densely; the materials' friction is restored when the membrane is built.

@@ -1,6 +1,6 @@
-// Triaxial control (method (a)): compaction in a rigid mould, then a bonded membrane built
-// around the specimen; the hydrostatic stage reaches the cell pressure in the measured axial
-// and radial stresses.
+// Triaxial control: compaction in a rigid mould, then a bonded membrane built around the
+// specimen (method (a)) or made of its outer layer (method (b)), or the mould servo-controlled;
+// the hydrostatic stage reaches the cell pressure in the measured axial and radial stresses.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -125,6 +125,66 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   EXPECT_NEAR(later.sigma_axial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.sigma_radial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
+}
+
+TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
+  // Method (b): the spheres within a mean radius of the mould become the membrane (about the
+  // outer 40 % of this thin specimen), with breakable bonds. Bonds are at rest at the mould,
+  // so when the core contracts under the cell pressure they take some hoop compression: the
+  // grains feel p less the bonds' radial share. The hydrostatic stage reaches sigma_axial = p,
+  // the measured sigma_radial balances the pressure less the bonds' share, and no grain leaves.
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  scenarios::TriaxialDef def = base_def();
+  def.outer_layer = true;
+  def.membrane_material = 1;
+  // 40 N/m: stable above p x spacing (10 N/m; 15 N/m was seen to wrinkle), soft enough that
+  // the bonds carry a few % of the pressure.
+  def.bond_kn = def.bond_ks = 40;
+  def.bond_tensile_strength = def.bond_shear_strength = 100;
+  def.tolerance = 0.05;
+  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  run_until_shear(w, def, st, nullptr);
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m = scenarios::measure_triaxial(w, def, st);
+  EXPECT_EQ(w.particles.size(), 500u) << "no spheres added";
+  EXPECT_GT(st.membrane.spheres, 120u);
+  EXPECT_LT(st.membrane.spheres, 300u);
+  EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, def.tolerance);
+  EXPECT_NEAR(m.sigma_radial / def.cell_pressure, 1.0, def.tolerance);
+  // Radial balance of the membrane at rest: the grains' push equals the pressure's inward
+  // force less the bonds' outward resultant (over the measured stress's area). The pressure
+  // acts on the centre surface, larger than the core's by r_m / r_in (18 % here): without
+  // hoop compression the core would feel more than p.
+  const ParticleStore& ps = w.particles;
+  bonds::evaluate_pressure(w.membrane, ps);
+  auto radial = [&](std::uint32_t i) {
+    const Vec3 x = ps.pos[i];
+    return normalized(Vec3{x.x, x.y, 0});
+  };
+  double pressed = 0, held = 0;
+  for (std::size_t f = 0; f < w.membrane.size(); ++f)
+    for (std::uint32_t v : w.membrane.vertex[f]) pressed -= dot(w.membrane.force[f], radial(v));
+  for (std::size_t q = 0; q < w.bonds.size(); ++q)
+    held += dot(w.bonds.force[q], radial(w.bonds.a[q])) - dot(w.bonds.force[q], radial(w.bonds.b[q]));
+  const double r_in = std::sqrt(m.volume / m.height / M_PI);
+  const double balance = (pressed - held) / (2 * M_PI * r_in * m.height);
+  std::printf("outer layer: %zu membrane spheres; sigma_a %.4g, sigma_r %.4g; pressure less bonds %.4g (bonds %.2g %%)\n",
+              st.membrane.spheres, m.sigma_axial, m.sigma_radial, balance, 100 * held / pressed);
+  EXPECT_NEAR(m.sigma_radial / balance, 1.0, 0.01);
+  EXPECT_GT(held, 0.0) << "bonds in hoop compression push outwards";
+  std::size_t broken = 0;
+  for (std::uint8_t b : w.bonds.broken) broken += b;
+  EXPECT_EQ(broken, 0u);
+  for (std::size_t i = 0; i < 500; ++i) {
+    const Vec3 x = ps.pos[i];
+    EXPECT_LT(std::hypot(x.x, x.y), 0.004 + 2e-4) << i;
+    EXPECT_GT(x.z, 0.0);
+    EXPECT_LT(x.z, w.walls[1].point.z);
+    if (ps.group[i] == 0) {
+      EXPECT_LT(std::hypot(x.x, x.y), r_in + st.membrane.sphere_radius) << "grain " << i << " outside the membrane";
+    }
+  }
 }
 
 TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {

@@ -1,11 +1,14 @@
 // Bonded-sphere membrane: lattice topology, volume of a known cylinder and barrel, pressure
 // resultant, a bonded pair's oscillation, and a membrane pressed onto an empty rigid core
-// (radial balance, nothing escapes, faces stay outward under large deformation).
+// (radial balance, nothing escapes, faces stay outward under large deformation); a membrane
+// made of a specimen's outer layer (selection, closed band topology, volume, pressure).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "bonds/bonds.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
 #include "helpers.hpp"
 #include "scenarios/membrane.hpp"
 #include "sim/step.hpp"
@@ -265,6 +268,100 @@ youngs_modulus = 1e6
   EXPECT_LT((r_mid_max - r_mid_min) / r_mid_min, 0.01) << "axisymmetric";
   EXPECT_GT(bonds::enclosed_volume(w.membrane, w.particles), 1.2 * v0);
   expect_faces_outward(w, &area0);
+}
+
+TEST(Membrane, OuterLayerOfASpecimenBecomesAClosedBand) {
+  // A cylinder of radius R = 5 mm, height 10 mm: an outer layer of 600 spheres (r 0.4-0.6 mm)
+  // touching it at jittered places, and 300 spheres further in. Only the layer joins; its
+  // triangulation is an annulus (V - E + F = 0, every vertex in faces, rings ordered around,
+  // faces outward), the enclosed volume is that of the polyhedron through the centres (close
+  // to the cylinder of their mean radius), and the pressure resultant has no net radial part.
+  const double R = 5e-3, H = 10e-3;
+  ParticleStore ps;
+  Rng rng(5);
+  const std::size_t layer = 600;
+  const std::size_t around = 60, rows = layer / around;
+  double rc_mean = 0;
+  for (std::size_t row = 0; row < rows; ++row)
+    for (std::size_t k = 0; k < around; ++k) {
+      const double r = 4e-4 + 2e-4 * rng.uniform();
+      const double theta = 2 * M_PI * (double(k) + 0.5 * double(row % 2) + 0.3 * (rng.uniform() - 0.5)) / double(around);
+      const double z = H * (double(row) + 0.3 * (rng.uniform() - 0.5)) / double(rows - 1);
+      const double rho = R - r - 2e-5 * rng.uniform();
+      ps.add_sphere({rho * std::cos(theta), rho * std::sin(theta), z}, r, 2650, 0);
+      rc_mean += rho / double(layer);
+    }
+  for (std::size_t k = 0; k < 300; ++k) {
+    const double rho = (R - 1.8e-3) * std::sqrt(rng.uniform()), theta = 2 * M_PI * rng.uniform();
+    ps.add_sphere({rho * std::cos(theta), rho * std::sin(theta), H * rng.uniform()}, 5e-4, 2650, 0);
+  }
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  scenarios::LayerMembraneDef d;
+  d.radius = R;
+  d.thickness = 5e-4;
+  d.material = 1;
+  d.group = 3;
+  d.bond_kn = d.bond_ks = 100;
+  d.tensile_strength = d.shear_strength = 100;
+  const auto m = scenarios::turn_layer_into_membrane(d, ps, bs, mf);
+  ASSERT_EQ(m.spheres, layer);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    EXPECT_EQ(ps.group[i], i < layer ? 3u : 0u) << i;
+    EXPECT_EQ(ps.material[i], i < layer ? 1u : 0u) << i;
+  }
+  EXPECT_EQ(layer - bs.size() + mf.size(), 0u) << "an annulus: V - E + F = 0";
+  for (std::size_t i = 0; i < layer; ++i) EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
+  EXPECT_EQ(bs.tensile_strength[0], 100);
+  // The rings run around once, counter-clockwise seen from above, at the ends.
+  for (const auto* ring : {&m.bottom, &m.top}) {
+    ASSERT_GE(ring->size(), around / 2);
+    double turned = 0;
+    for (std::size_t k = 0; k < ring->size(); ++k) {
+      const Vec3 a = ps.pos[(*ring)[k]], b = ps.pos[(*ring)[(k + 1) % ring->size()]];
+      turned += std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+    }
+    EXPECT_NEAR(turned, 2 * M_PI, 1e-9);
+  }
+  for (std::uint32_t i : m.bottom) EXPECT_LT(ps.pos[i].z, 0.5 * H / double(rows - 1));
+  for (std::uint32_t i : m.top) EXPECT_GT(ps.pos[i].z, H - 0.5 * H / double(rows - 1));
+  World w;
+  w.particles = ps;
+  w.membrane = mf;
+  expect_faces_outward(w);
+  // The polyhedron through the centres: a little under the cylinder of their mean radius and
+  // the ring heights (chords of 6 degrees lose ~0.1 %, the jitter a little more).
+  auto mean_z = [&](const std::vector<std::uint32_t>& ring) {
+    double z = 0;
+    for (std::uint32_t i : ring) z += ps.pos[i].z;
+    return z / double(ring.size());
+  };
+  const double v_cyl = M_PI * rc_mean * rc_mean * (mean_z(m.top) - mean_z(m.bottom));
+  EXPECT_NEAR(bonds::enclosed_volume(mf, ps) / v_cyl, 1.0, 0.02);
+  // Pressure: no net force on the band but the end caps' (which the platens carry).
+  w.membrane.pressure = 1e5;
+  bonds::evaluate_pressure(w.membrane, ps);
+  Vec3 total{};
+  double inward = 0;
+  for (std::size_t f = 0; f < mf.size(); ++f) {
+    total += w.membrane.force[f];
+    const auto& t = mf.vertex[f];
+    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0;
+    inward -= 3 * dot(w.membrane.force[f], normalized(Vec3{c.x, c.y, 0}));
+  }
+  EXPECT_LT(std::hypot(total.x, total.y), 1e-3 * inward);
+  EXPECT_NEAR(inward / (1e5 * bonds::total_face_area(mf, ps)), 1.0, 0.02) << "p x area, inward";
+}
+
+TEST(Membrane, OuterLayerNeedsALayer) {
+  ParticleStore ps;
+  for (int k = 0; k < 20; ++k) ps.add_sphere({1e-3 * std::cos(k), 1e-3 * std::sin(k), 1e-4 * k}, 4e-4, 2650, 0);
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  scenarios::LayerMembraneDef d;
+  d.radius = 5e-3;
+  d.thickness = 4e-4;
+  EXPECT_THROW(scenarios::turn_layer_into_membrane(d, ps, bs, mf), InputError);
 }
 
 }  // namespace
