@@ -37,7 +37,7 @@ target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase g
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
             scenarios/membrane_layer.cpp
             scenarios/triaxial.cpp)
-target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL)
+target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
 add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/triaxial_table.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
 target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})

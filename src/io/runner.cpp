@@ -37,7 +37,7 @@ extern "C" void on_signal(int sig) { g_signal.store(sig); }
 // The triaxial columns (docs/outputs.md): names fixed by issue 4.
 constexpr const char* kTriaxialColumns =
     ",stage,axial_strain,volumetric_strain,sigma_axial,sigma_radial,q,p,stress_ratio,platen_tilt,platen_lateral_x,"
-    "platen_lateral_y,inertial_number";
+    "platen_lateral_y,inertial_number,porosity";
 
 std::string history_header(const World& w, bool triaxial) {
   std::string units = "# units: step [-], time [s], energies [J], n_contacts [-], max_overlap [m]";
@@ -48,7 +48,7 @@ std::string history_header(const World& w, bool triaxial) {
   if (triaxial) {
     units += "; triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
              "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
-             "inertial_number [-]";
+             "inertial_number [-], porosity [-]";
     h += kTriaxialColumns;
   }
   return units + "\n" + h + "\n";
@@ -73,15 +73,11 @@ std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow*
     // travel of its point since the start.
     const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
     const Vec3 lateral = top.point - tri->top_start;
-    if (st.stage == scenarios::TriaxialStage::Compaction) {
-      r += fmt::format(",{},,,,,,,,{:.17g},{:.17g},{:.17g},", scenarios::stage_name(st.stage), tilt, lateral.x, lateral.y);
-    } else {
-      const scenarios::TriaxialMeasures m = scenarios::measure_triaxial(w, *tri->def, st);
-      r += fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
-                       scenarios::stage_name(st.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial,
-                       m.sigma_radial, m.q, m.p, m.stress_ratio, tilt, lateral.x, lateral.y,
-                       scenarios::inertial_number(w, *tri->def, st, m.p));
-    }
+    const scenarios::TriaxialMeasures m = scenarios::measure_triaxial(w, *tri->def, st);
+    r += fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+                     scenarios::stage_name(st.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial,
+                     m.q, m.p, m.stress_ratio, tilt, lateral.x, lateral.y, scenarios::inertial_number(w, *tri->def, st, m.p),
+                     m.porosity);
   }
   return r + "\n";
 }

@@ -34,6 +34,7 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   if (r.has("compaction_friction"))
     d.compaction_friction = r.number("compaction_friction", std::nullopt, 0.0, 1e3, ">= 0: grain friction while compacting");
   r.known({"compaction_friction"});
+  d.target_porosity = r.number("target_porosity", 0.0, 0.0, 0.99, "[-], 0 to 0.99 (0: none)");
   d.platen_rotation = r.boolean("platen_rotation", false);
   d.pivot_arm = r.number("pivot_arm", 0.0, 0.0, 1e3, "[m], >= 0 (0: the mould radius)");
   d.platen_inertia = r.number("platen_inertia", 0.0, 0.0, 1e30, "[kg m^2], >= 0 (0: a steel disk)");

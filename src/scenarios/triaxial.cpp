@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/binary_io.hpp"
 #include "contact/mixing.hpp"
 #include "core/error.hpp"
@@ -52,6 +54,46 @@ PlatenLoad radial_load(const World& w, std::uint32_t wall) {
 
 }  // namespace
 
+namespace {
+bool is_membrane_material(const TriaxialDef& def, std::size_t material) {
+  return !def.rigid_confinement && material == def.membrane_material;
+}
+
+// The compaction friction on every material but the membrane's (saving their own first), or
+// their own back.
+void apply_compaction_friction(World& w, const TriaxialDef& def, TriaxialState& st) {
+  if (st.compaction_friction < 0) return;
+  if (st.own_friction.empty())
+    for (const Material& m : w.materials) st.own_friction.push_back(m.friction);
+  bool changed = false;
+  for (std::size_t i = 0; i < w.materials.size(); ++i)
+    if (!is_membrane_material(def, i) && w.materials[i].friction != st.compaction_friction) {
+      w.materials[i].friction = st.compaction_friction;
+      changed = true;
+    }
+  if (changed) w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+}
+void restore_own_friction(World& w, TriaxialState& st) {
+  if (st.own_friction.empty()) return;
+  for (std::size_t i = 0; i < w.materials.size(); ++i) w.materials[i].friction = st.own_friction[i];
+  st.own_friction.clear();
+  w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+}
+
+// Volume of the grains outside contact group `skip` (if not 0) [m^3]; overlaps are not
+// subtracted.
+double solid_volume(const World& w, std::uint32_t skip) {
+  const ParticleStore& ps = w.particles;
+  double v = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.fixed[i] == kFixAll || (skip != 0 && ps.group[i] == skip)) continue;
+    const double r = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    v += 4.0 / 3.0 * kPi * r * r * r;
+  }
+  return v;
+}
+}  // namespace
+
 const char* stage_name(TriaxialStage s) {
   switch (s) {
     case TriaxialStage::Compaction: return "compaction";
@@ -76,30 +118,21 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
     throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
   if (!def.rigid_confinement && !def.outer_layer && !(def.membrane_sphere_radius > 0))
     throw InputError("triaxial: membrane sphere radius must be > 0");
+  if (def.target_porosity < 0 || def.target_porosity >= 1) throw InputError("triaxial: target porosity must be in [0, 1)");
   TriaxialState st;
   st.stage = TriaxialStage::Compaction;
   st.height0 = dot(top.point - bottom.point, bottom.normal);
+  st.volume0 = kPi * mould.radius * mould.radius * st.height0;
+  st.solid_volume = solid_volume(w, 0);
+  st.compaction_friction = def.compaction_friction;
+  if (def.target_porosity > 0 && st.compaction_friction < 0)  // start from the grains' own
+    for (std::size_t i = 0; i < w.materials.size(); ++i)
+      if (!is_membrane_material(def, i)) st.compaction_friction = std::max(st.compaction_friction, w.materials[i].friction);
   return st;
 }
 
-namespace {
-// Compaction friction on every material but the membrane's, or the materials' own back.
-void set_compaction_friction(World& w, const TriaxialDef& def, TriaxialState& st, bool on) {
-  if (def.compaction_friction < 0 || on == !st.own_friction.empty()) return;
-  if (on) {
-    for (Material& m : w.materials) st.own_friction.push_back(m.friction);
-    for (std::size_t i = 0; i < w.materials.size(); ++i)
-      if (i != def.membrane_material) w.materials[i].friction = def.compaction_friction;
-  } else {
-    for (std::size_t i = 0; i < w.materials.size(); ++i) w.materials[i].friction = st.own_friction[i];
-    st.own_friction.clear();
-  }
-  w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-}
-}  // namespace
-
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
-  set_compaction_friction(w, def, st, false);
+  restore_own_friction(w, st);
   if (def.rigid_confinement) {  // the mould stays, its radius becomes servo-controlled
     st.stage = TriaxialStage::Isotropic;
     st.settled_checks = 0;
@@ -133,6 +166,7 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
     ld.tensile_strength = def.bond_tensile_strength;
     ld.shear_strength = def.bond_shear_strength;
     st.membrane = turn_layer_into_membrane(ld, w.particles, w.bonds, w.membrane);
+    st.solid_volume = solid_volume(w, st.membrane.group);
     w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
   } else {  // method (a)
     const double rm = def.membrane_sphere_radius;
@@ -190,12 +224,24 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     return load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt) : def.max_platen_speed;
   };
   if (st.stage == TriaxialStage::Compaction) {
-    set_compaction_friction(w, def, st, true);
+    apply_compaction_friction(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);
     const bool settled = std::fabs(platen_load(w, def.top_platen, 0).force / (p * area) - 1) < def.tolerance;
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
+    if (st.settled_checks >= def.settle_steps && def.target_porosity > 0) {
+      const double n = measure_triaxial(w, def, st).porosity;
+      if (n > def.target_porosity) {  // too loose: less friction, compact on
+        if (st.compaction_friction == 0)
+          throw InputError(fmt::format("triaxial: target_porosity {:.4g} not reached: porosity {:.4g} at zero friction "
+                                       "is the densest this compaction makes at cell_pressure {:.4g} Pa; raise "
+                                       "target_porosity",
+                                       def.target_porosity, n, p));
+        st.compaction_friction = st.compaction_friction > 1e-3 ? 0.8 * st.compaction_friction : 0.0;
+        st.settled_checks = 0;
+      }
+    }
     if (st.settled_checks >= def.settle_steps) build_triaxial_membrane(w, def, st);  // -> isotropic
   }
   if (st.stage == TriaxialStage::Compaction) {
@@ -249,7 +295,7 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
   const Wall& top = w.walls[def.top_platen];
   const Wall& bottom = w.walls[def.bottom_platen];
   m.height = dot(top.point - bottom.point, bottom.normal);
-  if (def.rigid_confinement) {
+  if (def.rigid_confinement || st.stage == TriaxialStage::Compaction) {
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     m.volume = area * m.height;
@@ -263,6 +309,7 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
   m.q = m.sigma_axial - m.sigma_radial;
   m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
   m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
+  m.porosity = m.volume > 0 ? 1 - st.solid_volume / m.volume : 0;
   return m;
 }
 
@@ -316,6 +363,8 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.settled_checks);
   w.pod(st.window_volume);
   w.pod(st.pivot);
+  w.pod(st.compaction_friction);
+  w.pod(st.solid_volume);
   return std::move(w.buf);
 }
 
@@ -340,6 +389,8 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.settled_checks = r.pod<std::uint64_t>();
   st.window_volume = r.pod<double>();
   st.pivot = r.pod<PivotedWall>();
+  st.compaction_friction = r.pod<double>();
+  st.solid_volume = r.pod<double>();
   return st;
 }
 

@@ -4,8 +4,9 @@
 // the specimen's outer layer turned into membrane; or by the mould itself, servo-controlled.
 // Stages:
 //   compaction - in the mould, top platen servo-controlled to sigma_axial = p; ends when the
-//               axial stress has been within `tolerance` of p for a while; then the membrane
-//               is made and the mould switched off;
+//               axial stress has been within `tolerance` of p for a while (and the porosity
+//               is down to its target, if one is set); then the membrane is made and the
+//               mould switched off;
 //   isotropic - top platen servo-controlled to sigma_axial = p, membrane at p; ends when the
 //               measured axial and radial stresses have stayed within `tolerance` of p for
 //               200 steps while the volume changed by less than `creep_tolerance`;
@@ -49,6 +50,10 @@ struct TriaxialDef {
   // Friction of the grains' materials during compaction (< 0: their own). A low value packs
   // the specimen densely; the materials' friction is restored when the membrane is built.
   double compaction_friction = -1;
+  // Target porosity of the compaction stage (0: none). Each time the compaction settles looser
+  // than this, the grains' friction during compaction (their own if compaction_friction < 0)
+  // is cut to 0.8 of its value and compaction goes on; at zero friction it is an error.
+  double target_porosity = 0;
   // From the isotropic stage on, the top platen may tilt freely about the ram tip, a pivot on
   // the axis `pivot_arm` above its face (0: the mould radius), with this moment of inertia
   // about the pivot (0: a steel disk of the mould's radius and the arm's thickness).
@@ -69,6 +74,8 @@ struct TriaxialState {
   double height0 = 0, volume0 = 0;  // at the start of the shear stage (strain references) [m], [m^3]
   std::uint64_t settled_checks = 0; // consecutive steps within tolerance (isotropic stage)
   double window_volume = 0;         // volume when those steps began [m^3]
+  double compaction_friction = -1;  // the grains' friction while compacting (< 0: their own)
+  double solid_volume = 0;          // of the specimen's grains (not the membrane's) [m^3]
   // Not saved in checkpoints: the materials' own frictions while compaction_friction is in
   // force (a restart rebuilds the world from the scenario and applies it again).
   std::vector<double> own_friction;
@@ -82,6 +89,7 @@ struct TriaxialMeasures {
   double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
   double sigma_axial = 0, sigma_radial = 0;         // [Pa], compression positive
   double q = 0, p = 0, stress_ratio = 0;
+  double porosity = 0;           // 1 - solid volume / volume [-]
 };
 
 // Checks the walls and starts the compaction stage.

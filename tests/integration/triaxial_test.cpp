@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "core/error.hpp"
 #include "helpers.hpp"
 #include "scenarios/triaxial.hpp"
 
@@ -184,6 +185,47 @@ TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
     if (ps.group[i] == 0) {
       EXPECT_LT(std::hypot(x.x, x.y), r_in + st.membrane.sphere_radius) << "grain " << i << " outside the membrane";
     }
+  }
+}
+
+TEST(Triaxial, CompactionToATargetPorosity) {
+  // With its own friction (0.3) the specimen settles at porosity ~0.465 under 10 kPa; asked
+  // for 0.45, compaction cuts the friction step by step until the settled porosity is below it
+  // (by less than one step's worth), then restores the friction for the membrane stages.
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  scenarios::TriaxialDef def = base_def();
+  def.rigid_confinement = true;
+  def.target_porosity = 0.45;
+  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  EXPECT_EQ(st.compaction_friction, 0.3);
+  prepare(w);
+  double porosity = 1;
+  for (int s = 0; s < 60000 && st.stage == scenarios::TriaxialStage::Compaction; ++s) {
+    porosity = scenarios::measure_triaxial(w, def, st).porosity;
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+  }
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Isotropic);
+  std::printf("compaction friction %.3g, porosity %.4f\n", st.compaction_friction, porosity);
+  EXPECT_LE(porosity, 0.45);
+  EXPECT_GT(porosity, 0.43);
+  EXPECT_LT(st.compaction_friction, 0.3);
+  EXPECT_EQ(w.materials[0].friction, 0.3) << "restored";
+  // Denser than zero friction can make: an error that names the porosity reached.
+  auto sc2 = scenario(kSpecimen);
+  def.compaction_friction = 0;
+  def.target_porosity = 0.2;
+  scenarios::TriaxialState st2 = scenarios::start_triaxial(sc2.world, def);
+  prepare(sc2.world);
+  try {
+    for (int s = 0; s < 60000; ++s) {
+      scenarios::control_triaxial(sc2.world, def, st2);
+      step(sc2.world);
+    }
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("target_porosity 0.2 not reached"), std::string::npos) << e.what();
   }
 }
 
