@@ -81,6 +81,7 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
     TableReader r(*t, ordinal(i), file);
     const std::string name = r.string("name", std::nullopt);
     if (name.find('#') != std::string::npos) r.fail("name", "must not contain '#' (it names members of a group)");
+    if (name.find('@') != std::string::npos) r.fail("name", "must not contain '@' (it names size-class copies)");
     const std::string kind =
         r.choice("kind", std::nullopt, {"sphere", "ellipsoid", "superellipsoid", "sand", "voxels", "stl", "file"});
     // Keys of other kinds are errors, not silently ignored.
@@ -110,9 +111,11 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
       // The table's own templates: "name", or its members "name#...", consecutive.
       for (const char* key : own.at(kind)) r.known({key});
       r.finish();
-      while (cursor < prebuilt->size() &&
-             ((*prebuilt)[cursor].name == name || (*prebuilt)[cursor].name.rfind(name + "#", 0) == 0))
-        push((*prebuilt)[cursor++]);
+      // (Size-class copies, "name#k@r", come after all tables: [[generate]] makes them.)
+      auto own_member = [&](const std::string& n) {
+        return n.find('@') == std::string::npos && (n == name || n.rfind(name + "#", 0) == 0);
+      };
+      while (cursor < prebuilt->size() && own_member((*prebuilt)[cursor].name)) push((*prebuilt)[cursor++]);
       if (group.empty())
         r.fail("name", "the templates saved with the checkpoint have no \"" + name +
                            "\"; restart with the scenario the checkpoint was made with");

@@ -97,5 +97,63 @@ velocity = [0, 0, -0.3]
   fs::remove_all(dir);
 }
 
+TEST(LevelSetRestart, SizeClassCopiesComeBackFromTheCheckpoint) {
+  // [[generate]] with a size distribution makes scaled copies of the templates; a restart must
+  // use the checkpoint's copies (not rebuild them from the library's bases) and go on bitwise.
+  const fs::path dir = fs::path(::testing::TempDir()) / "grainlab_ls_restart_classes";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "checkpoints");
+  const std::string toml = R"([simulation]
+steps = 200
+dt = 2e-6
+seed = 3
+[[material]]
+name = "m"
+density = 2650
+youngs_modulus = 1e7
+restitution = 0.5
+friction = 0.4
+[[template]]
+name = "sand"
+kind = "sand"
+semi_axes = [6e-4, 5e-4, 4e-4]
+variants = 2
+surface_nodes = 200
+[[wall]]
+type = "plane"
+normal = [0, 0, 1]
+material = "m"
+[[generate]]
+count = 20
+material = "m"
+template = "sand"
+radius_range = [3e-4, 5e-4]
+size_classes = 3
+region = "box"
+min = [-0.003, -0.003, 0]
+max = [0.003, 0.003, 0.006]
+velocity = [0, 0, -0.3]
+)";
+  const std::string name = (dir / "case.toml").string();
+  auto straight = io::load_scenario(toml, name, {});
+  ASSERT_EQ(straight.world.templates.size(), 2u + 2u * 3u);
+  prepare(straight.world);
+  for (int s = 0; s < 200; ++s) step(straight.world);
+
+  auto first = io::load_scenario(toml, name, {});
+  prepare(first.world);
+  for (int s = 0; s < 100; ++s) step(first.world);
+  shapes::write_template_library(templates_file((dir / "checkpoints").string()), first.world.templates);
+  const std::string ckpt = (dir / "checkpoints" / "step.ckpt").string();
+  write_checkpoint(capture(first.world, first.text, first.name, shapes::template_library_hash(first.world.templates)), ckpt);
+
+  const Checkpoint c = read_checkpoint(ckpt);
+  auto second = io::load_scenario(c.scenario_text, name, {}, &c);
+  restore(second.world, c);
+  for (int s = 0; s < 100; ++s) step(second.world);
+  EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace grainlab::test
