@@ -16,6 +16,8 @@ import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
 GRAINLAB = os.path.abspath(sys.argv.pop(1)) if len(sys.argv) > 1 else "grainlab"
+# GRAINLAB_TEST_QUICK=1 skips the full triaxial runs (CI's sanitizer pass, ~10x slower).
+QUICK = os.environ.get("GRAINLAB_TEST_QUICK") == "1"
 
 SMALL = """
 [simulation]
@@ -81,6 +83,7 @@ class Cli(unittest.TestCase):
         r = run("run", cls.scenario, "-o", cls.out, "-j", "2")
         assert r.returncode == 0, r.stderr
 
+    @unittest.skipIf(QUICK, "GRAINLAB_TEST_QUICK")
     def test_builtin_default_runs_threaded(self):
         # The main job (a triaxial test of 4,000 spheres), sheared to 1 % only, 2 threads.
         out = os.path.join(self.tmp, "default")
@@ -290,6 +293,7 @@ material = "m"
 EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples")
 
 
+@unittest.skipIf(QUICK, "GRAINLAB_TEST_QUICK")
 class Triaxial(unittest.TestCase):
     """The triaxial example: stress-ratio history the same bits on 1 and 2 threads, a restart
     in the middle of shearing continues bitwise, and the columns of issue 4 are there."""

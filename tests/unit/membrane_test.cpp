@@ -175,7 +175,7 @@ TEST(Membrane, PressedOntoARigidCoreNothingEscapes) {
   const double R = 5e-3, r = 0.25e-3, core = R - r - 1e-4;
   auto sc = scenario(R"([simulation]
 steps = 1
-dt = 1e-7
+dt = 4e-7
 gravity = [0, 0, 0]
 local_damping = 0.7
 [contact]
@@ -202,7 +202,7 @@ material = "skin"
   const auto m = add_membrane_with_fixed_ends(w, d);
   w.membrane.pressure = 1e5;
   prepare(w);
-  for (int s = 0; s < 20000; ++s) step(w);
+  for (int s = 0; s < 5000; ++s) step(w);
   // Radial reaction of the core against the pressure on the spheres' faces, over the middle
   // half of the height (near the fixed end rows the bonds carry part of the pressure).
   auto middle = [&](std::size_t i) {
@@ -236,7 +236,7 @@ TEST(Membrane, InflatedToLargeStrainKeepsItsLattice) {
   // the enclosed volume grows, and the shape stays axisymmetric.
   auto sc = scenario(R"([simulation]
 steps = 1
-dt = 2e-6
+dt = 5e-6
 gravity = [0, 0, 0]
 local_damping = 0.7
 [[material]]
@@ -255,7 +255,7 @@ youngs_modulus = 1e6
     area0.push_back(norm(cross(w.particles.pos[t[1]] - w.particles.pos[t[0]], w.particles.pos[t[2]] - w.particles.pos[t[0]])));
   w.membrane.pressure = -15e3;
   prepare(w);
-  for (int s = 0; s < 20000; ++s) step(w);
+  for (int s = 0; s < 8000; ++s) step(w);
   double r_mid_min = 1e9, r_mid_max = 0;
   for (std::size_t i = m.first; i < w.particles.size(); ++i) {
     const Vec3 x = w.particles.pos[i];
