@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <optional>
 #include <regex>
@@ -271,6 +272,20 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = clock::now();
   auto last_print = t0;
+  // Wall time and steps of each triaxial stage in this run (output included), for run.json.
+  struct StageClock {
+    double wall = 0;
+    std::uint64_t steps = 0;
+  };
+  std::map<std::string, StageClock> stage_clock;
+  auto stage_mark = t0;
+  scenarios::TriaxialStage clock_stage = tri ? tri->stage : scenarios::TriaxialStage::Done;
+  auto close_stage_clock = [&](scenarios::TriaxialStage next) {
+    const auto now = clock::now();
+    stage_clock[scenarios::stage_name(clock_stage)].wall += std::chrono::duration<double>(now - stage_mark).count();
+    stage_mark = now;
+    clock_stage = next;
+  };
   g_signal.store(0);
   const std::size_t n = w.particles.size();
   try {
@@ -285,7 +300,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     }
     while (w.step < end_step) {
       if (tri) scenarios::control_triaxial(w, *sc.triaxial, *tri);
+      if (tri && tri->stage != clock_stage) close_stage_clock(tri->stage);  // this step starts a stage
       step(w);
+      if (tri) ++stage_clock[scenarios::stage_name(clock_stage)].steps;
       const std::uint64_t s = w.step;
       // A finished triaxial test ends the run (its last state is recorded in full).
       const bool done = tri && tri->stage == scenarios::TriaxialStage::Done;
@@ -348,6 +365,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     if (std::system(cmd.c_str()) != 0)
       std::fprintf(stderr, "warning: no triaxial.png (needs /usr/bin/python3 with matplotlib: %s)\n", cmd.c_str());
   }
+  if (tri) close_stage_clock(tri->stage);
   res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   res.steps_done = w.step - start_step;
   res.particle_steps_per_second = double(res.steps_done) * double(n) / std::max(res.wall_seconds, 1e-9);
@@ -367,6 +385,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     // Time inside step() only (no set-up, output or checkpoints): what peers call loop time.
     info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter;
   }
+  for (const auto& [name, c] : stage_clock) info["triaxial_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}};
   info["final_step"] = w.step;
   info["final_time"] = w.time;
   if (!res.message.empty()) info["message"] = res.message;

@@ -331,6 +331,13 @@ class Triaxial(unittest.TestCase):
         info = read_json(os.path.join(self.outs[1], "run.json"))
         self.assertEqual(info["status"], "completed")
         self.assertIn("triaxial test done", info["message"])
+        # Wall time and steps per stage: the steps add up, the stages are those of the history.
+        stages = info["triaxial_stages"]
+        self.assertEqual(sum(s["steps"] for s in stages.values()), info["steps_done"])
+        self.assertEqual(set(stages), {"compaction", "isotropic", "shear", "done"})
+        self.assertLessEqual(sum(s["wall_time"] for s in stages.values()), info["wall_time"] * 1.001)
+        # 10 % at 5 /s with dt = 5 us: 4,000 steps of shearing.
+        self.assertAlmostEqual(stages["shear"]["steps"], 0.1 / (5.0 * 5e-6), delta=2)
         with open(os.path.join(self.outs[1], "triaxial.png"), "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
 
