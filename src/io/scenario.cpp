@@ -486,11 +486,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
             const shapes::LevelSetShape& base = w.templates[ti];
             char label[64];
             std::snprintf(label, sizeof label, "@%.4g", r_c);
-            // On restart the checkpoint's copy, as it was made (a library's base may differ
-            // from the built one in bits the copy depends on).
-            const std::size_t k = w.templates.size();
-            if (saved && k < saved->size() && (*saved)[k].name == base.name + label) w.templates.push_back((*saved)[k]);
-            else w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
+            w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
             const shapes::LevelSetShape& s = w.templates.back();
             g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
             reach = std::max(reach, s.bounding_radius);
