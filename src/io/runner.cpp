@@ -358,6 +358,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   }
   if (opt.progress && tty) std::fprintf(stderr, "\n");
   std::fclose(history);
+  if (tri) close_stage_clock(tri->stage);  // the plot below is no stage's
   // The summary plot of a triaxial run (matplotlib from Debian; a missing one costs a warning).
   if (tri && tri->stage != scenarios::TriaxialStage::Compaction && tri->stage != scenarios::TriaxialStage::Isotropic) {
     const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" +
@@ -365,7 +366,6 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     if (std::system(cmd.c_str()) != 0)
       std::fprintf(stderr, "warning: no triaxial.png (needs /usr/bin/python3 with matplotlib: %s)\n", cmd.c_str());
   }
-  if (tri) close_stage_clock(tri->stage);
   res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   res.steps_done = w.step - start_step;
   res.particle_steps_per_second = double(res.steps_done) * double(n) / std::max(res.wall_seconds, 1e-9);
@@ -379,11 +379,11 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     for (double o : w.contacts.overlap) touching += o > 0;
     for (double o : w.wall_contacts.overlap) touching += o > 0;
     info["stages"] = {{"integrate_s", t.integrate}, {"neighbors_s", t.neighbors}, {"pair_forces_s", t.pair_forces},
-                      {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter}, {"steps", t.steps},
+                      {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter}, {"bonds_s", t.bonds}, {"steps", t.steps},
                       {"candidate_evaluations", t.contact_evaluations}, {"node_checks", t.node_checks},
                       {"final_contacts", touching}};
     // Time inside step() only (no set-up, output or checkpoints): what peers call loop time.
-    info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter;
+    info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter + t.bonds;
   }
   for (const auto& [name, c] : stage_clock) info["triaxial_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}};
   info["final_step"] = w.step;

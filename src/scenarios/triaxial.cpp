@@ -55,6 +55,12 @@ PlatenLoad radial_load(const World& w, std::uint32_t wall) {
 }  // namespace
 
 namespace {
+// Distance between the platens along the bottom platen's normal [m].
+double platen_gap(const World& w, const TriaxialDef& def) {
+  const Wall& bottom = w.walls[def.bottom_platen];
+  return dot(w.walls[def.top_platen].point - bottom.point, bottom.normal);
+}
+
 bool is_membrane_material(const TriaxialDef& def, std::size_t material) {
   return !def.rigid_confinement && material == def.membrane_material;
 }
@@ -248,23 +254,36 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     top.velocity = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed) * top.normal;
     return;
   }
-  const TriaxialMeasures m = measure_triaxial(w, def, st);
+  // Shearing needs only the platen gap; the full measures (a pass over all contacts and the
+  // membrane's faces, serial) only while consolidating.
+  const double height = platen_gap(w, def);
   if (st.stage == TriaxialStage::Isotropic) {
+    const TriaxialMeasures m = measure_triaxial(w, def, st);
     speed = servo(m.volume / m.height);  // p x the current cross-section
-    const bool settled = std::fabs(m.sigma_axial / p - 1) < def.tolerance && std::fabs(m.sigma_radial / p - 1) < def.tolerance;
-    st.settled_checks = settled ? st.settled_checks + 1 : 0;
-    if (st.settled_checks == 1) st.window_volume = m.volume;
-    if (st.settled_checks >= def.settle_steps && std::fabs(m.volume / st.window_volume - 1) >= def.creep_tolerance)
-      st.settled_checks = 0;  // still creeping: start the window again
-    if (st.settled_checks >= def.settle_steps) {
-      st.stage = TriaxialStage::Shear;
-      st.height0 = m.height;
-      st.volume0 = m.volume;
+    // Windows of settle_steps steps: the stresses' means over a window (node contacts of
+    // level-set grains make them noisy) within tolerance and the volume steady end the stage.
+    if (st.settled_checks == 0) {
+      st.window_volume = m.volume;
+      st.window_axial = st.window_radial = 0;
+    }
+    st.window_axial += m.sigma_axial;
+    st.window_radial += m.sigma_radial;
+    if (++st.settled_checks >= def.settle_steps) {
+      const double n = double(st.settled_checks);
+      const bool settled = std::fabs(st.window_axial / n / p - 1) < def.tolerance &&
+                           std::fabs(st.window_radial / n / p - 1) < def.tolerance &&
+                           std::fabs(m.volume / st.window_volume - 1) < def.creep_tolerance;
+      st.settled_checks = 0;  // the next window starts
+      if (settled) {
+        st.stage = TriaxialStage::Shear;
+        st.height0 = m.height;
+        st.volume0 = m.volume;
+      }
     }
   }
   if (st.stage == TriaxialStage::Shear) {
     speed = def.strain_rate * st.height0;
-    if (m.axial_strain >= def.target_axial_strain) st.stage = TriaxialStage::Done;
+    if ((st.height0 - height) / st.height0 >= def.target_axial_strain) st.stage = TriaxialStage::Done;
   }
   if (st.stage == TriaxialStage::Done) speed = 0;
   speed = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed);
@@ -276,7 +295,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   if (def.rigid_confinement) {  // mould radius servo towards sigma_radial = p
     Wall& mould = w.walls[def.mould];
     const PlatenLoad load = radial_load(w, def.mould);
-    const double target = p * 2 * kPi * mould.radius * m.height;
+    const double target = p * 2 * kPi * mould.radius * height;
     const double rate = load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt)
                                            : def.max_platen_speed;
     mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -std::clamp(rate, -def.max_platen_speed, def.max_platen_speed);
@@ -292,9 +311,7 @@ static void measure_membrane(const World& w, const TriaxialDef& def, const Triax
 
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st) {
   TriaxialMeasures m;
-  const Wall& top = w.walls[def.top_platen];
-  const Wall& bottom = w.walls[def.bottom_platen];
-  m.height = dot(top.point - bottom.point, bottom.normal);
+  m.height = platen_gap(w, def);
   if (def.rigid_confinement || st.stage == TriaxialStage::Compaction) {
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
@@ -362,6 +379,8 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.volume0);
   w.pod(st.settled_checks);
   w.pod(st.window_volume);
+  w.pod(st.window_axial);
+  w.pod(st.window_radial);
   w.pod(st.pivot);
   w.pod(st.compaction_friction);
   w.pod(st.solid_volume);
@@ -388,6 +407,8 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.volume0 = r.pod<double>();
   st.settled_checks = r.pod<std::uint64_t>();
   st.window_volume = r.pod<double>();
+  st.window_axial = r.pod<double>();
+  st.window_radial = r.pod<double>();
   st.pivot = r.pod<PivotedWall>();
   st.compaction_friction = r.pod<double>();
   st.solid_volume = r.pod<double>();

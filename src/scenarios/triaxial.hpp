@@ -8,8 +8,9 @@
 //               is down to its target, if one is set); then the membrane is made and the
 //               mould switched off;
 //   isotropic - top platen servo-controlled to sigma_axial = p, membrane at p; ends when the
-//               measured axial and radial stresses have stayed within `tolerance` of p for
-//               200 steps while the volume changed by less than `creep_tolerance`;
+//               means of the measured axial and radial stresses over a window of
+//               settle_steps steps are within `tolerance` of p and the volume changed by
+//               less than `creep_tolerance` over it;
 //   shear     - top platen driven down at the axial strain rate, membrane at p, to the target
 //               axial strain (drained, constant cell pressure).
 // Strains and stresses are positive in compression; a dilating specimen has a negative
@@ -72,8 +73,10 @@ struct TriaxialState {
   TriaxialStage stage = TriaxialStage::Compaction;
   Membrane membrane;
   double height0 = 0, volume0 = 0;  // at the start of the shear stage (strain references) [m], [m^3]
-  std::uint64_t settled_checks = 0; // consecutive steps within tolerance (isotropic stage)
-  double window_volume = 0;         // volume when those steps began [m^3]
+  // Compaction: consecutive steps within tolerance; isotropic: steps into the current window.
+  std::uint64_t settled_checks = 0;
+  double window_volume = 0;                      // volume when the window began [m^3]
+  double window_axial = 0, window_radial = 0;    // sums of sigma over the window [Pa]
   double compaction_friction = -1;  // the grains' friction while compacting (< 0: their own)
   double solid_volume = 0;          // of the specimen's grains (not the membrane's) [m^3]
   // Not saved in checkpoints: the materials' own frictions while compaction_friction is in
