@@ -138,8 +138,13 @@ std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const Part
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
     for (std::size_t i = 0; i < n; ++i) checks += one(i);
   } else {
-#pragma omp parallel for schedule(static) if (c.size() >= kMinParallel)
-    for (std::size_t i = 0; i < n; ++i) one(i);
+    // Contiguous ranges of equal a-side contact counts: particles appended after the
+    // specimen (a membrane, never the a side) would leave a plain static split unbalanced.
+#pragma omp parallel if (c.size() >= kMinParallel)
+    {
+      const auto [lo, hi] = balanced_range(c.a_start, n, team_size(), thread_index());
+      for (std::size_t i = lo; i < hi; ++i) one(i);
+    }
   }
   return checks;
 }

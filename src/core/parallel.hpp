@@ -1,7 +1,9 @@
 // Thread helpers. Work is split into contiguous static chunks so that any per-chunk output
 // concatenated in chunk order is independent of the number of threads.
 #pragma once
+#include <algorithm>
 #include <cstddef>
+#include <utility>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -32,6 +34,31 @@ inline int thread_index() {
 #else
   return 0;
 #endif
+}
+
+inline int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
+// Thread t's share [lo, hi) of items 0..n-1 split into `parts` contiguous ranges of about
+// equal work, from the work's prefix sums (work of item i = prefix[i + 1] - prefix[i]).
+// Items with no work are spread like the others; the last range ends at n.
+template <class Prefix>
+std::pair<std::size_t, std::size_t> balanced_range(const Prefix& prefix, std::size_t n, int parts, int t) {
+  const double total = double(prefix[n]);
+  auto bound = [&](int k) -> std::size_t {
+    if (k <= 0) return 0;
+    if (k >= parts) return n;
+    const double target = total * double(k) / double(parts);
+    return std::size_t(std::lower_bound(prefix.begin(), prefix.begin() + std::ptrdiff_t(n), target,
+                                        [](auto v, double x) { return double(v) < x; }) -
+                       prefix.begin());
+  };
+  return {bound(t), bound(t + 1)};
 }
 
 }  // namespace grainlab

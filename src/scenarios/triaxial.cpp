@@ -14,7 +14,7 @@ namespace grainlab::scenarios {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint8_t kStateVersion = 2;  // of save_triaxial's bytes
+constexpr std::uint8_t kStateVersion = 3;  // of save_triaxial's bytes
 
 // Compressive force the grains exert on a platen, and the stiffness of their contacts (sum of
 // secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness). The
