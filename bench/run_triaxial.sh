@@ -5,7 +5,9 @@
 # (../shared/bench/peers/triaxial: six rigid walls, same law, friction, pressure, strain rate
 # and time step), one and two threads, on this machine, in the same run.
 # usage: bench/run_triaxial.sh [STRAIN]     (axial strain sheared, default 0.03)
-# Writes bench/results/triaxial-<host>.csv. YADE=0 skips the peer.
+# Writes bench/results/triaxial-<host>.csv. YADE=0 skips the peer. LEVELSET=1 adds 2,000
+# level-set grains + membrane (bench/triaxial/levelset_2000.toml, 2 threads, 2 % axial strain;
+# about 30 minutes).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${GRAINLAB_SHARED:-$ROOT/../shared}
@@ -13,6 +15,7 @@ PEER=$SHARED/bench/peers/triaxial
 STRAIN=${1:-0.03}
 WORK=${GRAINLAB_BENCH_DIR:-/tmp/grainlab_bench_triaxial}
 RUN_YADE=${YADE:-1}
+RUN_LEVELSET=${LEVELSET:-0}
 mkdir -p "$WORK" "$ROOT/bench/results"
 [ -x "$ROOT/build/apps/grainlab" ] || bash "$ROOT/scripts/build.sh"
 GL=$ROOT/build/apps/grainlab
@@ -29,6 +32,11 @@ for variant in membrane rigid; do
   done
 done
 
+if [ "$RUN_LEVELSET" = 1 ]; then
+  echo "grainlab, 2,000 level-set grains + membrane, 2 threads"
+  "$GL" run "$ROOT/bench/triaxial/levelset_2000.toml" -o "$WORK/levelset_2" -q -j 2
+fi
+
 if [ "$RUN_YADE" = 1 ]; then
   command -v yade >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq yade; }
   if [ ! -f "$WORK/iso_10k.yade.bz2" ]; then
@@ -40,24 +48,26 @@ if [ "$RUN_YADE" = 1 ]; then
 fi
 
 /usr/bin/python3 - "$WORK" "$OUTCSV" "$STRAIN" "$RUN_YADE" <<'PY'
-import csv, json, sys, time, platform
+import csv, json, os, platform, sys, time
 work, out, strain, run_yade = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4] == "1"
 rows = []
-for variant in ("membrane", "rigid"):
-    for t in (1, 2):
-        info = json.load(open(f"{work}/{variant}_{t}/run.json"))
-        st = info["triaxial_stages"]
-        with open(f"{work}/{variant}_{t}/history.csv") as f:
-            hist = list(csv.DictReader(l for l in f if not l.startswith("#")))
-        shear = [r for r in hist if r["stage"] in ("shear", "done")]
-        sheared = float(shear[-1]["axial_strain"])
-        rows.append(dict(code="grainlab", variant=variant, threads=t, particles=info["particles"],
-                         compaction_s=st["compaction"]["wall_time"], isotropic_s=st["isotropic"]["wall_time"],
-                         shear_s=st["shear"]["wall_time"], shear_steps=st["shear"]["steps"],
-                         sec_per_percent=st["shear"]["wall_time"] / (100 * sheared),
-                         steps_per_percent=st["shear"]["steps"] / (100 * sheared),
-                         peak_stress_ratio=max(float(r["stress_ratio"]) for r in shear),
-                         inertial_number=max(float(r["inertial_number"]) for r in shear)))
+runs = [(v, t, f"{work}/{v}_{t}") for v in ("membrane", "rigid") for t in (1, 2)]
+if os.path.exists(f"{work}/levelset_2/run.json"):
+    runs.append(("levelset_membrane", 2, f"{work}/levelset_2"))
+for variant, t, folder in runs:
+    info = json.load(open(f"{folder}/run.json"))
+    st = info["triaxial_stages"]
+    with open(f"{folder}/history.csv") as f:
+        hist = list(csv.DictReader(l for l in f if not l.startswith("#")))
+    shear = [r for r in hist if r["stage"] in ("shear", "done")]
+    sheared = float(shear[-1]["axial_strain"])
+    rows.append(dict(code="grainlab", variant=variant, threads=t, particles=info["particles"],
+                     compaction_s=st["compaction"]["wall_time"], isotropic_s=st["isotropic"]["wall_time"],
+                     shear_s=st["shear"]["wall_time"], shear_steps=st["shear"]["steps"],
+                     sec_per_percent=st["shear"]["wall_time"] / (100 * sheared),
+                     steps_per_percent=st["shear"]["steps"] / (100 * sheared),
+                     peak_stress_ratio=max(float(r["stress_ratio"]) for r in shear),
+                     inertial_number=max(float(r["inertial_number"]) for r in shear)))
 if run_yade:
     marks = list(csv.DictReader(open(f"{work}/shear_10k.csv")))[1:]
     wall = sum(float(m["wall_since_last_s"]) for m in marks)
