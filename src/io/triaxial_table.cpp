@@ -56,8 +56,9 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
     d.layer_thickness = m.number("layer_thickness", 0.0, 0.0, 1e3, "[m], >= 0 (0: the spheres' mean radius)");
   } else {
     if (m.has("layer_thickness")) m.fail("layer_thickness", "only for method = \"outer_layer\"; remove it");
-    d.membrane_spheres = std::size_t(m.integer("spheres", 2000, 60, 10'000'000));
-    d.membrane_sphere_radius = m.number("sphere_radius", std::nullopt, 1e-300, 1e3, "[m], > 0");
+    d.membrane_spheres = std::size_t(m.integer("spheres", 0, 0, 10'000'000));
+    if (d.membrane_spheres > 0 && d.membrane_spheres < 60) m.fail("spheres", "at least 60 (or 0: neighbours touching)");
+    d.membrane_sphere_radius = m.number("sphere_radius", 0.0, 0.0, 1e3, "[m], >= 0 (0: 0.044 x the mould radius)");
     d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
   }
   {

@@ -14,7 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 void choose_membrane_counts(MembraneDef& def, std::size_t spheres) {
   // n_around * n_rows = N with (2 pi R / n_around) * sqrt(3)/2 = H / (n_rows - 1).
   const double area = 2 * kPi * def.radius * def.height;
-  const double a = std::sqrt(area / (std::sqrt(3.0) / 2.0 * double(std::max<std::size_t>(spheres, 1))));
+  const double a = spheres == 0 ? 2 * def.sphere_radius  // touching neighbours
+                                : std::sqrt(area / (std::sqrt(3.0) / 2.0 * double(spheres)));
   def.around = std::max<std::size_t>(6, std::size_t(std::lround(2 * kPi * def.radius / a)));
   def.around += def.around % 2;  // even: the half-turned rows close around the circle
   def.rows = std::max<std::size_t>(2, std::size_t(std::lround(def.height / (std::sqrt(3.0) / 2.0 * a))) + 1);

@@ -32,6 +32,7 @@ struct MembraneDef {
 
 // The counts for about `spheres` spheres on a cylinder of this radius and height, as close to
 // equilateral triangles as the closure allows (row spacing sqrt(3)/2 of the spacing around).
+// spheres = 0: as many as touch their neighbours (spacing 2 x sphere_radius).
 void choose_membrane_counts(MembraneDef& def, std::size_t spheres);
 
 struct Membrane {

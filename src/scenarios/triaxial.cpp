@@ -122,8 +122,7 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
     throw InputError("triaxial: the platens must be planes with normals +z (bottom) and -z (top)");
   if (mould.kind != WallKind::Cylinder || !mould.inside || std::fabs(std::fabs(mould.normal.z) - 1) > 1e-9)
     throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
-  if (!def.rigid_confinement && !def.outer_layer && !(def.membrane_sphere_radius > 0))
-    throw InputError("triaxial: membrane sphere radius must be > 0");
+  if (def.membrane_sphere_radius < 0) throw InputError("triaxial: membrane sphere radius must be >= 0 (0: the default)");
   if (def.target_porosity < 0 || def.target_porosity >= 1) throw InputError("triaxial: target porosity must be in [0, 1)");
   TriaxialState st;
   st.stage = TriaxialStage::Compaction;
@@ -175,7 +174,9 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
     st.solid_volume = solid_volume(w, st.membrane.group);
     w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
   } else {  // method (a)
-    const double rm = def.membrane_sphere_radius;
+    // By default the LS-DEM study's proportions: spheres of 0.044 x the mould radius (0.22 mm
+    // for its 10 mm specimen), neighbours touching.
+    const double rm = def.membrane_sphere_radius > 0 ? def.membrane_sphere_radius : 0.044 * mould.radius;
     MembraneDef md;
     md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
     md.radius = mould.radius + rm;

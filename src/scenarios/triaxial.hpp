@@ -41,8 +41,8 @@ struct TriaxialDef {
   // `layer_thickness` of the mould (0: their mean radius) become the membrane.
   bool outer_layer = false;
   double layer_thickness = 0;                       // [m]
-  std::size_t membrane_spheres = 2000;
-  double membrane_sphere_radius = 0;                // [m]
+  std::size_t membrane_spheres = 0;                 // 0: neighbours touching (spacing 2 r)
+  double membrane_sphere_radius = 0;                // [m]; 0: 0.044 x the mould radius (LS-DEM)
   double membrane_density = 1000;                   // [kg/m^3]
   std::uint32_t membrane_material = 0;
   double bond_kn = 100, bond_ks = 100;              // [N/m]

@@ -3,6 +3,7 @@
 // the hydrostatic stage reaches the cell pressure in the measured axial and radial stresses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -245,6 +246,145 @@ TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {
   EXPECT_TRUE(w.walls[2].active);
   EXPECT_LT(w.walls[2].radius, 0.004) << "the mould closed in on the specimen";
   EXPECT_EQ(w.particles.size(), 500u) << "no membrane";
+}
+
+// Level-set grains: 150 seeded sand grains (2 shapes, 150 surface nodes) in a mould of 1 mm
+// radius, a membrane of touching spheres around them (method (a)) and a top platen free to
+// tilt about the ram tip. The whole LS-DEM chain: compaction, hydrostatic stage to the cell
+// pressure, and a short shear in which the specimen resists (sigma1/sigma3 > 1.5 at 2 %) and
+// no grain leaves the membrane. Soft contacts (the platen's control, not the grains' stiffness,
+// is under test) make it a few seconds' run; too slow under the address sanitizer, skipped there.
+const char* kLevelSetSpecimen = R"([simulation]
+steps = 1
+dt = 1.5e-6
+gravity = [0, 0, 0]
+local_damping = 0.5
+seed = 7
+[contact]
+normal = "linear"
+damping = "none"
+tangential = "linear"
+[[template]]
+name = "sand"
+kind = "sand"
+semi_axes = [2.6e-4, 2.2e-4, 1.8e-4]
+roughness = 0.05
+angularity = 0.5
+variants = 2
+grid_spacing = 3e-5
+surface_nodes = 150
+[[material]]
+name = "grain"
+density = 2650
+normal_stiffness = 1e3
+friction = 0.5
+[[material]]
+name = "skin"
+density = 5000
+normal_stiffness = 1e3
+friction = 0.0
+[[material]]
+name = "smooth"
+density = 7850
+normal_stiffness = 1e3
+friction = 0.0
+[[material_pair]]
+materials = ["grain", "skin"]
+friction = 0.0
+[[wall]]
+name = "bottom"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 0, 1]
+material = "grain"
+[[wall]]
+name = "top"
+type = "plane"
+point = [0, 0, 0.012]
+normal = [0, 0, -1]
+material = "grain"
+[[wall]]
+name = "mould"
+type = "cylinder"
+point = [0, 0, -0.001]
+radius = 0.001
+length = 0.014
+material = "smooth"
+[[generate]]
+count = 150
+material = "grain"
+template = "sand"
+radius_range = [1.8e-4, 2.2e-4]
+region = "cylinder"
+base_center = [0, 0, 0]
+cylinder_radius = 0.001
+height = 0.012
+)";
+
+TEST(Triaxial, LevelSetGrainsWithMembraneAndTiltingPlaten) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "minutes under the address sanitizer; the Release run covers it";
+#endif
+  auto sc = scenario(kLevelSetSpecimen);
+  World& w = sc.world;
+  const std::size_t grains = w.particles.size();
+  ASSERT_EQ(grains, 150u);
+  scenarios::TriaxialDef def = base_def();
+  def.membrane_sphere_radius = 1e-4;  // spheres = 0: touching neighbours
+  def.membrane_density = 5000;
+  def.membrane_material = 1;
+  def.bond_kn = def.bond_ks = 8;       // p x spacing = 2 N/m
+  def.compaction_friction = 0.1;
+  def.platen_rotation = true;
+  def.tolerance = 0.05;
+  def.strain_rate = 2;
+  def.target_axial_strain = 0.02;
+  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  run_until_shear(w, def, st, nullptr);
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m0 = scenarios::measure_triaxial(w, def, st);
+  // Node contacts make the stresses flicker by several % from step to step: held at rest, their
+  // means over 1,000 steps are at the cell pressure.
+  const double rate = def.strain_rate;
+  def.strain_rate = 0;
+  double mean_axial = 0, mean_radial = 0;
+  for (int s = 0; s < 1000; ++s) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+    const auto m = scenarios::measure_triaxial(w, def, st);
+    mean_axial += m.sigma_axial / 1000;
+    mean_radial += m.sigma_radial / 1000;
+  }
+  def.strain_rate = rate;
+  EXPECT_NEAR(mean_axial / def.cell_pressure, 1.0, def.tolerance);
+  EXPECT_NEAR(mean_radial / def.cell_pressure, 1.0, def.tolerance);
+  const double spacing = 2 * M_PI * (1e-3 + def.membrane_sphere_radius) / double(st.membrane.around);
+  EXPECT_NEAR(spacing / (2 * def.membrane_sphere_radius), 1.0, 0.05) << "neighbours touching";
+  double peak = 0;
+  std::uint64_t shear_steps = 0;
+  for (; shear_steps < 40000 && st.stage == scenarios::TriaxialStage::Shear; ++shear_steps) {
+    scenarios::control_triaxial(w, def, st);
+    step(w);
+    if (shear_steps % 100 == 0) peak = std::max(peak, scenarios::measure_triaxial(w, def, st).stress_ratio);
+  }
+  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Done);
+  const auto m = scenarios::measure_triaxial(w, def, st);
+  const double tilt = std::acos(std::clamp(-w.walls[1].normal.z, -1.0, 1.0));
+  std::printf("level-set triaxial: %zu membrane spheres, porosity %.3f at the start of shear, mean sigma_a %.4g, "
+              "sigma_r %.4g at rest; %llu shear steps, peak sigma1/sigma3 %.3f, eps_v %.4f, tilt %.3g rad\n",
+              st.membrane.spheres, m0.porosity, mean_axial, mean_radial, static_cast<unsigned long long>(shear_steps), peak, m.volumetric_strain,
+              tilt);
+  EXPECT_NEAR(m.axial_strain, def.target_axial_strain, 1e-3);
+  EXPECT_GT(peak, 1.5) << "the grains resist shearing";
+  EXPECT_LT(tilt, 0.05);
+  EXPECT_NEAR(std::hypot(st.pivot.pivot.x, st.pivot.pivot.y), 0.0, 1e-12) << "the ram tip stays on the axis";
+  const double r_in = std::sqrt(m.volume / m.height / M_PI);
+  for (std::size_t i = 0; i < grains; ++i) {
+    const Vec3 x = w.particles.pos[i];
+    EXPECT_LT(std::hypot(x.x, x.y), r_in + def.membrane_sphere_radius) << "grain " << i << " outside the membrane";
+    EXPECT_GT(x.z, 0.0);
+    EXPECT_LT(x.z, w.walls[1].point.z);
+  }
 }
 
 }  // namespace

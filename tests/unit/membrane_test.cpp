@@ -270,6 +270,21 @@ youngs_modulus = 1e6
   expect_faces_outward(w, &area0);
 }
 
+TEST(Membrane, DefaultCountMakesNeighboursTouch) {
+  // spheres = 0: spacing 2 r around and between rows (within the rounding of the counts); for
+  // the LS-DEM study's membrane (10 mm specimen, r = 0.22 mm = 0.044 x 5 mm) 2 pi R / 2 r = 74.5
+  // spheres around, rounded to 75 and made even: 76.
+  scenarios::MembraneDef d;
+  d.radius = 5e-3 + 0.22e-3;
+  d.height = 20e-3;
+  d.sphere_radius = 0.22e-3;
+  scenarios::choose_membrane_counts(d, 0);
+  const double around = 2 * M_PI * d.radius / double(d.around), up = d.height / double(d.rows - 1);
+  EXPECT_NEAR(around / (2 * d.sphere_radius), 1.0, 0.03);
+  EXPECT_NEAR(up / (std::sqrt(3.0) / 2.0 * 2 * d.sphere_radius), 1.0, 0.03);
+  EXPECT_EQ(d.around, 76u);
+}
+
 TEST(Membrane, OuterLayerOfASpecimenBecomesAClosedBand) {
   // A cylinder of radius R = 5 mm, height 10 mm: an outer layer of 600 spheres (r 0.4-0.6 mm)
   // touching it at jittered places, and 300 spheres further in. Only the layer joins; its
