@@ -44,3 +44,8 @@ target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})
 target_link_libraries(grainlab_io PUBLIC grainlab_scenarios grainlab_shapes grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}"
                            PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+
+# Analysis of frames and grain tables (simulated or measured): depends on core and on io's
+# frame reader and writer, never on the time-step loop.
+add_library(grainlab_analysis STATIC analysis/grains.cpp analysis/delaunay.cpp analysis/strain.cpp analysis/band.cpp)
+target_link_libraries(grainlab_analysis PUBLIC grainlab_core grainlab_io Eigen3::Eigen PRIVATE CGAL::CGAL fmt::fmt)

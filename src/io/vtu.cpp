@@ -4,6 +4,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/error.hpp"
 
@@ -88,7 +89,7 @@ void write_particles_vtu(const World& w, const std::string& path) {
   const ParticleStore& ps = w.particles;
   const std::size_t n = ps.size();
   std::vector<double> pts(3 * n), vel(3 * n), omg(3 * n), ori(4 * n), frc(3 * n), rad(n);
-  std::vector<std::int64_t> id(n), mat(n), conn(n), offs(n), shape(n);
+  std::vector<std::int64_t> id(n), mat(n), conn(n), offs(n), shape(n), group(n);
   std::vector<double> r_eq(n);
   std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
   for (std::size_t i = 0; i < n; ++i) {
@@ -102,6 +103,7 @@ void write_particles_vtu(const World& w, const std::string& path) {
     rad[i] = ps.radius[i];
     id[i] = ps.id[i];
     mat[i] = ps.material[i];
+    group[i] = ps.group[i];
     const bool sphere = ps.shape[i] == ParticleStore::kSphere;
     shape[i] = sphere ? -1 : std::int64_t(ps.shape[i]);
     r_eq[i] = sphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
@@ -113,7 +115,7 @@ void write_particles_vtu(const World& w, const std::string& path) {
                       make_array("velocity", "Float64", 3, vel), make_array("angular_velocity", "Float64", 3, omg),
                       make_array("orientation", "Float64", 4, ori), make_array("force", "Float64", 3, frc),
                       make_array("material", "Int64", 1, mat), make_array("shape", "Int64", 1, shape),
-                      make_array("equivalent_radius", "Float64", 1, r_eq)},
+                      make_array("equivalent_radius", "Float64", 1, r_eq), make_array("group", "Int64", 1, group)},
                      {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
 }
 
@@ -135,6 +137,25 @@ bool write_grain_surfaces_vtu(const World& w, const std::string& path) {
   write_unstructured(path, gid.size(), pts, conn, offs, std::vector<std::uint8_t>(gid.size(), 1),
                      {make_array("id", "Int64", 1, gid)}, {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
   return true;
+}
+
+void write_points_vtu(const std::string& path, const std::vector<Vec3>& points, const std::vector<PointArray>& arrays,
+                      const std::map<std::string, double>& field) {
+  const std::size_t n = points.size();
+  std::vector<double> pts(3 * n);
+  std::vector<std::int64_t> conn(n), offs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) pts[3 * i + k] = points[i][k];
+    conn[i] = std::int64_t(i);
+    offs[i] = std::int64_t(i + 1);
+  }
+  std::vector<Array> data;
+  for (const auto& a : arrays) {
+    if (a.values.size() != n * std::size_t(a.components))
+      throw std::logic_error("write_points_vtu: array " + a.name + " has the wrong size");
+    data.push_back(make_array(a.name, "Float64", a.components, a.values));
+  }
+  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1), data, {}, field);
 }
 
 void write_contacts_vtu(const World& w, const std::string& path) {
@@ -221,6 +242,9 @@ VtuArrays read_vtu(const std::string& path) {
     out.data[name] = std::move(v);
     out.components[name] = comps;
   }
+  const std::regex scalar("<DataArray type=\"Float64\" Name=\"(\\w+)\" NumberOfTuples=\"1\" format=\"ascii\">([^<]*)</DataArray>");
+  for (auto it = std::sregex_iterator(head.begin(), head.end(), scalar); it != std::sregex_iterator(); ++it)
+    out.field[(*it)[1]] = std::strtod(std::string((*it)[2]).c_str(), nullptr);
   return out;
 }
 

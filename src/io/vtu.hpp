@@ -17,15 +17,25 @@ void write_contacts_vtu(const World& w, const std::string& path);
 // data `id`), so ParaView shows the real shapes. Returns false (and writes nothing) if the
 // world has no grains.
 bool write_grain_surfaces_vtu(const World& w, const std::string& path);
+// A cloud of points with named Float64 point arrays (e.g. per-grain analysis fields), so that
+// ParaView colours the grains by them.
+struct PointArray {
+  std::string name;
+  int components = 1;
+  std::vector<double> values;  // components x points
+};
+void write_points_vtu(const std::string& path, const std::vector<Vec3>& points, const std::vector<PointArray>& arrays,
+                      const std::map<std::string, double>& field = {});
 // Collection of (time, file) entries, file names relative to the .pvd.
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
 
-// Arrays of a particle frame read back (for `grainlab export`): name -> values, with the
+// Arrays of a frame read back (for `grainlab export` and `grainlab analyze`): name -> values, with the
 // number of components of each.
 struct VtuArrays {
   std::size_t n_points = 0;
   std::map<std::string, std::vector<double>> data;
   std::map<std::string, int> components;
+  std::map<std::string, double> field;  // FieldData scalars (STEP, TIME)
 };
 VtuArrays read_vtu(const std::string& path);
 

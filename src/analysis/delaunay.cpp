@@ -1,0 +1,67 @@
+#include "analysis/delaunay.hpp"
+
+#include <algorithm>
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace grainlab::analysis {
+namespace {
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, CGAL::Delaunay_triangulation_cell_base_3<K>>;
+using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+}  // namespace
+
+Neighbourhood delaunay_neighbours(const std::vector<Vec3>& points) {
+  const std::size_t n = points.size();
+  if (n < 4) throw InputError(fmt::format("Delaunay triangulation needs at least 4 grains, got {}", n));
+  std::vector<std::pair<K::Point_3, std::uint32_t>> in(n);
+  for (std::size_t i = 0; i < n; ++i) in[i] = {K::Point_3(points[i].x, points[i].y, points[i].z), std::uint32_t(i)};
+  const Delaunay dt(in.begin(), in.end());  // spatially sorted insertion
+  if (dt.dimension() < 3) throw InputError("Delaunay triangulation: the grain centroids are coplanar");
+  if (dt.number_of_vertices() != n)
+    throw InputError(fmt::format("Delaunay triangulation: {} grains share a centroid with another grain",
+                                 n - dt.number_of_vertices()));
+  Neighbourhood nb;
+  nb.boundary.assign(n, 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(2 * 8 * n);
+  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
+    const std::uint32_t a = e->first->vertex(e->second)->info(), b = e->first->vertex(e->third)->info();
+    edges.push_back({a, b});
+    edges.push_back({b, a});
+  }
+  std::sort(edges.begin(), edges.end());
+  nb.offset.assign(n + 1, 0);
+  for (const auto& [a, b] : edges) ++nb.offset[a + 1];
+  for (std::size_t i = 0; i < n; ++i) nb.offset[i + 1] += nb.offset[i];
+  nb.adj.resize(edges.size());
+  for (std::size_t q = 0; q < edges.size(); ++q) nb.adj[q] = edges[q].second;
+  std::vector<Delaunay::Vertex_handle> hull;
+  dt.finite_adjacent_vertices(dt.infinite_vertex(), std::back_inserter(hull));
+  for (const auto& v : hull) nb.boundary[v->info()] = 1;
+  nb.tets.reserve(dt.number_of_finite_cells());
+  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
+    nb.tets.push_back({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()});
+  // Surface grains just inside the hull: corners of the flat tetrahedra that join grains of
+  // the surface across it, whose circumspheres are far larger than the grain spacing.
+  std::vector<double> len(nb.adj.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = nb.offset[i]; k < nb.offset[i + 1]; ++k) len[k] = norm(points[nb.adj[k]] - points[i]);
+  std::nth_element(len.begin(), len.begin() + long(len.size() / 2), len.end());
+  const double limit = kBoundaryCircumradius * len[len.size() / 2];
+  for (const auto& t : nb.tets) {
+    const K::Point_3 c = CGAL::circumcenter(in[t[0]].first, in[t[1]].first, in[t[2]].first, in[t[3]].first);
+    const double r = std::sqrt(CGAL::squared_distance(c, in[t[0]].first));
+    if (r > limit)
+      for (std::uint32_t v : t) nb.boundary[v] = 1;
+  }
+  return nb;
+}
+
+}  // namespace grainlab::analysis

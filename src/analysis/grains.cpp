@@ -1,0 +1,160 @@
+#include "analysis/grains.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/vtu.hpp"
+
+namespace grainlab::analysis {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t s = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i)
+    if (i == line.size() || line[i] == ',') {
+      std::string_view f = line.substr(s, i - s);
+      while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
+      while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r')) f.remove_suffix(1);
+      out.push_back(f);
+      s = i + 1;
+    }
+  return out;
+}
+
+}  // namespace
+
+GrainSet read_grain_table(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot open grain table");
+  GrainSet g;
+  g.source = path;
+  std::string line;
+  std::size_t lineno = 0;
+  std::vector<std::string> names;
+  while (std::getline(f, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    for (auto c : split(line)) names.emplace_back(c);
+    break;
+  }
+  if (names.empty()) throw InputError(path + ": empty grain table (expected a header line id,x,y,z[,qw,qx,qy,qz][,volume])");
+  auto col = [&](const char* n) -> int {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? -1 : int(it - names.begin());
+  };
+  const int ci = col("id"), cx = col("x"), cy = col("y"), cz = col("z");
+  for (auto [c, n] : {std::pair{ci, "id"}, {cx, "x"}, {cy, "y"}, {cz, "z"}})
+    if (c < 0) throw InputError(fmt::format("{}:{}: the header has no column '{}' (required: id,x,y,z)", path, lineno, n));
+  const int cq[4] = {col("qw"), col("qx"), col("qy"), col("qz")};
+  const int nq = int(std::count_if(cq, cq + 4, [](int c) { return c >= 0; }));
+  if (nq != 0 && nq != 4)
+    throw InputError(fmt::format("{}:{}: orientation needs all four columns qw,qx,qy,qz (found {})", path, lineno, nq));
+  const int cv = col("volume"), cr = col("radius");
+  if (cv >= 0 && cr >= 0) throw InputError(fmt::format("{}:{}: give volume or radius, not both", path, lineno));
+  std::unordered_map<std::int64_t, std::size_t> seen;
+  while (std::getline(f, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto fields = split(line);
+    if (fields.size() != names.size())
+      throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path, lineno, fields.size(), names.size()));
+    auto number = [&](int c) {
+      const std::string_view s = fields[std::size_t(c)];
+      double v = 0;
+      const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
+        throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", path, lineno, names[std::size_t(c)], s));
+      return v;
+    };
+    const std::string_view sid = fields[std::size_t(ci)];
+    std::int64_t id = 0;
+    const auto r = std::from_chars(sid.data(), sid.data() + sid.size(), id);
+    if (r.ec != std::errc() || r.ptr != sid.data() + sid.size())
+      throw InputError(fmt::format("{}:{}: column 'id': '{}' is not an integer", path, lineno, sid));
+    if (auto [it, fresh] = seen.emplace(id, lineno); !fresh)
+      throw InputError(fmt::format("{}:{}: id {} already on line {}", path, lineno, id, it->second));
+    g.id.push_back(id);
+    g.pos.push_back({number(cx), number(cy), number(cz)});
+    if (nq == 4) {
+      const Quat q{number(cq[0]), number(cq[1]), number(cq[2]), number(cq[3])};
+      const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+      if (std::fabs(n - 1) > 1e-3)
+        throw InputError(fmt::format("{}:{}: quaternion norm {:.6g}, expected a unit quaternion", path, lineno, n));
+      g.orientation.push_back(normalized(q));
+    }
+    if (cv >= 0 || cr >= 0) {
+      const double v = number(cv >= 0 ? cv : cr);
+      if (!(v > 0)) throw InputError(fmt::format("{}:{}: {} must be > 0", path, lineno, cv >= 0 ? "volume" : "radius"));
+      g.volume.push_back(cv >= 0 ? v : 4.0 / 3.0 * kPi * v * v * v);
+    }
+  }
+  if (g.size() == 0) throw InputError(path + ": the grain table has a header but no grains");
+  return g;
+}
+
+GrainSet read_grain_frame(const std::string& path) {
+  const io::VtuArrays a = io::read_vtu(path);
+  auto need = [&](const char* n, int comps) -> const std::vector<double>& {
+    const auto it = a.data.find(n);
+    if (it == a.data.end() || a.components.at(n) != comps || it->second.size() != a.n_points * std::size_t(comps))
+      throw InputError(fmt::format("{}: not a particle frame (no array '{}' with {} components)", path, n, comps));
+    return it->second;
+  };
+  const auto& pts = need("Points", 3);
+  const auto& id = need("id", 1);
+  const auto& ori = need("orientation", 4);
+  const auto& req = a.data.count("equivalent_radius") ? need("equivalent_radius", 1) : need("radius", 1);
+  const std::vector<double>* group = a.data.count("group") ? &need("group", 1) : nullptr;
+  GrainSet g;
+  g.source = path;
+  const auto st = a.field.find("STEP");
+  if (st != a.field.end()) g.step = st->second;
+  for (std::size_t i = 0; i < a.n_points; ++i) {
+    if (group && (*group)[i] != 0) continue;
+    g.id.push_back(std::int64_t(id[i]));
+    g.pos.push_back({pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]});
+    g.orientation.push_back({ori[4 * i], ori[4 * i + 1], ori[4 * i + 2], ori[4 * i + 3]});
+    g.volume.push_back(4.0 / 3.0 * kPi * std::pow(req[i], 3));
+  }
+  return g;
+}
+
+Pairing pair_by_id(const GrainSet& a, const GrainSet& b) {
+  std::unordered_map<std::int64_t, std::uint32_t> where;
+  where.reserve(b.size());
+  for (std::size_t j = 0; j < b.size(); ++j) where.emplace(b.id[j], std::uint32_t(j));
+  Pairing p;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (const auto it = where.find(a.id[i]); it != where.end()) {
+      p.a.push_back(std::uint32_t(i));
+      p.b.push_back(it->second);
+    }
+  return p;
+}
+
+double d50_by_volume(const GrainSet& g) {
+  if (g.volume.empty()) return 0;
+  std::vector<std::size_t> order(g.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return g.volume[i] < g.volume[j]; });
+  const double total = std::accumulate(g.volume.begin(), g.volume.end(), 0.0);
+  double run = 0;
+  for (std::size_t i : order) {
+    run += g.volume[i];
+    if (run >= 0.5 * total) return std::cbrt(6 * g.volume[i] / kPi);
+  }
+  return std::cbrt(6 * g.volume[order.back()] / kPi);
+}
+
+}  // namespace grainlab::analysis

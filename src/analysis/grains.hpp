@@ -1,0 +1,44 @@
+// Grain tables for analysis: one frame of grains (stable id, centroid, orientation, volume),
+// read from a grainlab particle frame or from a CSV table of grains measured in X-ray scans,
+// and the pairing of two frames by id. Analysis never sees the simulation's stores, so
+// simulated and measured grains go through the same code.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/quat.hpp"
+#include "core/vec3.hpp"
+
+namespace grainlab::analysis {
+
+struct GrainSet {
+  std::vector<std::int64_t> id;
+  std::vector<Vec3> pos;             // centroids [length unit of the source]
+  std::vector<Quat> orientation;     // body -> world; empty if the source has none
+  std::vector<double> volume;        // [length^3]; empty if the source has none
+  double step = -1;                  // the frame's step (grainlab frames), else -1
+  std::string source;                // file it came from (for messages)
+  std::size_t size() const { return pos.size(); }
+};
+
+// CSV with a header line naming the columns: id, x, y, z required; qw, qx, qy, qz (all four)
+// and volume or radius optional; other columns are ignored. '#' lines are comments. Errors
+// name the file, the line and the column.
+GrainSet read_grain_table(const std::string& path);
+
+// A particle frame (frames/particles_*.vtu): the grains only (contact group 0; membrane
+// spheres are left out), volume from the equivalent radius.
+GrainSet read_grain_frame(const std::string& path);
+
+// Indices of the grains present in both frames, paired by id, in the order of `a`.
+struct Pairing {
+  std::vector<std::uint32_t> a, b;
+};
+Pairing pair_by_id(const GrainSet& a, const GrainSet& b);
+
+// Median diameter of the grains' volume-equivalent spheres, by volume (D50 of the mass
+// passing curve); 0 if the set has no volumes.
+double d50_by_volume(const GrainSet& g);
+
+}  // namespace grainlab::analysis

@@ -1,0 +1,86 @@
+#include "analysis/strain.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+namespace grainlab::analysis {
+
+LocalStrain best_fit_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1) {
+  const std::size_t n = nb.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LocalStrain out;
+  out.strain.assign(n, {nan, nan, nan, nan, nan, nan});
+  out.eps_v.assign(n, nan);
+  out.eps_s.assign(n, nan);
+  out.valid.assign(n, 0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t* nbr = nb.adj.data() + nb.offset[i];
+    const std::size_t m = nb.degree(i);
+    // Means over S = {i} + neighbours; positions relative to grain i for accuracy.
+    Vec3 xm, um;
+    auto for_each = [&](auto&& f) {
+      f(std::uint32_t(i));
+      for (std::size_t k = 0; k < m; ++k) f(nbr[k]);
+    };
+    for_each([&](std::uint32_t j) {
+      xm += x0[j] - x0[i];
+      um += (x1[j] - x0[j]) - (x1[i] - x0[i]);
+    });
+    const double inv = 1.0 / double(m + 1);
+    xm *= inv;
+    um *= inv;
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero(), B = Eigen::Matrix3d::Zero();
+    for_each([&](std::uint32_t j) {
+      const Vec3 dx = (x0[j] - x0[i]) - xm, du = (x1[j] - x0[j]) - (x1[i] - x0[i]) - um;
+      const Eigen::Vector3d ex(dx.x, dx.y, dx.z), eu(du.x, du.y, du.z);
+      A.noalias() += ex * ex.transpose();
+      B.noalias() += eu * ex.transpose();
+    });
+    // Neighbours on a plane or a line leave L undetermined.
+    const double scale = A.trace() / 3;
+    if (!(scale > 0) || A.determinant() < 1e-9 * scale * scale * scale) continue;
+    const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + B * A.inverse();
+    // U = sqrt(F^T F) from the eigen decomposition of the right Cauchy-Green tensor.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(F.transpose() * F);
+    const Eigen::Vector3d stretch = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::Matrix3d E = es.eigenvectors() * stretch.asDiagonal() * es.eigenvectors().transpose() - Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d dev = E - (E.trace() / 3) * Eigen::Matrix3d::Identity();
+    out.strain[i] = {E(0, 0), E(1, 1), E(2, 2), E(0, 1), E(0, 2), E(1, 2)};
+    out.eps_v[i] = 1 - F.determinant();
+    out.eps_s[i] = std::sqrt(2.0 / 3.0) * dev.norm();
+    out.valid[i] = 1;
+  }
+  return out;
+}
+
+double pair_effective_strain(const Vec3& d0, const Vec3& d1) {
+  // |D|^2 = (lambda - 1)^2 + (lambda + 1) |e0 - e1|^2 (e the unit branch vectors; the same as
+  // lambda^2 + 3 - 2 (lambda + 1) cos theta, without the cancellation near theta = 0).
+  const double l0 = norm(d0), l1 = norm(d1);
+  const double lambda = l1 / l0;
+  const double dd = norm2(d0 / l0 - d1 / l1);
+  return std::sqrt(2.0 / 3.0 * ((lambda - 1) * (lambda - 1) + (lambda + 1) * dd));
+}
+
+std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1) {
+  const std::size_t n = nb.size();
+  std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t m = nb.degree(i);
+    if (m == 0) continue;
+    double sum = 0;
+    for (std::size_t k = nb.offset[i]; k < nb.offset[i + 1]; ++k) {
+      const std::uint32_t j = nb.adj[k];
+      sum += pair_effective_strain(x0[j] - x0[i], x1[j] - x1[i]);
+    }
+    out[i] = sum / double(m);
+  }
+  return out;
+}
+
+}  // namespace grainlab::analysis

@@ -1,0 +1,41 @@
+// Local strain of each grain between two frames, from the motion of its Delaunay neighbours.
+//
+// Best-fit strain (Cundall; Liao et al. 1997): over the grain and its neighbours S, the
+// deformation gradient F = I + L minimising sum_S |(u_j - u_mean) - L (x_j - x_mean)|^2
+// (deviations from the means of S, reference positions x, displacements u). The strain is
+// its rotation-free part: F = R U (polar decomposition), strain = U - I, which is sym(L) for
+// small increments and zero for any rigid motion. Reported as
+//   eps_v = 1 - det F                  volumetric, positive in compression (as history.csv)
+//   eps_s = sqrt(2/3) |dev(U - I)|     deviatoric invariant (simple shear gamma: gamma/sqrt(3))
+//
+// Effective strain (the PFC3D study's 3D "nominal effective strain"): for each neighbour pair
+// AB the pair deformation F_AB stretches the branch vector by lambda = l2 / l1 and turns it
+// onto its new direction (the smallest rotation, by theta); D = F_AB - I and
+// gamma_AB = sqrt(2/3 D_ij D_ij) = sqrt(2/3 (lambda^2 + 3 - 2 (lambda + 1) cos theta)) (the
+// rotation of the branch counts: the paper's D = F - I);
+// a grain's effective strain is the mean of gamma_AB over its neighbours.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "analysis/delaunay.hpp"
+#include "core/vec3.hpp"
+
+namespace grainlab::analysis {
+
+struct LocalStrain {
+  std::vector<std::array<double, 6>> strain;  // U - I: xx, yy, zz, xy, xz, yz
+  std::vector<double> eps_v, eps_s;
+  std::vector<std::uint8_t> valid;            // 0: neighbours do not span 3D (values NaN)
+};
+
+// x0, x1: positions of the same grains (same order) in the two frames; nb from x0.
+LocalStrain best_fit_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1);
+
+std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1);
+
+// gamma_AB of one pair (branch vectors at the two frames).
+double pair_effective_strain(const Vec3& d0, const Vec3& d1);
+
+}  // namespace grainlab::analysis

@@ -1,0 +1,170 @@
+// Shear-band detection on synthetic fields of known geometry: simple shear in a slab inside a
+// rigid block (through the best-fit strain, so the whole chain is tested), two crossing
+// bands, an axisymmetric double cone, and a field without localisation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "analysis/band.hpp"
+#include "analysis/delaunay.hpp"
+#include "analysis/strain.hpp"
+
+namespace grainlab::test {
+namespace {
+
+// Jittered cubic lattice, spacing 1 (= D50), n^3 grains with corner at the origin.
+std::vector<Vec3> block(int n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.25, 0.25);
+  std::vector<Vec3> x;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) x.push_back({i + u(rng), j + u(rng), k + u(rng)});
+  return x;
+}
+
+Vec3 unit_normal(double inclination_deg, double orientation_deg) {
+  const double t = inclination_deg * M_PI / 180, p = orientation_deg * M_PI / 180;
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+double angle_deg(const Vec3& a, const Vec3& b) { return std::acos(std::min(1.0, std::fabs(dot(a, b)))) * 180 / M_PI; }
+
+std::vector<std::uint8_t> usable_of(const analysis::Neighbourhood& nb) {
+  std::vector<std::uint8_t> u(nb.size());
+  for (std::size_t i = 0; i < nb.size(); ++i) u[i] = !nb.boundary[i];
+  return u;
+}
+
+TEST(AnalysisBand, SimpleShearSlabInARigidBlockIsFoundWithItsPlaneAndThickness) {
+  // 36^3 grains; a slab of thickness 4 D50 through the centre, inclined 55 degrees, azimuth
+  // 30: the grains above it move rigidly by gamma t along the slab's dip, those inside in
+  // proportion (simple shear gamma = 0.05), those below not at all.
+  const int n = 36;
+  const auto x0 = block(n, 11);
+  const double t = 4, gamma = 0.05;
+  const Vec3 nrm = unit_normal(55, 30), c{17.5, 17.5, 17.5};
+  const Vec3 dip = normalized(cross(nrm, cross(Vec3{0, 0, 1}, nrm)));  // in the plane, steepest
+  std::vector<Vec3> x1(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    const double d = dot(nrm, x0[i] - c);
+    x1[i] = x0[i] + gamma * std::clamp(d + t / 2, 0.0, t) * dip;
+  }
+  const auto nb = analysis::delaunay_neighbours(x0);
+  const auto s = analysis::best_fit_strain(nb, x0, x1);
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  const auto r = analysis::find_bands(x0, s.eps_s, usable_of(nb), opt);
+  ASSERT_EQ(r.kind, analysis::BandKind::Single) << analysis::band_kind_name(r.kind);
+  const auto& b = r.surfaces[0];
+  std::printf("slab: inclination %.3f orientation %.3f thickness %.3f D50, %zu band grains, point (%.2f %.2f %.2f)\n",
+              b.inclination_deg, b.orientation_deg, b.thickness, r.n_band_grains, b.point.x, b.point.y, b.point.z);
+  EXPECT_LT(angle_deg(b.normal, nrm), 1.0);
+  EXPECT_NEAR(b.inclination_deg, 55, 1.0);
+  EXPECT_NEAR(b.orientation_deg, 30, 2.0);
+  EXPECT_NEAR(b.thickness / t, 1.0, 0.1);
+  EXPECT_NEAR(dot(nrm, b.point - c), 0.0, 0.5) << "the plane runs through the slab's middle";
+  // in_band: the grains inside the slab, by its measured thickness.
+  std::size_t wrong = 0, inside = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    if (nb.boundary[i]) continue;
+    const double d = std::fabs(dot(nrm, x0[i] - c));
+    if (d < t / 2 - 0.5) { ++inside; wrong += r.in_band[i] != 1; }
+    if (d > t / 2 + 0.5) wrong += r.in_band[i] != 0;
+  }
+  EXPECT_GT(inside, 3000u);
+  EXPECT_LT(double(wrong), 0.01 * double(x0.size()));
+}
+
+// A field of background noise (uniform in [0, 0.2]) with values from 1 at the edges to 1.5 at
+// the centre within t/2 of any surface (a band's strain peaks inside it: with a flat top over
+// a fifth of the grains, mean + 2 sd would lie above every value).
+template <class Dist>
+std::vector<double> banded_field(const std::vector<Vec3>& x, double t, Dist&& distance, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 0.2);
+  std::vector<double> f(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double d = distance(x[i]);
+    f[i] = d < t / 2 ? 1.5 - d / t : u(rng);
+  }
+  return f;
+}
+
+TEST(AnalysisBand, TwoCrossingBandsAreReportedAsTwo) {
+  const auto x = block(36, 12);
+  const auto nb = analysis::delaunay_neighbours(x);
+  const Vec3 c{17.5, 17.5, 17.5}, n1 = unit_normal(60, 0), n2 = unit_normal(60, 180);
+  const auto f = banded_field(x, 3, [&](const Vec3& p) {
+    return std::min(std::fabs(dot(n1, p - c)), std::fabs(dot(n2, p - c)));
+  }, 5);
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  const auto r = analysis::find_bands(x, f, usable_of(nb), opt);
+  ASSERT_EQ(r.kind, analysis::BandKind::X) << analysis::band_kind_name(r.kind);
+  ASSERT_EQ(r.surfaces.size(), 2u);
+  for (const auto& s : r.surfaces)
+    std::printf("x band: inclination %.2f orientation %.2f thickness %.2f\n", s.inclination_deg, s.orientation_deg, s.thickness);
+  const double a1 = std::min(angle_deg(r.surfaces[0].normal, n1), angle_deg(r.surfaces[1].normal, n1));
+  const double a2 = std::min(angle_deg(r.surfaces[0].normal, n2), angle_deg(r.surfaces[1].normal, n2));
+  EXPECT_LT(a1, 1.0);
+  EXPECT_LT(a2, 1.0);
+  for (const auto& s : r.surfaces) EXPECT_NEAR(s.thickness / 3, 1.0, 0.15);
+}
+
+TEST(AnalysisBand, ConicalBandIsReportedAsAxisymmetric) {
+  // A cylinder of grains (radius 16, height 36) with a double cone |z - 18| = 0.8 r + 2.
+  auto all = block(36, 13);
+  std::vector<Vec3> x;
+  for (const Vec3& p : all)
+    if (std::hypot(p.x - 17.5, p.y - 17.5) < 16) x.push_back(p);
+  const auto nb = analysis::delaunay_neighbours(x);
+  analysis::BandSurface cone;
+  cone.cone = true;
+  cone.point = {17.5, 17.5, 18};
+  cone.cone_offset = 2;
+  cone.cone_slope = 0.8;
+  const auto f = banded_field(x, 3, [&](const Vec3& p) { return std::fabs(analysis::surface_distance(cone, p)); }, 6);
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  const auto r = analysis::find_bands(x, f, usable_of(nb), opt);
+  ASSERT_EQ(r.kind, analysis::BandKind::Cone) << analysis::band_kind_name(r.kind);
+  const auto& s = r.surfaces[0];
+  std::printf("cone: apex z %.3f, offset %.3f, slope %.4f, inclination %.2f, thickness %.2f\n", s.point.z, s.cone_offset,
+              s.cone_slope, s.inclination_deg, s.thickness);
+  EXPECT_NEAR(s.inclination_deg, std::atan(0.8) * 180 / M_PI, 1.5);
+  EXPECT_NEAR(s.point.z, 18, 1.0);
+  EXPECT_NEAR(s.thickness / 3, 1.0, 0.15);
+}
+
+TEST(AnalysisBand, NoLocalisationIsReportedAsNone) {
+  const auto x = block(30, 14);
+  const auto nb = analysis::delaunay_neighbours(x);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(1, 0.1);
+  std::vector<double> f(x.size());
+  for (double& v : f) v = g(rng);
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  const auto r = analysis::find_bands(x, f, usable_of(nb), opt);
+  EXPECT_EQ(r.kind, analysis::BandKind::None) << analysis::band_kind_name(r.kind);
+  EXPECT_GT(r.n_band_grains, 200u) << "mean + 2 sd of a normal field still selects 2 %";
+}
+
+TEST(AnalysisBand, ProfileWidthOfATopHat) {
+  analysis::Profile p;
+  for (int b = -20; b <= 20; ++b) {
+    p.distance.push_back(0.5 * b);
+    p.mean.push_back(std::fabs(0.5 * b) <= 2.0 ? 3.0 : 1.0);  // 9 bins up (-2 .. 2) of width 0.5
+    p.count.push_back(10);
+  }
+  // Half level 2: crossings midway between 2 and 2.5 on each side: 4.5.
+  EXPECT_NEAR(analysis::profile_fwhm(p, 3), 4.5, 1e-12);
+  for (double& m : p.mean) m = 1;
+  EXPECT_TRUE(std::isnan(analysis::profile_fwhm(p, 3)));
+}
+
+}  // namespace
+}  // namespace grainlab::test

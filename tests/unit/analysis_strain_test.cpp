@@ -1,0 +1,159 @@
+// Local strain and rotation measures against exact fields: a homogeneous affine displacement
+// gives its strain at every interior grain, a rigid rotation none; the pair effective strain
+// and the incremental rotation of known pairs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "analysis/delaunay.hpp"
+#include "analysis/rotation.hpp"
+#include "analysis/strain.hpp"
+
+namespace grainlab::test {
+namespace {
+
+using analysis::Neighbourhood;
+
+// A jittered cubic lattice of n^3 grains, spacing 1.
+std::vector<Vec3> jittered_block(int n, double jitter, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter, jitter);
+  std::vector<Vec3> x;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) x.push_back({i + u(rng), j + u(rng), k + u(rng)});
+  return x;
+}
+
+struct Mat {
+  double a[3][3];
+  Vec3 operator*(const Vec3& v) const {
+    return {a[0][0] * v.x + a[0][1] * v.y + a[0][2] * v.z, a[1][0] * v.x + a[1][1] * v.y + a[1][2] * v.z,
+            a[2][0] * v.x + a[2][1] * v.y + a[2][2] * v.z};
+  }
+};
+
+TEST(AnalysisStrain, DelaunayNeighboursAreSymmetricAndTheHullIsTheOuterLayer) {
+  const auto x = jittered_block(10, 0.2, 1);
+  const Neighbourhood nb = analysis::delaunay_neighbours(x);
+  std::size_t hull = 0, interior_outer = 0, outer_missed = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t k = nb.offset[i]; k < nb.offset[i + 1]; ++k) {
+      const std::uint32_t j = nb.adj[k];
+      EXPECT_TRUE(std::binary_search(nb.adj.begin() + nb.offset[j], nb.adj.begin() + nb.offset[j + 1], std::uint32_t(i)));
+    }
+    hull += nb.boundary[i];
+    const Vec3 p = x[i];
+    const bool deep = p.x > 1.5 && p.x < 7.5 && p.y > 1.5 && p.y < 7.5 && p.z > 1.5 && p.z < 7.5;
+    if (deep && nb.boundary[i]) ++interior_outer;
+    const bool outer = std::min({p.x, p.y, p.z}) < 0.5 || std::max({p.x, p.y, p.z}) > 8.5;
+    if (outer && !nb.boundary[i]) ++outer_missed;
+  }
+  std::printf("boundary grains %zu (outer layer 488), outer-layer grains missed %zu\n", hull, outer_missed);
+  EXPECT_EQ(interior_outer, 0u) << "no grain two layers in is at the boundary";
+  EXPECT_LT(outer_missed, 10u) << "the outer layer is the boundary (the hull alone holds ~70 of its 488)";
+  EXPECT_LT(hull, 500u) << "and not the layer below it";
+  // Mean degree of a random 3D Delaunay triangulation: ~15.5 (interior).
+  double deg = 0;
+  std::size_t inner = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!nb.boundary[i]) { deg += double(nb.degree(i)); ++inner; }
+  EXPECT_GT(deg / double(inner), 12.0);
+  EXPECT_LT(deg / double(inner), 18.0);
+  EXPECT_THROW(analysis::delaunay_neighbours({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 2, 0}}), std::exception);
+}
+
+TEST(AnalysisStrain, AffineFieldGivesItsStrainAtEveryGrainAndRotationNone) {
+  const auto x0 = jittered_block(12, 0.25, 2);
+  const Neighbourhood nb = analysis::delaunay_neighbours(x0);
+  // A pure stretch (symmetric F): U - I = F - I exactly; eps_v = 1 - det F.
+  const Mat F{{{1.02, 0.01, -0.005}, {0.01, 0.97, 0.004}, {-0.005, 0.004, 1.01}}};
+  std::vector<Vec3> x1(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) x1[i] = F * x0[i] + Vec3{0.3, -0.2, 0.1};
+  const auto s = analysis::best_fit_strain(nb, x0, x1);
+  const double det = F.a[0][0] * (F.a[1][1] * F.a[2][2] - F.a[1][2] * F.a[2][1]) -
+                     F.a[0][1] * (F.a[1][0] * F.a[2][2] - F.a[1][2] * F.a[2][0]) +
+                     F.a[0][2] * (F.a[1][0] * F.a[2][1] - F.a[1][1] * F.a[2][0]);
+  const double tr = F.a[0][0] + F.a[1][1] + F.a[2][2] - 3;
+  double dev2 = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double e = F.a[a][b] - (a == b) - (a == b) * tr / 3;
+      dev2 += e * e;
+    }
+  const double eps_s = std::sqrt(2.0 / 3.0 * dev2);
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    ASSERT_TRUE(s.valid[i]) << i;  // hull grains too: their neighbours still span 3D
+    EXPECT_NEAR(s.strain[i][0], 0.02, 1e-12);
+    EXPECT_NEAR(s.strain[i][1], -0.03, 1e-12);
+    EXPECT_NEAR(s.strain[i][3], 0.01, 1e-12);
+    EXPECT_NEAR(s.strain[i][4], -0.005, 1e-12);
+    EXPECT_NEAR(s.strain[i][5], 0.004, 1e-12);
+    EXPECT_NEAR(s.eps_v[i], 1 - det, 1e-12);
+    EXPECT_NEAR(s.eps_s[i], eps_s, 1e-12);
+    ++checked;
+  }
+  EXPECT_EQ(checked, x0.size());
+  // A rigid rotation by 30 degrees about a tilted axis, plus a translation: no strain at all
+  // (the small-strain sym(L) would show 1 - cos 30 = 13 %).
+  const Vec3 axis = normalized(Vec3{1, 2, 3});
+  const Quat q = quat_from_rotation_vector((M_PI / 6) * axis);
+  for (std::size_t i = 0; i < x0.size(); ++i) x1[i] = rotate(q, x0[i]) + Vec3{1, 2, 3};
+  const auto r = analysis::best_fit_strain(nb, x0, x1);
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    for (double e : r.strain[i]) EXPECT_NEAR(e, 0.0, 1e-12);
+    EXPECT_NEAR(r.eps_v[i], 0.0, 1e-12);
+    EXPECT_NEAR(r.eps_s[i], 0.0, 1e-12);
+  }
+  // Simple shear gamma = 0.01: eps_s = gamma / sqrt(3) to first order.
+  for (std::size_t i = 0; i < x0.size(); ++i) x1[i] = x0[i] + Vec3{0.01 * x0[i].z, 0, 0};
+  const auto ss = analysis::best_fit_strain(nb, x0, x1);
+  EXPECT_NEAR(ss.eps_s[500] / (0.01 / std::sqrt(3.0)), 1.0, 1e-4);
+  EXPECT_NEAR(ss.eps_v[500], 0.0, 1e-12);
+}
+
+TEST(AnalysisStrain, PairEffectiveStrainOfKnownPairs) {
+  // Unchanged: 0. Stretched by lambda along the branch: D = diag(lambda - 1, 0, 0).
+  EXPECT_DOUBLE_EQ(analysis::pair_effective_strain({1, 0, 0}, {1, 0, 0}), 0.0);
+  EXPECT_NEAR(analysis::pair_effective_strain({1, 0, 0}, {1.1, 0, 0}), std::sqrt(2.0 / 3.0) * 0.1, 1e-15);
+  // Turned by theta at constant length: D = R - I, |D|^2 = 4 (1 - cos theta).
+  const double th = 0.2;
+  EXPECT_NEAR(analysis::pair_effective_strain({2, 0, 0}, {2 * std::cos(th), 2 * std::sin(th), 0}),
+              std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(th))), 1e-14);
+  // A grain's effective strain is the mean over its neighbours: uniform stretch of 1 % along
+  // x gives every pair sqrt(2/3) (lambda - 1) with lambda from its own direction.
+  const auto x0 = jittered_block(6, 0.2, 3);
+  const auto nb = analysis::delaunay_neighbours(x0);
+  std::vector<Vec3> x1 = x0;
+  const auto zero = analysis::effective_strain(nb, x0, x1);
+  for (double g : zero) EXPECT_EQ(g, 0.0);
+  for (auto& p : x1) p *= 1.01;  // isotropic: every pair lambda = 1.01, theta = 0
+  const auto iso = analysis::effective_strain(nb, x0, x1);
+  for (double g : iso) EXPECT_NEAR(g, std::sqrt(2.0 / 3.0) * 0.01, 1e-12);
+}
+
+TEST(AnalysisStrain, IncrementalRotationOfKnownQuaternionPairs) {
+  const Vec3 axis = normalized(Vec3{0, 1, 1});
+  const Quat q0 = quat_from_rotation_vector(Vec3{0.3, -0.1, 0.2});
+  for (double angle : {0.0, 1e-6, 0.5, 2.0, 3.1}) {
+    const Quat dq = quat_from_rotation_vector(angle * axis);
+    const auto r = analysis::incremental_rotation(q0, dq * q0);
+    EXPECT_NEAR(r.angle, angle, 1e-12) << angle;
+    if (angle > 0) {
+      EXPECT_NEAR(dot(r.axis, axis), 1.0, 1e-9) << angle;
+    }
+    // The same rotation with the other sign of the quaternion.
+    const Quat neg{-(dq * q0).w, -(dq * q0).x, -(dq * q0).y, -(dq * q0).z};
+    EXPECT_NEAR(analysis::incremental_rotation(q0, neg).angle, angle, 1e-12);
+  }
+  // Half a turn the long way round is still pi - not 2 pi - and 350 degrees is 10.
+  const Quat big = quat_from_rotation_vector((350.0 * M_PI / 180) * axis);
+  EXPECT_NEAR(analysis::incremental_rotation(Quat{}, big).angle * 180 / M_PI, 10.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace grainlab::test
