@@ -1,4 +1,4 @@
-// The grainlab command: run, check, templates, export.
+// The grainlab command: run, check, templates, export, analyze.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "analysis/analyze.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "io/runner.hpp"
@@ -244,6 +245,21 @@ int main(int argc, char** argv) {
   bool orientation = false;
   exp->add_flag("--orientation", orientation, "csv: append qw,qx,qy,qz,equivalent_radius");
 
+  analysis::AnalyzeOptions an;
+  auto* ana = app.add_subcommand("analyze", "shear-band analysis of a run's frames or of measured grain tables");
+  ana->add_option("out", an.out, "output folder of a run");
+  ana->add_option("--tables", an.tables, "CSV grain tables (id,x,y,z[,qw,qx,qy,qz][,volume|radius]) in time order");
+  ana->add_option("--increment", an.increment, "pair frames every this much axial strain (default 0.01 for a triaxial run)");
+  ana->add_option("--frames", an.frames, "analyse this pair of frames: FROM TO (steps)")->expected(2);
+  ana->add_option("-o,--output", an.dest, "folder to write (default OUT/analysis, or ./analysis for tables)");
+  ana->add_option("--k", an.k, "band grains: field above mean + k standard deviations")->capture_default_str();
+  ana->add_option("--d50", an.d50, "median grain diameter [length unit of the input] (default: from volumes or radii)");
+  ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation")
+      ->check(CLI::IsMember({"eps_s", "rotation"}))
+      ->capture_default_str();
+  ana->add_option("-j,--threads", threads, "threads (default: all cores)");
+  ana->add_flag("-q,--quiet", an.quiet, "no summary lines");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -254,6 +270,11 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(file, sets);
     if (*tpl) return cmd_templates(file, sets, library);
     if (*exp) return cmd_export(out, frame, format, dest, orientation);
+    if (*ana) {
+      if (threads > 0) set_threads(threads);
+      analysis::analyze(an, std::cerr);
+      return 0;
+    }
   } catch (const InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

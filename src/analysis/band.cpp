@@ -152,6 +152,10 @@ double measure_thickness(BandSurface& s, const std::vector<Vec3>& x, const std::
 
 double half_width(const BandSurface& s, double w) { return std::isfinite(s.thickness) ? std::max(w, s.thickness / 2) : w; }
 
+// A band narrower than a grain (or without a peak in its profile) is not resolved: the band
+// grains lie on the surface by chance, not in a zone of localised deformation.
+bool resolved(const BandSurface& s, double d50) { return std::isfinite(s.thickness) && s.thickness >= d50; }
+
 }  // namespace
 
 const char* band_kind_name(BandKind k) {
@@ -277,6 +281,7 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
   }
   const double hw1 = half_width(p1, w);
   p1.n_grains = count_within(p1, sel, hw1);
+  const std::size_t n_single = resolved(p1, opt.d50) ? p1.n_grains : 0;
   // x: a second plane among the band grains the first leaves, not parallel to it
   BandResult two;
   std::size_t n_x = 0;
@@ -293,7 +298,8 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
       }
       const BandSurface& q2 = two.surfaces[1];
       two.surfaces[1].n_grains = count_within(q2, rest, half_width(q2, w));
-      if (two.surfaces[1].n_grains >= std::max<std::size_t>(10, std::size_t(0.3 * double(p1.n_grains)))) {
+      if (two.surfaces[1].n_grains >= std::max<std::size_t>(10, std::size_t(0.3 * double(p1.n_grains))) &&
+          resolved(two.surfaces[0], opt.d50) && resolved(two.surfaces[1], opt.d50)) {
         for (const Vec3& q : sel) {
           bool hit = false;
           for (const auto& s : two.surfaces) hit |= std::fabs(surface_distance(s, q)) < half_width(s, w);
@@ -307,10 +313,11 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
   std::size_t n_cone = 0;
   if (fit_cone(sel, centre, w, rng, cone)) {
     measure_thickness(cone, x, field, mask, opt.d50);
-    cone.n_grains = n_cone = count_within(cone, sel, half_width(cone, w));
+    cone.n_grains = count_within(cone, sel, half_width(cone, w));
+    n_cone = resolved(cone, opt.d50) ? cone.n_grains : 0;
   }
   // The simplest model unless another holds 20 % more band grains.
-  const double n1 = double(p1.n_grains);
+  const double n1 = double(n_single);
   if (std::max(double(n_x), double(n_cone)) <= 1.2 * n1) {
     res.kind = BandKind::Single;
     res.surfaces = {p1};

@@ -10,7 +10,8 @@
 //   cone   - an axisymmetric band about the vertical axis through the grains' centroid:
 //            |z - z0| = c + s r (r the distance from the axis): a double cone (the PFC3D
 //            study's rotational "X", two hoppers) or a single one.
-// The simplest model is kept unless another has 20 % more inliers; none is reported when the
+// A surface counts only if its band is resolved (thickness below, at least one D50). The
+// simplest model is kept unless another has 20 % more inliers; none is reported when the
 // best model holds fewer than 40 % of the band grains (scattered, not localised).
 // Inclination: angle between the band plane and the horizontal (x-y) plane, [0, 90] degrees
 // (cone: of its generatrix, atan s). Orientation: azimuth of the horizontal projection of the

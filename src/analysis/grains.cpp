@@ -60,8 +60,9 @@ GrainSet read_grain_table(const std::string& path) {
   const int nq = int(std::count_if(cq, cq + 4, [](int c) { return c >= 0; }));
   if (nq != 0 && nq != 4)
     throw InputError(fmt::format("{}:{}: orientation needs all four columns qw,qx,qy,qz (found {})", path, lineno, nq));
-  const int cv = col("volume"), cr = col("radius");
-  if (cv >= 0 && cr >= 0) throw InputError(fmt::format("{}:{}: give volume or radius, not both", path, lineno));
+  // The radius of a volume-equivalent sphere: `equivalent_radius` (grainlab export) before
+  // `radius` (for a level-set grain that is its bounding radius).
+  const int cv = col("volume"), cr = col("equivalent_radius") >= 0 ? col("equivalent_radius") : col("radius");
   std::unordered_map<std::int64_t, std::size_t> seen;
   while (std::getline(f, line)) {
     ++lineno;
@@ -95,7 +96,7 @@ GrainSet read_grain_table(const std::string& path) {
     }
     if (cv >= 0 || cr >= 0) {
       const double v = number(cv >= 0 ? cv : cr);
-      if (!(v > 0)) throw InputError(fmt::format("{}:{}: {} must be > 0", path, lineno, cv >= 0 ? "volume" : "radius"));
+      if (!(v > 0)) throw InputError(fmt::format("{}:{}: {} must be > 0", path, lineno, names[std::size_t(cv >= 0 ? cv : cr)]));
       g.volume.push_back(cv >= 0 ? v : 4.0 / 3.0 * kPi * v * v * v);
     }
   }

@@ -23,7 +23,8 @@ struct GrainSet {
 };
 
 // CSV with a header line naming the columns: id, x, y, z required; qw, qx, qy, qz (all four)
-// and volume or radius optional; other columns are ignored. '#' lines are comments. Errors
+// and volume, equivalent_radius or radius optional (the first found); other columns are
+// ignored (so `grainlab export --format csv --orientation` output reads as it is). '#' lines are comments. Errors
 // name the file, the line and the column.
 GrainSet read_grain_table(const std::string& path);
 

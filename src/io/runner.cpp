@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -288,6 +289,13 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   };
   g_signal.store(0);
   const std::size_t n = w.particles.size();
+  // Frames at multiples of the shear stage's axial strain (for analysis by strain increment).
+  const double strain_frames = tri ? sc.triaxial->frame_every_strain : 0;
+  auto strain_slot = [&]() {
+    return strain_frames > 0 ? std::floor(scenarios::shear_axial_strain(w, *sc.triaxial, *tri) / strain_frames) : 0.0;
+  };
+  double last_strain_slot = tri ? strain_slot() : 0;
+  scenarios::TriaxialStage framed_stage = tri ? tri->stage : scenarios::TriaxialStage::Done;
   try {
     {
       const Diagnostics d = diagnose(w);
@@ -308,7 +316,15 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       const bool done = tri && tri->stage == scenarios::TriaxialStage::Done;
       const bool last = s == end_step || done;
       const bool want_history = s % sc.output.history_every == 0 || last;
-      const bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || last);
+      bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || last);
+      if (strain_frames > 0 && tri->stage != scenarios::TriaxialStage::Compaction) {
+        const double slot = strain_slot();
+        // also the first step of shearing (strain 0) and the last
+        want_frame |= slot > last_strain_slot || (tri->stage != framed_stage && tri->stage == scenarios::TriaxialStage::Shear) ||
+                      (last && sc.output.frame_every == 0);
+        last_strain_slot = slot;
+        framed_stage = tri->stage;
+      }
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {

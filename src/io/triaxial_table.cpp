@@ -26,6 +26,7 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   d.cell_pressure = r.number("cell_pressure", std::nullopt, 1e-300, 1e12, "[Pa], > 0");
   d.strain_rate = r.number("axial_strain_rate", 0.01, 0.0, 1e6, "[1/s], >= 0 (compression)");
   d.target_axial_strain = r.number("target_axial_strain", 0.1, 0.0, 0.9, "[-], 0 to 0.9");
+  d.frame_every_strain = r.number("frame_every_strain", 0.01, 0.0, 0.9, "[-], 0 to 0.9 (0: frames by [output] frame_every only)");
   d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / cell_pressure - 1| that counts as reached");
   d.creep_tolerance = r.number("creep_tolerance", 1e-4, 1e-9, 0.1, "[-]: relative volume change allowed over settle_steps");
   d.settle_steps = std::uint64_t(r.integer("settle_steps", 200, 1, std::int64_t(1) << 40));

@@ -310,6 +310,11 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
 
 static void measure_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st, TriaxialMeasures& m);
 
+double shear_axial_strain(const World& w, const TriaxialDef& def, const TriaxialState& st) {
+  if (st.stage != TriaxialStage::Shear && st.stage != TriaxialStage::Done) return 0;
+  return (st.height0 - platen_gap(w, def)) / st.height0;
+}
+
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st) {
   TriaxialMeasures m;
   m.height = platen_gap(w, def);

@@ -32,6 +32,7 @@ struct TriaxialDef {
   double cell_pressure = 1e5;                       // [Pa]
   double strain_rate = 0.01;                        // shear stage [1/s]
   double target_axial_strain = 0.1;                 // end of the shear stage [-]
+  double frame_every_strain = 0.01;                 // shear stage: a frame at each multiple (0: off) [-]
   double tolerance = 0.02;                          // isotropic stage: |sigma / p - 1| [-]
   double creep_tolerance = 1e-4;                    // ... and |volume change| / volume over the window [-]
   double servo_factor = 0.2;                        // platen step as a share of the force error / wall stiffness
@@ -104,6 +105,8 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
 // rows moving with their platens, the cell pressure; stage changes.
 void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st);
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st);
+// Axial strain of the shear stage from the platen gap alone (cheap; 0 before shearing).
+double shear_axial_strain(const World& w, const TriaxialDef& def, const TriaxialState& st);
 
 // The state as bytes for checkpoints, and back (throws InputError naming `what` if corrupt).
 std::string save_triaxial(const TriaxialState& st);

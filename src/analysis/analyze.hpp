@@ -1,0 +1,34 @@
+// `grainlab analyze`: per increment (a pair of frames), the local strain, rotations and band
+// geometry of the grains, written as tables and VTU point clouds. Inputs are a grainlab OUT
+// folder (its particle frames and history.csv) or a series of CSV grain tables.
+#pragma once
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace grainlab::analysis {
+
+struct AnalyzeOptions {
+  std::string out;                      // OUT folder of a run (or empty, with tables)
+  std::vector<std::string> tables;      // CSV grain tables, in time order
+  double increment = 0;                 // pairs every this much axial strain (0: see below)
+  std::vector<std::int64_t> frames;     // exactly two steps: that pair
+  std::string dest;                     // default OUT/analysis, or ./analysis for tables
+  double k = 2;                         // band grains: field > mean + k sd
+  double d50 = 0;                       // [length]; 0: from the grain volumes
+  std::string band_field = "eps_s";     // eps_s | rotation
+  bool quiet = false;
+};
+// Without --frames and --increment: every 1 % of axial strain for a triaxial run, else
+// consecutive frames (or tables).
+
+struct AnalyzeSummary {
+  std::size_t increments = 0;
+  double seconds = 0;
+};
+
+// Throws InputError for bad input (missing frames, columns, steps).
+AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log);
+
+}  // namespace grainlab::analysis
