@@ -160,40 +160,44 @@ void write_points_vtu(const std::string& path, const std::vector<Vec3>& points, 
 
 void write_contacts_vtu(const World& w, const std::string& path) {
   const ParticleStore& ps = w.particles;
-  std::vector<double> pts, force, fn, overlap;
+  std::vector<double> pts, force, fn, overlap, point, normal;
   std::vector<std::int64_t> conn, offs, kind, id_a, id_b;
-  auto add = [&](const Vec3& xa, const Vec3& xb, const Vec3& f, const Vec3& n, double o, int k, std::int64_t a,
-                 std::int64_t b) {
+  auto add = [&](const Vec3& xa, const Vec3& xb, const Vec3& f, const Vec3& n, const Vec3& xc, double o, int k,
+                 std::int64_t a, std::int64_t b) {
     const std::int64_t p0 = std::int64_t(pts.size() / 3);
     for (const Vec3& x : {xa, xb}) { pts.push_back(x.x); pts.push_back(x.y); pts.push_back(x.z); }
     conn.push_back(p0); conn.push_back(p0 + 1);
     offs.push_back(std::int64_t(conn.size()));
-    force.push_back(f.x); force.push_back(f.y); force.push_back(f.z);
+    for (int c = 0; c < 3; ++c) { force.push_back(f[c]); point.push_back(xc[c]); normal.push_back(n[c]); }
     fn.push_back(dot(f, n));
     overlap.push_back(o);
     kind.push_back(k); id_a.push_back(a); id_b.push_back(b);
   };
   // normal_force along the contact normal: stored for grain contacts and walls, the line of
-  // centres for two spheres.
+  // centres for two spheres (whose contact point is then mid-overlap on that line).
   const auto& c = w.contacts;
   const bool stored = !c.normal.empty();
   for (std::size_t q = 0; q < c.size(); ++q) {
     if (c.overlap[q] <= 0) continue;
     const Vec3 xa = ps.pos[c.a[q]], xb = ps.pos[c.b[q]];
-    const Vec3 n = stored && norm2(c.normal[q]) > 0 ? c.normal[q] : normalized(xa - xb);
-    add(xa, xb, c.force[q], n, c.overlap[q], 0, ps.id[c.a[q]], ps.id[c.b[q]]);
+    const bool grain = stored && norm2(c.normal[q]) > 0;
+    const Vec3 n = grain ? c.normal[q] : normalized(xa - xb);
+    const Vec3 xc = grain ? c.point[q] : xa - (ps.radius[c.a[q]] - 0.5 * c.overlap[q]) * n;
+    add(xa, xb, c.force[q], n, xc, c.overlap[q], 0, ps.id[c.a[q]], ps.id[c.b[q]]);
   }
   const auto& wc = w.wall_contacts;
   for (std::size_t q = 0; q < wc.size(); ++q) {
     if (wc.overlap[q] <= 0) continue;
     const Vec3 xa = ps.pos[wc.particle[q]];
-    add(xa, wc.point[q], wc.force[q], wc.normal[q], wc.overlap[q], 1, ps.id[wc.particle[q]], std::int64_t(wc.wall[q]));
+    add(xa, wc.point[q], wc.force[q], wc.normal[q], wc.point[q], wc.overlap[q], 1, ps.id[wc.particle[q]],
+        std::int64_t(wc.wall[q]));
   }
   std::vector<std::uint8_t> types(kind.size(), 3);  // VTK_LINE
   write_unstructured(path, pts.size() / 3, pts, conn, offs, types, {},
                      {make_array("force", "Float64", 3, force), make_array("normal_force", "Float64", 1, fn),
                       make_array("overlap", "Float64", 1, overlap), make_array("wall_contact", "Int64", 1, kind),
-                      make_array("id_a", "Int64", 1, id_a), make_array("id_b_or_wall", "Int64", 1, id_b)},
+                      make_array("id_a", "Int64", 1, id_a), make_array("id_b_or_wall", "Int64", 1, id_b),
+                      make_array("point", "Float64", 3, point), make_array("normal", "Float64", 3, normal)},
                      {{"TIME", w.time}, {"STEP", double(w.step)}});
 }
 
