@@ -257,6 +257,10 @@ int main(int argc, char** argv) {
   ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation")
       ->check(CLI::IsMember({"eps_s", "rotation"}))
       ->capture_default_str();
+  ana->add_option("--spheres", an.spheres, "CSV x,y,z,radius of porosity measurement spheres (default: three on the axis)");
+  ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
+      ->check(CLI::IsMember({"last", "all", "none"}))
+      ->capture_default_str();
   ana->add_option("-j,--threads", threads, "threads (default: all cores)");
   ana->add_flag("-q,--quiet", an.quiet, "no summary lines");
 

@@ -1,6 +1,8 @@
 #include "analysis/analyze.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,7 +10,9 @@
 #include <limits>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -17,6 +21,8 @@
 #include "analysis/grains.hpp"
 #include "analysis/rotation.hpp"
 #include "analysis/strain.hpp"
+#include "analysis/stress.hpp"
+#include "analysis/tessellation.hpp"
 #include "core/error.hpp"
 #include "io/vtu.hpp"
 
@@ -26,6 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
 
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 
@@ -114,6 +121,381 @@ struct Increment {
   Source from, to;
 };
 
+// Macroscopic response of a triaxial run (history.csv, shear rows): peak stress ratio and
+// friction angle, maximum dilatancy angle, and the band angles they predict.
+struct Macroscopic {
+  bool triaxial = false;
+  double peak_ratio = kNaN, peak_strain = kNaN, phi_deg = kNaN, psi_deg = kNaN, psi_strain = kNaN;
+};
+
+Macroscopic macroscopic_response(const fs::path& history) {
+  Macroscopic m;
+  std::ifstream f(history);
+  if (!f) return m;
+  std::string line;
+  std::vector<std::string> cols;
+  std::vector<double> e1, ev, ratio;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) fields.push_back(c);
+    if (cols.empty()) { cols = fields; continue; }
+    auto at = [&](const char* n) -> const std::string* {
+      const auto it = std::find(cols.begin(), cols.end(), n);
+      if (it == cols.end() || std::size_t(it - cols.begin()) >= fields.size()) return nullptr;
+      return &fields[std::size_t(it - cols.begin())];
+    };
+    const std::string *st = at("stage"), *a = at("axial_strain"), *v = at("volumetric_strain"), *r = at("stress_ratio");
+    if (!st || !a || !v || !r) return m;
+    if (*st != "shear" && *st != "done") continue;
+    e1.push_back(std::stod(*a));
+    ev.push_back(std::stod(*v));
+    ratio.push_back(std::stod(*r));
+  }
+  if (e1.size() < 3) return m;
+  m.triaxial = true;
+  const auto peak = std::max_element(ratio.begin(), ratio.end()) - ratio.begin();
+  m.peak_ratio = ratio[std::size_t(peak)];
+  m.peak_strain = e1[std::size_t(peak)];
+  m.phi_deg = std::asin((m.peak_ratio - 1) / (m.peak_ratio + 1)) * 180 / kPi;
+  // Dilatancy angle of the triaxial test, sin psi = -d eps_v / (2 d eps_1 - d eps_v)
+  // (compression positive), from differences over 0.5 % of axial strain; its maximum.
+  double best = -1;
+  for (std::size_t i = 0, j = 0; i < e1.size(); ++i) {
+    while (j < e1.size() && e1[j] < e1[i] + 0.005) ++j;
+    if (j >= e1.size()) break;
+    const double d1 = e1[j] - e1[i], dv = ev[j] - ev[i];
+    if (!(d1 > 0)) continue;
+    const double sp = -dv / (2 * d1 - dv);
+    if (sp > best) {
+      best = sp;
+      m.psi_strain = 0.5 * (e1[i] + e1[j]);
+    }
+  }
+  m.psi_deg = std::asin(std::clamp(best, -1.0, 1.0)) * 180 / kPi;
+  return m;
+}
+
+void write_macroscopic(const fs::path& p, const Macroscopic& m) {
+  auto j = [](double v) { return std::isfinite(v) ? fmt::format("{:.8g}", v) : std::string("null"); };
+  write_text(p, fmt::format("{{\n  \"triaxial\": {},\n  \"peak_stress_ratio\": {},\n  \"axial_strain_at_peak\": {},\n"
+                            "  \"friction_angle_deg\": {},\n  \"dilatancy_angle_deg\": {},\n  \"axial_strain_at_max_dilatancy\": {},\n"
+                            "  \"mohr_coulomb_band_deg\": {},\n  \"roscoe_band_deg\": {},\n  \"arthur_band_deg\": {}\n}}\n",
+                            m.triaxial ? "true" : "false", j(m.peak_ratio), j(m.peak_strain), j(m.phi_deg), j(m.psi_deg),
+                            j(m.psi_strain), j(45 + m.phi_deg / 2), j(45 + m.psi_deg / 2), j(45 + (m.phi_deg + m.psi_deg) / 4)));
+}
+
+// The CSV tables that grow by one block per increment.
+struct Tables {
+  std::string bands = "from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,"
+                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50\n";
+  std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
+                       "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
+                       "fabric_anisotropy,coordination\n";
+  std::string porosity = "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains\n";
+  std::set<std::string> porosity_frames;  // each frame once
+};
+
+// Measurement spheres: the user's (CSV x,y,z,radius), or three on the axis of the grains'
+// bounding cylinder at 1/4, 1/2 and 3/4 of its height, radius min(0.45 R, H / 8).
+std::vector<std::array<double, 4>> measurement_spheres(const AnalyzeOptions& opt, const std::vector<Vec3>& x) {
+  std::vector<std::array<double, 4>> s;
+  if (!opt.spheres.empty()) {
+    std::ifstream f(opt.spheres);
+    if (!f) throw InputError(opt.spheres + ": cannot open measurement spheres");
+    std::string line;
+    std::size_t lineno = 0;
+    while (std::getline(f, line)) {
+      ++lineno;
+      if (line.empty() || line[0] == '#' || line.rfind("x,", 0) == 0) continue;
+      std::array<double, 4> v{};
+      std::stringstream ss(line);
+      std::string c;
+      int k = 0;
+      for (; k < 4 && std::getline(ss, c, ','); ++k) {
+        char* e = nullptr;
+        v[std::size_t(k)] = std::strtod(c.c_str(), &e);
+        if (e == c.c_str() || !std::isfinite(v[std::size_t(k)]))
+          throw InputError(fmt::format("{}:{}: '{}' is not a number (expected x,y,z,radius)", opt.spheres, lineno, c));
+      }
+      if (k != 4) throw InputError(fmt::format("{}:{}: expected x,y,z,radius", opt.spheres, lineno));
+      if (!(v[3] > 0)) throw InputError(fmt::format("{}:{}: radius must be > 0", opt.spheres, lineno));
+      s.push_back(v);
+    }
+    if (s.empty()) throw InputError(opt.spheres + ": no measurement spheres");
+    return s;
+  }
+  Vec3 c;
+  double zmin = x[0].z, zmax = x[0].z;
+  for (const Vec3& p : x) { c += p; zmin = std::min(zmin, p.z); zmax = std::max(zmax, p.z); }
+  c = c / double(x.size());
+  double R = 0;
+  for (const Vec3& p : x) R = std::max(R, std::hypot(p.x - c.x, p.y - c.y));
+  const double H = zmax - zmin, r = std::min(0.45 * R, H / 8);
+  for (double f : {0.25, 0.5, 0.75}) s.push_back({c.x, c.y, zmin + f * H, r});
+  return s;
+}
+
+void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs::path& dest, Tables& tables, std::ostream& log) {
+  const auto t0 = clock::now();
+  const GrainSet A = inc.from.table ? read_grain_table(inc.from.path) : read_grain_frame(inc.from.path);
+  const GrainSet B = inc.to.table ? read_grain_table(inc.to.path) : read_grain_frame(inc.to.path);
+  const Pairing pr = pair_by_id(A, B);
+  if (pr.a.size() < 4)
+    throw InputError(fmt::format("{} and {}: only {} grains in common (by id)", A.source, B.source, pr.a.size()));
+  const std::size_t n = pr.a.size();
+  std::vector<Vec3> x0(n), x1(n);
+  std::vector<std::int64_t> ids(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x0[i] = A.pos[pr.a[i]];
+    x1[i] = B.pos[pr.b[i]];
+    ids[i] = A.id[pr.a[i]];
+  }
+  const bool rotations = !A.orientation.empty() && !B.orientation.empty();
+  const double d50 = opt.d50 > 0 ? opt.d50 : d50_by_volume(A);
+  if (!(d50 > 0)) throw InputError(A.source + ": no grain volumes or radii; give --d50");
+  std::vector<double> radius(n, d50 / 2);  // volume-equivalent
+  if (!B.volume.empty())
+    for (std::size_t i = 0; i < n; ++i) radius[i] = std::cbrt(3 * B.volume[pr.b[i]] / (4 * kPi));
+  const double t_read = seconds_since(t0);
+
+  // Kinematics over the increment, on the Delaunay neighbourhoods of the first frame.
+  const auto t1 = clock::now();
+  const Neighbourhood nb = delaunay_neighbours(x0);
+  const double t_tri = seconds_since(t1);
+  const auto t2 = clock::now();
+  const LocalStrain st = best_fit_strain(nb, x0, x1);
+  const std::vector<double> eff = effective_strain(nb, x0, x1);
+  std::vector<double> rot_deg(n, kNaN);
+  std::vector<Vec3> rot_axis(n);
+  if (rotations)
+    for (std::size_t i = 0; i < n; ++i) {
+      const AxisAngle r = incremental_rotation(A.orientation[pr.a[i]], B.orientation[pr.b[i]]);
+      rot_deg[i] = r.angle * 180 / kPi;
+      rot_axis[i] = r.axis;
+    }
+  const double t_strain = seconds_since(t2);
+
+  // The band.
+  const auto t3 = clock::now();
+  std::vector<std::uint8_t> usable(n);
+  for (std::size_t i = 0; i < n; ++i) usable[i] = !nb.boundary[i] && st.valid[i];
+  if (opt.band_field == "rotation" && !rotations)
+    throw InputError(A.source + ": --band-field rotation needs orientations in both frames");
+  const std::vector<double>& field = opt.band_field == "rotation" ? rot_deg : st.eps_s;
+  BandOptions bo;
+  bo.k = opt.k;
+  bo.d50 = d50;
+  const BandResult band = find_bands(x0, field, usable, bo);
+  const double t_band = seconds_since(t3);
+
+  // State at the end of the increment: Laguerre cells (porosity), stress and fabric.
+  const auto t4 = clock::now();
+  const std::vector<double> cell = laguerre_volumes(x1, radius);
+  std::vector<double> porosity(n, kNaN);
+  for (std::size_t i = 0; i < n; ++i)
+    if (usable[i] && cell[i] > 0 && !B.volume.empty()) porosity[i] = 1 - B.volume[pr.b[i]] / cell[i];
+  const double t_cells = seconds_since(t4);
+  const auto t5 = clock::now();
+  const std::string tag = inc.from.name + "_" + inc.to.name;
+  // The band-aligned vertical section: through the band's point, containing the horizontal
+  // projection of its normal (the dip direction); without a tilted plane band, the x-z plane
+  // through the grains' centroid.
+  Vec3 centroid;
+  for (const Vec3& p : x0) centroid += p;
+  centroid = centroid / double(n);
+  Vec3 sec_point = centroid, sec_u{1, 0, 0};
+  if (!band.surfaces.empty() && !band.surfaces[0].cone && std::hypot(band.surfaces[0].normal.x, band.surfaces[0].normal.y) > 1e-6) {
+    sec_point = band.surfaces[0].point;
+    sec_u = normalized(Vec3{band.surfaces[0].normal.x, band.surfaces[0].normal.y, 0});
+  }
+  const Vec3 sec_n = cross(Vec3{0, 0, 1}, sec_u);  // section normal (horizontal)
+  // The contact frame written with the particle frame (particles_<step>.vtu -> contacts_<step>.vtu).
+  std::string contacts_path;
+  if (!inc.to.table) {
+    const fs::path pf(inc.to.path);
+    contacts_path = (pf.parent_path() / ("contacts_" + pf.filename().string().substr(std::string("particles_").size()))).string();
+  }
+  std::size_t n_contacts_read = 0;
+  if (!contacts_path.empty() && fs::exists(contacts_path)) {
+    const ContactSet cs = read_contact_frame(contacts_path);
+    n_contacts_read = cs.size();
+    std::unordered_map<std::int64_t, std::size_t> where;
+    for (std::size_t i = 0; i < n; ++i) where.emplace(ids[i], i);
+    const std::vector<Sym3> moments = force_moments(ids, x1, cs);
+    // Regions: 0 specimen, 1 band, 2 outside.
+    const char* region_name[3] = {"specimen", "band", "outside"};
+    std::vector<std::uint8_t> mask[3];
+    for (auto& m : mask) m.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!usable[i] || !std::isfinite(cell[i])) continue;
+      mask[0][i] = 1;
+      mask[band.in_band[i] ? 1 : 2][i] = 1;
+    }
+    // Grain-grain contacts by region (band if either grain is in it, outside if both are
+    // outside grains), and the strong network (above the mean force).
+    std::vector<Vec3> normals[3];
+    std::vector<double> forces[3];
+    std::size_t grain_contacts = 0;
+    double mean_force = 0;
+    struct Pair { std::size_t a, b, q; };
+    std::vector<Pair> pairs;
+    for (std::size_t q = 0; q < cs.size(); ++q) {
+      if (cs.wall[q]) continue;
+      const auto ia = where.find(cs.id_a[q]), ib = where.find(cs.id_b[q]);
+      if (ia == where.end() || ib == where.end()) continue;  // membrane sphere
+      pairs.push_back({ia->second, ib->second, q});
+      mean_force += norm(cs.force[q]);
+      ++grain_contacts;
+    }
+    mean_force /= double(std::max<std::size_t>(grain_contacts, 1));
+    std::size_t region_contacts[3] = {0, 0, 0};
+    for (const Pair& pc : pairs) {
+      const bool in_a = mask[0][pc.a], in_b = mask[0][pc.b];
+      if (!in_a && !in_b) continue;
+      const Vec3 nrm = cs.normal[pc.q];
+      const double f = norm(cs.force[pc.q]);
+      auto put = [&](int r) { normals[r].push_back(nrm); forces[r].push_back(f); ++region_contacts[r]; };
+      put(0);
+      if (mask[1][pc.a] || mask[1][pc.b]) put(1);
+      else if (mask[2][pc.a] && mask[2][pc.b]) put(2);
+    }
+    std::string rose = "region,cos_theta_lo,cos_theta_hi,theta_deg,phi_deg,count,force_sum,count_density,force_density\n";
+    for (int r = 0; r < 3; ++r) {
+      double vol = 0;
+      const Sym3 sig = average_stress(moments, cell, mask[r], &vol);
+      const PrincipalStress ps = principal(sig);
+      const Sym3 fab = fabric(normals[r]);
+      const PrincipalStress pf = principal(fab);
+      double solid = 0;
+      std::size_t grains = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (mask[r][i]) { solid += B.volume.empty() ? kNaN : B.volume[pr.b[i]]; ++grains; }
+      if (grains == 0) {  // an empty region (no band): a row of blanks
+        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(21, ','));
+        continue;
+      }
+      tables.stress += fmt::format(
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
+          region_name[r], grains, num(vol), region_contacts[r], num(sig[0]), num(sig[1]), num(sig[2]), num(sig[3]), num(sig[4]),
+          num(sig[5]), num(ps.s1), num(ps.s2), num(ps.s3), num(ps.s1_inclination_deg), num(ps.p), num(ps.q),
+          num(vol > 0 ? 1 - solid / vol : kNaN), num(fab[0]), num(fab[1]), num(fab[2]), num(fab[3]), num(fab[4]), num(fab[5]),
+          num(normals[r].empty() ? kNaN : pf.s1 - pf.s3), num(grains ? 2.0 * double(region_contacts[r]) / double(grains) : kNaN));
+      const DirectionHistogram h = direction_histogram(normals[r], forces[r]);
+      for (int ic = 0; ic < h.n_cos; ++ic)
+        for (int ip = 0; ip < h.n_phi; ++ip) {
+          const std::size_t b = std::size_t(ic * h.n_phi + ip);
+          const double lo = double(ic) / h.n_cos, hi = double(ic + 1) / h.n_cos;
+          const double norm_v = vol > 0 ? h.solid_angle * vol : kNaN;
+          rose += fmt::format("{},{},{},{},{},{},{},{},{}\n", region_name[r], num(lo), num(hi),
+                              num(std::acos(0.5 * (lo + hi)) * 180 / kPi), num((ip + 0.5) * 360.0 / h.n_phi), h.count[b],
+                              num(h.force[b]), num(h.count[b] / norm_v), num(h.force[b] / norm_v));
+        }
+    }
+    write_text(dest / ("rose_" + tag + ".csv"), rose);
+    // Strong force network: VTU of all strong grain contacts, CSV of those in the section.
+    std::vector<Vec3> ends;
+    std::vector<double> strong_force;
+    std::string slice = "ua,za,ub,zb,force,in_band\n";
+    for (const Pair& pc : pairs) {
+      const double f = norm(cs.force[pc.q]);
+      if (f <= mean_force) continue;
+      ends.push_back(x1[pc.a]);
+      ends.push_back(x1[pc.b]);
+      strong_force.push_back(f);
+      const double da = dot(x1[pc.a] - sec_point, sec_n), db = dot(x1[pc.b] - sec_point, sec_n);
+      if (std::fabs(da) < d50 && std::fabs(db) < d50)
+        slice += fmt::format("{},{},{},{},{},{}\n", num(dot(x1[pc.a] - sec_point, sec_u)), num(x1[pc.a].z),
+                             num(dot(x1[pc.b] - sec_point, sec_u)), num(x1[pc.b].z), num(f / mean_force),
+                             int(band.in_band[pc.a] || band.in_band[pc.b]));
+    }
+    io::write_lines_vtu((dest / ("strong_" + tag + ".vtu")).string(), ends, {{"force", 1, strong_force}});
+    write_text(dest / ("strong_section_" + tag + ".csv"), slice);
+  }
+  // Porosity in measurement spheres, at each frame once.
+  auto sphere_rows = [&](const Source& src, const std::vector<Vec3>& x) {
+    if (!tables.porosity_frames.insert(src.name).second) return;
+    const auto spheres = measurement_spheres(opt, x0);
+    for (std::size_t s = 0; s < spheres.size(); ++s) {
+      const auto& m = spheres[s];
+      std::size_t k = 0;
+      const double ph = sphere_porosity({m[0], m[1], m[2]}, m[3], x, radius, &k);
+      tables.porosity += fmt::format("{},{},{},{},{},{},{},{},{}\n", src.name, num(src.axial_strain), s + 1, num(m[0]), num(m[1]),
+                                     num(m[2]), num(m[3]), num(ph), k);
+    }
+  };
+  sphere_rows(inc.from, x0);
+  sphere_rows(inc.to, x1);
+  const double t_stress = seconds_since(t5);
+
+  // Per-grain outputs.
+  {
+    std::string g = "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d\n";
+    g.reserve(n * 150);
+    for (std::size_t i = 0; i < n; ++i)
+      g += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", ids[i], num(x0[i].x), num(x0[i].y), num(x0[i].z), num(st.eps_s[i]),
+                       num(st.eps_v[i]), num(eff[i]), num(rot_deg[i]), int(band.in_band[i]), int(nb.boundary[i]), num(porosity[i]),
+                       num(dot(x0[i] - sec_point, sec_u)), num(dot(x0[i] - sec_point, sec_n)));
+    write_text(dest / ("grains_" + tag + ".csv"), g);
+  }
+  {
+    auto scalar = [&](const char* name, const std::vector<double>& v) { return io::PointArray{name, 1, v}; };
+    std::vector<double> id(n), in_band(n), boundary(n), axis(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      id[i] = double(ids[i]);
+      in_band[i] = band.in_band[i];
+      boundary[i] = nb.boundary[i];
+      for (int c = 0; c < 3; ++c) axis[3 * i + std::size_t(c)] = rot_axis[i][c];
+    }
+    std::vector<io::PointArray> arrays{scalar("id", id), scalar("eps_s", st.eps_s), scalar("eps_v", st.eps_v),
+                                       scalar("effective_strain", eff), scalar("in_band", in_band),
+                                       scalar("boundary", boundary), scalar("porosity", porosity)};
+    if (rotations) {
+      arrays.push_back(scalar("rotation_deg", rot_deg));
+      arrays.push_back({"rotation_axis", 3, axis});
+    }
+    io::write_points_vtu((dest / ("grains_" + tag + ".vtu")).string(), x0, arrays);
+  }
+  {
+    std::string p = "band,distance,distance_d50,count,eps_s,eps_v,effective_strain,rotation_deg\n";
+    for (std::size_t s = 0; s < band.surfaces.size(); ++s) {
+      const auto mask = nearest_to(band, s, x0, usable);
+      const double bin = d50 / 2, range = 20 * d50;
+      const Profile pe = band_profile(band.surfaces[s], x0, st.eps_s, mask, bin, range);
+      const Profile pv = band_profile(band.surfaces[s], x0, st.eps_v, mask, bin, range);
+      const Profile pf = band_profile(band.surfaces[s], x0, eff, mask, bin, range);
+      const Profile pr2 = band_profile(band.surfaces[s], x0, rot_deg, mask, bin, range);
+      for (std::size_t b = 0; b < pe.distance.size(); ++b)
+        p += fmt::format("{},{},{},{},{},{},{},{}\n", s + 1, num(pe.distance[b]), num(pe.distance[b] / d50), pe.count[b],
+                         num(pe.mean[b]), num(pv.mean[b]), num(pf.mean[b]), num(pr2.mean[b]));
+    }
+    write_text(dest / ("profiles_" + tag + ".csv"), p);
+  }
+  const std::string kind = band_kind_name(band.kind);
+  auto row = [&](const BandSurface* s) {
+    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
+                                s ? num(s->inclination_deg) : "", s ? num(s->orientation_deg) : "",
+                                s ? num(s->thickness / d50) : "", s ? s->n_grains : band.n_band_grains,
+                                s ? num(s->normal.x) : "", s ? num(s->normal.y) : "", s ? num(s->normal.z) : "",
+                                s ? num(s->point.x) : "", s ? num(s->point.y) : "", s ? num(s->point.z) : "",
+                                num(inc.from.axial_strain), num(inc.to.axial_strain), num(band.threshold),
+                                s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "", num(d50));
+  };
+  if (band.surfaces.empty()) row(nullptr);
+  for (const auto& s : band.surfaces) row(&s);
+  if (!opt.quiet) {
+    std::string what = kind;
+    for (const auto& s : band.surfaces)
+      what += fmt::format("; inclination {:.1f} deg, orientation {}, thickness {:.1f} D50", s.inclination_deg,
+                          std::isfinite(s.orientation_deg) ? fmt::format("{:.1f} deg", s.orientation_deg) : "-", s.thickness / d50);
+    log << fmt::format("{} -> {}: {} grains ({} boundary), {} contacts, band: {}  [read {:.2f} s, triangulation {:.2f} s, "
+                       "strain {:.2f} s, band {:.2f} s, cells {:.2f} s, stress {:.2f} s, total {:.2f} s]\n",
+                       inc.from.name, inc.to.name, n, std::count(nb.boundary.begin(), nb.boundary.end(), 1), n_contacts_read, what,
+                       t_read, t_tri, t_strain, t_band, t_cells, t_stress, seconds_since(t0));
+  }
+}
+
 }  // namespace
 
 AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
@@ -177,121 +559,24 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
     }
   }
   fs::create_directories(dest);
+  const Macroscopic macro = opt.out.empty() ? Macroscopic{} : macroscopic_response(fs::path(opt.out) / "history.csv");
+  write_macroscopic(dest / "macroscopic.json", macro);
 
-  std::string bands = "from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,"
-                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope\n";
+  Tables tables;
   AnalyzeSummary sum;
   for (const Increment& inc : incs) {
-    const auto t0 = clock::now();
-    const GrainSet A = inc.from.table ? read_grain_table(inc.from.path) : read_grain_frame(inc.from.path);
-    const GrainSet B = inc.to.table ? read_grain_table(inc.to.path) : read_grain_frame(inc.to.path);
-    const Pairing pr = pair_by_id(A, B);
-    if (pr.a.size() < 4)
-      throw InputError(fmt::format("{} and {}: only {} grains in common (by id)", A.source, B.source, pr.a.size()));
-    const std::size_t n = pr.a.size();
-    std::vector<Vec3> x0(n), x1(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      x0[i] = A.pos[pr.a[i]];
-      x1[i] = B.pos[pr.b[i]];
-    }
-    const bool rotations = !A.orientation.empty() && !B.orientation.empty();
-    const double t_read = seconds_since(t0);
-    const auto t1 = clock::now();
-    const Neighbourhood nb = delaunay_neighbours(x0);
-    const double t_tri = seconds_since(t1);
-    const auto t2 = clock::now();
-    const LocalStrain st = best_fit_strain(nb, x0, x1);
-    const std::vector<double> eff = effective_strain(nb, x0, x1);
-    std::vector<double> rot_deg(n, kNaN);
-    std::vector<Vec3> rot_axis(n);
-    if (rotations)
-      for (std::size_t i = 0; i < n; ++i) {
-        const AxisAngle r = incremental_rotation(A.orientation[pr.a[i]], B.orientation[pr.b[i]]);
-        rot_deg[i] = r.angle * 180 / 3.14159265358979323846;
-        rot_axis[i] = r.axis;
-      }
-    const double t_strain = seconds_since(t2);
-    const auto t3 = clock::now();
-    std::vector<std::uint8_t> usable(n);
-    for (std::size_t i = 0; i < n; ++i) usable[i] = !nb.boundary[i] && st.valid[i];
-    if (opt.band_field == "rotation" && !rotations)
-      throw InputError(A.source + ": --band-field rotation needs orientations in both frames");
-    const std::vector<double>& field = opt.band_field == "rotation" ? rot_deg : st.eps_s;
-    BandOptions bo;
-    bo.k = opt.k;
-    bo.d50 = opt.d50 > 0 ? opt.d50 : d50_by_volume(A);
-    if (!(bo.d50 > 0)) throw InputError(A.source + ": no grain volumes or radii; give --d50");
-    const BandResult band = find_bands(x0, field, usable, bo);
-    const double t_band = seconds_since(t3);
-
-    // Outputs.
-    const std::string tag = inc.from.name + "_" + inc.to.name;
-    {
-      std::string g = "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary\n";
-      g.reserve(n * 120);
-      for (std::size_t i = 0; i < n; ++i)
-        g += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", A.id[pr.a[i]], num(x0[i].x), num(x0[i].y), num(x0[i].z), num(st.eps_s[i]),
-                         num(st.eps_v[i]), num(eff[i]), num(rot_deg[i]), int(band.in_band[i]), int(nb.boundary[i]));
-      write_text(dest / ("grains_" + tag + ".csv"), g);
-    }
-    {
-      auto scalar = [&](const char* name, const std::vector<double>& v) { return io::PointArray{name, 1, v}; };
-      std::vector<double> id(n), in_band(n), boundary(n), axis(3 * n);
-      for (std::size_t i = 0; i < n; ++i) {
-        id[i] = double(A.id[pr.a[i]]);
-        in_band[i] = band.in_band[i];
-        boundary[i] = nb.boundary[i];
-        for (int c = 0; c < 3; ++c) axis[3 * i + std::size_t(c)] = rot_axis[i][c];
-      }
-      std::vector<io::PointArray> arrays{scalar("id", id), scalar("eps_s", st.eps_s), scalar("eps_v", st.eps_v),
-                                         scalar("effective_strain", eff), scalar("in_band", in_band),
-                                         scalar("boundary", boundary)};
-      if (rotations) {
-        arrays.push_back(scalar("rotation_deg", rot_deg));
-        arrays.push_back({"rotation_axis", 3, axis});
-      }
-      io::write_points_vtu((dest / ("grains_" + tag + ".vtu")).string(), x0, arrays);
-    }
-    {
-      std::string p = "band,distance,distance_d50,count,eps_s,eps_v,effective_strain,rotation_deg\n";
-      for (std::size_t s = 0; s < band.surfaces.size(); ++s) {
-        const auto mask = nearest_to(band, s, x0, usable);
-        const double bin = bo.d50 / 2, range = 20 * bo.d50;
-        const Profile pe = band_profile(band.surfaces[s], x0, st.eps_s, mask, bin, range);
-        const Profile pv = band_profile(band.surfaces[s], x0, st.eps_v, mask, bin, range);
-        const Profile pf = band_profile(band.surfaces[s], x0, eff, mask, bin, range);
-        const Profile pr2 = band_profile(band.surfaces[s], x0, rot_deg, mask, bin, range);
-        for (std::size_t b = 0; b < pe.distance.size(); ++b)
-          p += fmt::format("{},{},{},{},{},{},{},{}\n", s + 1, num(pe.distance[b]), num(pe.distance[b] / bo.d50), pe.count[b],
-                           num(pe.mean[b]), num(pv.mean[b]), num(pf.mean[b]), num(pr2.mean[b]));
-      }
-      write_text(dest / ("profiles_" + tag + ".csv"), p);
-    }
-    const std::string kind = band_kind_name(band.kind);
-    auto row = [&](const BandSurface* s) {
-      bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
-                           s ? num(s->inclination_deg) : "", s ? num(s->orientation_deg) : "",
-                           s ? num(s->thickness / bo.d50) : "", s ? s->n_grains : band.n_band_grains,
-                           s ? num(s->normal.x) : "", s ? num(s->normal.y) : "", s ? num(s->normal.z) : "",
-                           s ? num(s->point.x) : "", s ? num(s->point.y) : "", s ? num(s->point.z) : "",
-                           num(inc.from.axial_strain), num(inc.to.axial_strain), num(band.threshold),
-                           s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "");
-    };
-    if (band.surfaces.empty()) row(nullptr);
-    for (const auto& s : band.surfaces) row(&s);
-    write_text(dest / "bands.csv", bands);  // after every increment: readable if interrupted
+    analyze_increment(opt, inc, dest, tables, log);
+    // After every increment: the tables so far stay readable if the run is interrupted.
+    write_text(dest / "bands.csv", tables.bands);
+    write_text(dest / "stress.csv", tables.stress);
+    write_text(dest / "porosity.csv", tables.porosity);
     ++sum.increments;
-    if (!opt.quiet) {
-      std::string what = kind;
-      for (const auto& s : band.surfaces)
-        what += fmt::format("; inclination {:.1f} deg, orientation {}, thickness {:.1f} D50", s.inclination_deg,
-                            std::isfinite(s.orientation_deg) ? fmt::format("{:.1f} deg", s.orientation_deg) : "-",
-                            s.thickness / bo.d50);
-      log << fmt::format("{} -> {}: {} grains ({} boundary), band: {}  [read {:.2f} s, triangulation {:.2f} s, strain {:.2f} s, "
-                         "band {:.2f} s]\n",
-                         inc.from.name, inc.to.name, n, std::count(nb.boundary.begin(), nb.boundary.end(), 1), what, t_read,
-                         t_tri, t_strain, t_band);
-    }
+  }
+  if (opt.figures != "none") {
+    const std::string cmd = fmt::format("/usr/bin/python3 '{}/plot_analysis.py' '{}' {} > '{}' 2>&1", GRAINLAB_SCRIPTS_DIR,
+                                        dest.string(), opt.figures, (dest / "plot.log").string());
+    if (std::system(cmd.c_str()) != 0)
+      log << "warning: figures not made (needs /usr/bin/python3 with matplotlib; see " << (dest / "plot.log").string() << ")\n";
   }
   sum.seconds = seconds_since(t_all);
   if (!opt.quiet) log << fmt::format("{} increment(s) in {:.2f} s -> {}\n", sum.increments, sum.seconds, dest.string());

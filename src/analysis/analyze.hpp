@@ -18,6 +18,8 @@ struct AnalyzeOptions {
   double k = 2;                         // band grains: field > mean + k sd
   double d50 = 0;                       // [length]; 0: from the grain volumes
   std::string band_field = "eps_s";     // eps_s | rotation
+  std::string spheres;                  // CSV x,y,z,radius of measurement spheres (default: three on the axis)
+  std::string figures = "last";         // last | all | none: PNG figures of the last / every increment
   bool quiet = false;
 };
 // Without --frames and --increment: every 1 % of axial strain for a triaxial run, else

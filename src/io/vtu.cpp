@@ -158,6 +158,23 @@ void write_points_vtu(const std::string& path, const std::vector<Vec3>& points, 
   write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1), data, {}, field);
 }
 
+void write_lines_vtu(const std::string& path, const std::vector<Vec3>& ends, const std::vector<PointArray>& cell_arrays) {
+  const std::size_t n = ends.size() / 2;
+  std::vector<double> pts(3 * ends.size());
+  for (std::size_t i = 0; i < ends.size(); ++i)
+    for (int k = 0; k < 3; ++k) pts[3 * i + k] = ends[i][k];
+  std::vector<std::int64_t> conn(2 * n), offs(n);
+  for (std::size_t i = 0; i < 2 * n; ++i) conn[i] = std::int64_t(i);
+  for (std::size_t i = 0; i < n; ++i) offs[i] = std::int64_t(2 * i + 2);
+  std::vector<Array> data;
+  for (const auto& a : cell_arrays) {
+    if (a.values.size() != n * std::size_t(a.components))
+      throw std::logic_error("write_lines_vtu: array " + a.name + " has the wrong size");
+    data.push_back(make_array(a.name, "Float64", a.components, a.values));
+  }
+  write_unstructured(path, ends.size(), pts, conn, offs, std::vector<std::uint8_t>(n, 3), {}, data, {});
+}
+
 void write_contacts_vtu(const World& w, const std::string& path) {
   const ParticleStore& ps = w.particles;
   std::vector<double> pts, force, fn, overlap, point, normal;

@@ -26,6 +26,8 @@ struct PointArray {
 };
 void write_points_vtu(const std::string& path, const std::vector<Vec3>& points, const std::vector<PointArray>& arrays,
                       const std::map<std::string, double>& field = {});
+// Line segments (ends[2k], ends[2k + 1]) with Float64 cell arrays (e.g. a force network).
+void write_lines_vtu(const std::string& path, const std::vector<Vec3>& ends, const std::vector<PointArray>& cell_arrays);
 // Collection of (time, file) entries, file names relative to the .pvd.
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& entries);
 
