@@ -376,6 +376,142 @@ class Triaxial(unittest.TestCase):
         self.assertEqual(a[-1], b[-1])
         self.assertEqual(a[-5:], b[-5:])
 
+    def test_analyze_finds_the_band(self):
+        # Frames every 1 % of shearing (frame_every_strain), contacts with points: the analysis
+        # of every increment, with the band found once the specimen has peaked, the interior
+        # stress at the cell pressure laterally, and the figures and VTU fields written.
+        out = self.outs[2]
+        frames = sorted(f for f in os.listdir(os.path.join(out, "frames")) if f.startswith("particles_"))
+        self.assertGreaterEqual(len(frames), 11, frames)
+        dest = os.path.join(self.tmp, "analysis")
+        r = run("analyze", out, "-o", dest, "-j", "2")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        bands = read_csv(os.path.join(dest, "bands.csv"))
+        for col in ("from", "to", "kind", "inclination_deg", "orientation_deg", "thickness_d50", "n_band_grains",
+                    "nx", "ny", "nz", "cx", "cy", "cz"):
+            self.assertIn(col, bands[0])
+        increments = sorted(set((b["from"], b["to"]) for b in bands))
+        self.assertGreaterEqual(len(increments), 9)
+        late = [b for b in bands if float(b["axial_strain_from"]) >= 0.05]
+        found = [b for b in late if b["kind"] != "none"]
+        self.assertGreaterEqual(len(found), len(late) // 2, late)
+        for b in found:
+            self.assertGreater(float(b["inclination_deg"]), 20)
+            self.assertLess(float(b["inclination_deg"]), 90)
+            self.assertGreater(float(b["thickness_d50"]), 1)
+        stress = read_csv(os.path.join(dest, "stress.csv"))
+        history = read_csv(os.path.join(out, "history.csv"))
+        for s in (x for x in stress if x["region"] == "specimen"):
+            # Interior (Love-Weber) stress against the boundary: lateral at the cell pressure.
+            self.assertAlmostEqual(float(s["sxx"]) / 1e5, 1.0, delta=0.15, msg=s)
+            self.assertAlmostEqual(float(s["syy"]) / 1e5, 1.0, delta=0.15, msg=s)
+            step = int(s["to"])
+            row = min(history, key=lambda h: abs(int(h["step"]) - step))
+            self.assertAlmostEqual(float(s["szz"]) / float(row["sigma_axial"]), 1.0, delta=0.15, msg=(s, row))
+        last = increments[-1]
+        tag = "%s_%s" % last
+        grains = read_csv(os.path.join(dest, "grains_%s.csv" % tag))
+        for col in ("id", "x", "y", "z", "eps_s", "eps_v", "effective_strain", "rotation_deg", "in_band"):
+            self.assertIn(col, grains[0])
+        self.assertGreater(sum(g["in_band"] != "0" for g in grains), 100)
+        reader = vtk.vtkXMLUnstructuredGridReader()
+        reader.SetFileName(os.path.join(dest, "grains_%s.vtu" % tag))
+        reader.Update()
+        pd = reader.GetOutput().GetPointData()
+        eps = vtk_to_numpy(pd.GetArray("eps_s"))
+        self.assertEqual(len(eps), len(grains))
+        self.assertEqual(pd.GetArray("rotation_axis").GetNumberOfComponents(), 3)
+        for png in ("section_%s.png" % tag, "horizontal_%s.png" % tag, "profiles_%s.png" % tag, "rose_%s.png" % tag,
+                    "strong_%s.png" % tag, "inclination.png", "porosity.png"):
+            with open(os.path.join(dest, png), "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", png)
+        macro = read_json(os.path.join(dest, "macroscopic.json"))
+        self.assertGreater(macro["friction_angle_deg"], 20)
+        self.assertAlmostEqual(macro["mohr_coulomb_band_deg"], 45 + macro["friction_angle_deg"] / 2, places=6)
+        # A missing step: exit 2, naming the steps present.
+        r = run("analyze", out, "--frames", "1", "2", "-o", dest)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("no frame at step 1", r.stderr)
+
+
+class AnalyzeTables(unittest.TestCase):
+    """`grainlab analyze --tables` on measured-style grain tables: a synthetic shear band with
+    known plane, thickness and grain rotations; bad tables give exit 2 with file and line."""
+
+    @classmethod
+    def setUpClass(cls):
+        import math
+        import random
+        cls.tmp = tempfile.mkdtemp(prefix="grainlab_analyze_")
+        rnd = random.Random(3)
+        n, t, gamma = 28, 3.0, 0.05  # the band holds 12 % of the grains
+        incl, azim = math.radians(60), math.radians(120)
+        nrm = (math.sin(incl) * math.cos(azim), math.sin(incl) * math.sin(azim), math.cos(incl))
+        # dip direction: in the plane, steepest: n x (z x n) normalised
+        zx = (-nrm[1], nrm[0], 0.0)
+        dip = (nrm[1] * zx[2] - nrm[2] * zx[1], nrm[2] * zx[0] - nrm[0] * zx[2], nrm[0] * zx[1] - nrm[1] * zx[0])
+        ln = math.sqrt(sum(c * c for c in dip))
+        dip = tuple(c / ln for c in dip)
+        c = (n - 1) / 2
+        cls.tables = [os.path.join(cls.tmp, "scan%d.csv" % k) for k in range(2)]
+        with open(cls.tables[0], "w") as a, open(cls.tables[1], "w") as b:
+            a.write("# synthetic scan\nid,x,y,z,qw,qx,qy,qz,volume\n")
+            b.write("id,x,y,z,qw,qx,qy,qz,volume\n")
+            k = 0
+            for i in range(n):
+                for j in range(n):
+                    for l in range(n):
+                        x = [i + rnd.uniform(-0.25, 0.25), j + rnd.uniform(-0.25, 0.25), l + rnd.uniform(-0.25, 0.25)]
+                        d = sum(nrm[q] * (x[q] - c) for q in range(3))
+                        s = min(max(d + t / 2, 0.0), t)
+                        y = [x[q] + gamma * s * dip[q] for q in range(3)]
+                        # grains inside the band turn by 10 degrees about z
+                        ang = math.radians(10) if abs(d) < t / 2 else 0.0
+                        v = math.pi / 6  # unit diameter
+                        a.write("%d,%.10f,%.10f,%.10f,1,0,0,0,%.10f\n" % (k, x[0], x[1], x[2], v))
+                        b.write("%d,%.10f,%.10f,%.10f,%.12f,0,0,%.12f,%.10f\n" % (k, y[0], y[1], y[2], math.cos(ang / 2),
+                                                                              math.sin(ang / 2), v))
+                        k += 1
+
+    def test_band_plane_thickness_and_rotations(self):
+        dest = os.path.join(self.tmp, "out")
+        r = run("analyze", "--tables", *self.tables, "-o", dest, "--figures", "none")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        bands = read_csv(os.path.join(dest, "bands.csv"))
+        self.assertEqual(len(bands), 1)
+        b = bands[0]
+        self.assertEqual((b["from"], b["to"], b["kind"]), ("scan0", "scan1", "single"))
+        self.assertAlmostEqual(float(b["inclination_deg"]), 60, delta=1)
+        self.assertAlmostEqual(float(b["orientation_deg"]), 120, delta=2)
+        self.assertAlmostEqual(float(b["thickness_d50"]), 3, delta=0.3)
+        self.assertAlmostEqual(float(b["d50"]), 1.0, places=6)
+        grains = read_csv(os.path.join(dest, "grains_scan0_scan1.csv"))
+        inside = [g for g in grains if g["in_band"] == "1" and g["boundary"] == "0"]
+        self.assertGreater(len(inside), 500)
+        turned = sum(abs(float(g["rotation_deg"]) - 10) < 1e-6 for g in inside)
+        self.assertGreater(turned, 0.8 * len(inside))
+        self.assertFalse(os.path.exists(os.path.join(dest, "stress.csv")) and
+                         len(read_csv(os.path.join(dest, "stress.csv"))) > 0, "no contacts, no stresses")
+
+    def test_bad_tables(self):
+        bad = os.path.join(self.tmp, "bad.csv")
+        with open(bad, "w") as f:
+            f.write("id,x,y,z\n1,0,0,0\n2,0,zero,0\n")
+        r = run("analyze", "--tables", self.tables[0], bad)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("bad.csv:3: column 'y': 'zero' is not a finite number", r.stderr)
+        with open(bad, "w") as f:
+            f.write("id,x,z\n1,0,0\n")
+        r = run("analyze", "--tables", self.tables[0], bad)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("bad.csv:1: the header has no column 'y'", r.stderr)
+        r = run("analyze", "--tables", self.tables[0])
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("at least two", r.stderr)
+        r = run("analyze", os.path.join(self.tmp, "nowhere"))
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("no frames/ folder", r.stderr)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
