@@ -5,7 +5,7 @@ usage: plot_analysis.py DIR [last|all]
 
 Per increment FROM_TO (the last one, or all):
   section_FROM_TO.png    band-aligned vertical section: grains within one D50 of it, coloured by
-                         eps_s and by rotation, with the band's trace
+                         eps_s, by rotation and by porosity, with the band's trace
   horizontal_FROM_TO.png horizontal sections at 1/4, 1/2 and 3/4 of the height, by eps_s
   profiles_FROM_TO.png   eps_s and rotation against distance from the band's centre surface
   rose_FROM_TO.png       contact-force density against direction, in and outside the band
@@ -49,15 +49,16 @@ def section(d, tag, bands):
     d50 = float(rows[0]["d50"])
     u, z, sd = col(g, "section_u"), col(g, "z"), col(g, "section_d")
     keep = np.abs(sd) < d50
-    fields = [("eps_s", "incremental deviatoric strain $\\varepsilon_s$"), ("rotation_deg", "incremental rotation [deg]")]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 6), constrained_layout=True)
+    fields = [("eps_s", "incremental deviatoric strain $\\varepsilon_s$"), ("rotation_deg", "incremental rotation [deg]"),
+              ("porosity", "Laguerre cell porosity")]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 6), constrained_layout=True)
     for ax, (name, label) in zip(axes, fields):
         v = col(g, name)[keep]
         if np.all(np.isnan(v)):
             ax.set_axis_off()
             continue
-        hi = np.nanpercentile(v, 99)
-        sc = ax.scatter(u[keep], z[keep], c=v, s=12, cmap="viridis", vmin=0, vmax=hi)
+        lo, hi = (np.nanpercentile(v, 1), np.nanpercentile(v, 99)) if name == "porosity" else (0, np.nanpercentile(v, 99))
+        sc = ax.scatter(u[keep], z[keep], c=v, s=12, cmap="viridis", vmin=lo, vmax=hi)
         fig.colorbar(sc, ax=ax, label=label)
         b = rows[0]
         if b["kind"] in ("single", "x") and b["nz"] != "":
@@ -159,7 +160,7 @@ def strong(d, tag):
     ax.set_aspect("equal")
     ax.set_xlabel("distance along the dip direction")
     ax.set_ylabel("z")
-    ax.set_title(f"{tag}: strong chains (> mean force) in the section;\nwidth ~ force, red: in the band")
+    ax.set_title(f"{tag}\nstrong chains (> mean force) in the section\nwidth ~ force, red: in the band", fontsize=10)
     fig.savefig(os.path.join(d, f"strong_{tag}.png"), dpi=110)
     plt.close(fig)
 

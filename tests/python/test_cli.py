@@ -475,7 +475,7 @@ class AnalyzeTables(unittest.TestCase):
 
     def test_band_plane_thickness_and_rotations(self):
         dest = os.path.join(self.tmp, "out")
-        r = run("analyze", "--tables", *self.tables, "-o", dest, "--figures", "none")
+        r = run("analyze", "--tables", *self.tables, "-o", dest, "--figures", "none", "-j", "2")
         self.assertEqual(r.returncode, 0, r.stderr)
         bands = read_csv(os.path.join(dest, "bands.csv"))
         self.assertEqual(len(bands), 1)
@@ -492,6 +492,13 @@ class AnalyzeTables(unittest.TestCase):
         self.assertGreater(turned, 0.8 * len(inside))
         self.assertFalse(os.path.exists(os.path.join(dest, "stress.csv")) and
                          len(read_csv(os.path.join(dest, "stress.csv"))) > 0, "no contacts, no stresses")
+        # The same bits on one thread.
+        one = os.path.join(self.tmp, "one")
+        r = run("analyze", "--tables", *self.tables, "-o", one, "--figures", "none", "-j", "1")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for f in ("bands.csv", "grains_scan0_scan1.csv", "profiles_scan0_scan1.csv", "porosity.csv"):
+            with open(os.path.join(dest, f)) as a, open(os.path.join(one, f)) as b:
+                self.assertEqual(a.read(), b.read(), f)
 
     def test_bad_tables(self):
         bad = os.path.join(self.tmp, "bad.csv")
