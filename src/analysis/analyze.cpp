@@ -66,30 +66,61 @@ std::vector<Source> list_frames(const fs::path& out) {
   return v;
 }
 
-// Axial strain of the shear stage at each frame's step, interpolated linearly in steps
-// between the history's shear rows (the platen moves at constant speed); NaN before shearing.
-void attach_axial_strain(const fs::path& out, std::vector<Source>& frames) {
-  std::ifstream f(out / "history.csv");
-  if (!f) return;
+// The triaxial columns of a run's history.csv (empty if it has none: not a triaxial run).
+struct TriaxialHistory {
+  std::vector<double> step, axial, volumetric, ratio;
+  std::vector<std::uint8_t> shearing;  // stage shear or done
+};
+
+TriaxialHistory read_triaxial_history(const fs::path& path) {
+  TriaxialHistory h;
+  std::ifstream f(path);
+  if (!f) return h;
   std::string line;
   std::vector<std::string> cols;
-  std::vector<std::pair<double, double>> shear;  // step, strain
-  double last_other = -1;                        // last step of an earlier stage
-  while (std::getline(f, line)) {
+  int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1;
+  for (std::size_t lineno = 1; std::getline(f, line); ++lineno) {
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> fields;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) fields.push_back(c);
-    if (cols.empty()) { cols = fields; continue; }
-    const auto at = [&](const char* n) -> const std::string* {
-      const auto it = std::find(cols.begin(), cols.end(), n);
-      if (it == cols.end() || std::size_t(it - cols.begin()) >= fields.size()) return nullptr;
-      return &fields[std::size_t(it - cols.begin())];
+    if (cols.empty()) {
+      cols = fields;
+      auto at = [&](const char* n) {
+        const auto it = std::find(cols.begin(), cols.end(), n);
+        return it == cols.end() ? -1 : int(it - cols.begin());
+      };
+      c_step = at("step"), c_stage = at("stage"), c_axial = at("axial_strain"), c_vol = at("volumetric_strain");
+      c_ratio = at("stress_ratio");
+      if (std::min({c_step, c_stage, c_axial, c_vol, c_ratio}) < 0) return h;
+      continue;
+    }
+    if (fields.size() != cols.size()) throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path.string(), lineno, fields.size(), cols.size()));
+    auto number = [&](int c) {
+      char* end = nullptr;
+      const std::string& v = fields[std::size_t(c)];
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str()) throw InputError(fmt::format("{}:{}: column {}: '{}' is not a number", path.string(), lineno, cols[std::size_t(c)], v));
+      return x;
     };
-    const std::string *st = at("stage"), *eps = at("axial_strain"), *step = at("step");
-    if (!st || !eps || !step) return;  // not a triaxial run
-    if (*st == "shear" || *st == "done") shear.push_back({std::stod(*step), std::stod(*eps)});
-    else last_other = std::stod(*step);
+    h.step.push_back(number(c_step));
+    h.axial.push_back(number(c_axial));
+    h.volumetric.push_back(number(c_vol));
+    h.ratio.push_back(number(c_ratio));
+    const std::string& st = fields[std::size_t(c_stage)];
+    h.shearing.push_back(st == "shear" || st == "done");
+  }
+  return h;
+}
+
+// Axial strain of the shear stage at each frame's step, interpolated linearly in steps
+// between the history's shear rows (the platen moves at constant speed); NaN before shearing.
+void attach_axial_strain(const TriaxialHistory& h, std::vector<Source>& frames) {
+  std::vector<std::pair<double, double>> shear;  // step, strain
+  double last_other = -1;                        // last step of an earlier stage
+  for (std::size_t r = 0; r < h.step.size(); ++r) {
+    if (h.shearing[r]) shear.push_back({h.step[r], h.axial[r]});
+    else last_other = h.step[r];
   }
   if (shear.size() < 2) return;
   for (Source& s : frames) {
@@ -128,31 +159,15 @@ struct Macroscopic {
   double peak_ratio = kNaN, peak_strain = kNaN, phi_deg = kNaN, psi_deg = kNaN, psi_strain = kNaN;
 };
 
-Macroscopic macroscopic_response(const fs::path& history) {
+Macroscopic macroscopic_response(const TriaxialHistory& h) {
   Macroscopic m;
-  std::ifstream f(history);
-  if (!f) return m;
-  std::string line;
-  std::vector<std::string> cols;
   std::vector<double> e1, ev, ratio;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) fields.push_back(c);
-    if (cols.empty()) { cols = fields; continue; }
-    auto at = [&](const char* n) -> const std::string* {
-      const auto it = std::find(cols.begin(), cols.end(), n);
-      if (it == cols.end() || std::size_t(it - cols.begin()) >= fields.size()) return nullptr;
-      return &fields[std::size_t(it - cols.begin())];
-    };
-    const std::string *st = at("stage"), *a = at("axial_strain"), *v = at("volumetric_strain"), *r = at("stress_ratio");
-    if (!st || !a || !v || !r) return m;
-    if (*st != "shear" && *st != "done") continue;
-    e1.push_back(std::stod(*a));
-    ev.push_back(std::stod(*v));
-    ratio.push_back(std::stod(*r));
-  }
+  for (std::size_t r = 0; r < h.step.size(); ++r)
+    if (h.shearing[r]) {
+      e1.push_back(h.axial[r]);
+      ev.push_back(h.volumetric[r]);
+      ratio.push_back(h.ratio[r]);
+    }
   if (e1.size() < 3) return m;
   m.triaxial = true;
   const auto peak = std::max_element(ratio.begin(), ratio.end()) - ratio.begin();
@@ -508,6 +523,7 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   if (!opt.frames.empty() && opt.increment > 0) throw InputError("give --frames or --increment, not both");
   // The increments.
   std::vector<Increment> incs;
+  TriaxialHistory history;
   fs::path dest = opt.dest;
   if (!opt.tables.empty()) {
     if (!opt.out.empty()) throw InputError("give an OUT folder or --tables, not both");
@@ -522,7 +538,8 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   } else {
     if (opt.out.empty()) throw InputError("give an OUT folder of a run, or --tables");
     auto frames = list_frames(opt.out);
-    attach_axial_strain(opt.out, frames);
+    history = read_triaxial_history(fs::path(opt.out) / "history.csv");
+    attach_axial_strain(history, frames);
     if (dest.empty()) dest = fs::path(opt.out) / "analysis";
     if (!opt.frames.empty()) {
       auto find = [&](std::int64_t step) {
@@ -559,7 +576,7 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
     }
   }
   fs::create_directories(dest);
-  const Macroscopic macro = opt.out.empty() ? Macroscopic{} : macroscopic_response(fs::path(opt.out) / "history.csv");
+  const Macroscopic macro = macroscopic_response(history);
   write_macroscopic(dest / "macroscopic.json", macro);
 
   Tables tables;
