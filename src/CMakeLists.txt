@@ -48,6 +48,6 @@ target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSIO
 # Analysis of frames and grain tables (simulated or measured): depends on core and on io's
 # frame reader and writer, never on the time-step loop.
 add_library(grainlab_analysis STATIC analysis/grains.cpp analysis/delaunay.cpp analysis/strain.cpp analysis/band.cpp
-            analysis/stress.cpp analysis/tessellation.cpp analysis/analyze.cpp)
+            analysis/stress.cpp analysis/tessellation.cpp analysis/response.cpp analysis/analyze.cpp)
 target_link_libraries(grainlab_analysis PUBLIC grainlab_core grainlab_io Eigen3::Eigen PRIVATE CGAL::CGAL fmt::fmt)
 target_compile_definitions(grainlab_analysis PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

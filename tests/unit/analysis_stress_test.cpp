@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "analysis/response.hpp"
 #include "analysis/stress.hpp"
 #include "analysis/tessellation.hpp"
 
@@ -189,6 +190,41 @@ TEST(AnalysisStress, MeasurementSpherePorosity) {
   const double n = analysis::sphere_porosity({0.13, 0.27, 0.41}, 20, x, r, &k);
   EXPECT_NEAR(n, 1 - M_PI / 6, 2e-3);
   EXPECT_GT(k, 33000u);
+}
+
+}  // namespace
+}  // namespace grainlab::test
+
+namespace grainlab::test {
+namespace {
+
+TEST(AnalysisResponse, FrictionAndDilatancyAnglesOfAKnownResponse) {
+  // Stress ratio rising to 3 at 3 %: phi = asin(2 / 4) = 30 deg. Volume contracting until 2 %,
+  // then dilating at d eps_v / d eps_1 = -0.3: sin psi = 0.3 / (2 + 0.3), psi = 7.50 deg.
+  analysis::TriaxialHistory h;
+  for (int k = 0; k <= 200; ++k) {
+    const double e = 0.0005 * k;
+    h.step.push_back(1000 + k);
+    h.axial.push_back(e);
+    h.volumetric.push_back(e < 0.02 ? 0.1 * e : 0.002 - 0.3 * (e - 0.02));
+    h.ratio.push_back(e < 0.03 ? 1 + 2 * e / 0.03 : 3 - 5 * (e - 0.03));
+    h.shearing.push_back(1);
+  }
+  h.step.insert(h.step.begin(), 999);  // an isotropic row first: not counted
+  h.axial.insert(h.axial.begin(), 0.5);
+  h.volumetric.insert(h.volumetric.begin(), 0.5);
+  h.ratio.insert(h.ratio.begin(), 99);
+  h.shearing.insert(h.shearing.begin(), 0);
+  const auto m = analysis::macroscopic_response(h);
+  EXPECT_TRUE(m.triaxial);
+  EXPECT_DOUBLE_EQ(m.peak_ratio, 3);
+  EXPECT_NEAR(m.peak_strain, 0.03, 1e-12);
+  EXPECT_NEAR(m.phi_deg, 30, 1e-9);
+  EXPECT_NEAR(m.psi_deg, std::asin(0.3 / 2.3) * 180 / M_PI, 1e-9);
+  EXPECT_GT(m.psi_strain, 0.02);
+  EXPECT_NEAR(m.mohr_coulomb_deg(), 60, 1e-9);
+  EXPECT_NEAR(m.roscoe_deg(), 45 + m.psi_deg / 2, 1e-12);
+  EXPECT_FALSE(analysis::macroscopic_response({}).triaxial);
 }
 
 }  // namespace

@@ -1,0 +1,90 @@
+#include "analysis/response.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace grainlab::analysis {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
+  TriaxialHistory h;
+  std::ifstream f(path);
+  if (!f) return h;
+  std::string line;
+  std::vector<std::string> cols;
+  int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1;
+  for (std::size_t lineno = 1; std::getline(f, line); ++lineno) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) fields.push_back(c);
+    if (cols.empty()) {
+      cols = fields;
+      auto at = [&](const char* n) {
+        const auto it = std::find(cols.begin(), cols.end(), n);
+        return it == cols.end() ? -1 : int(it - cols.begin());
+      };
+      c_step = at("step"), c_stage = at("stage"), c_axial = at("axial_strain"), c_vol = at("volumetric_strain");
+      c_ratio = at("stress_ratio");
+      if (std::min({c_step, c_stage, c_axial, c_vol, c_ratio}) < 0) return h;
+      continue;
+    }
+    if (fields.size() != cols.size()) throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path.string(), lineno, fields.size(), cols.size()));
+    auto number = [&](int c) {
+      char* end = nullptr;
+      const std::string& v = fields[std::size_t(c)];
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str()) throw InputError(fmt::format("{}:{}: column {}: '{}' is not a number", path.string(), lineno, cols[std::size_t(c)], v));
+      return x;
+    };
+    h.step.push_back(number(c_step));
+    h.axial.push_back(number(c_axial));
+    h.volumetric.push_back(number(c_vol));
+    h.ratio.push_back(number(c_ratio));
+    const std::string& st = fields[std::size_t(c_stage)];
+    h.shearing.push_back(st == "shear" || st == "done");
+  }
+  return h;
+}
+
+Macroscopic macroscopic_response(const TriaxialHistory& h) {
+  Macroscopic m;
+  std::vector<double> e1, ev, ratio;
+  for (std::size_t r = 0; r < h.step.size(); ++r)
+    if (h.shearing[r]) {
+      e1.push_back(h.axial[r]);
+      ev.push_back(h.volumetric[r]);
+      ratio.push_back(h.ratio[r]);
+    }
+  if (e1.size() < 3) return m;
+  m.triaxial = true;
+  const auto peak = std::max_element(ratio.begin(), ratio.end()) - ratio.begin();
+  m.peak_ratio = ratio[std::size_t(peak)];
+  m.peak_strain = e1[std::size_t(peak)];
+  m.phi_deg = std::asin((m.peak_ratio - 1) / (m.peak_ratio + 1)) * 180 / kPi;
+  double best = -1;
+  for (std::size_t i = 0, j = 0; i < e1.size(); ++i) {
+    while (j < e1.size() && e1[j] < e1[i] + 0.005) ++j;
+    if (j >= e1.size()) break;
+    const double d1 = e1[j] - e1[i], dv = ev[j] - ev[i];
+    if (!(d1 > 0)) continue;
+    const double sp = -dv / (2 * d1 - dv);
+    if (sp > best) {
+      best = sp;
+      m.psi_strain = 0.5 * (e1[i] + e1[j]);
+    }
+  }
+  m.psi_deg = std::asin(std::clamp(best, -1.0, 1.0)) * 180 / kPi;
+  return m;
+}
+
+}  // namespace grainlab::analysis
