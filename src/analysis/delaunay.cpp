@@ -29,25 +29,48 @@ Neighbourhood delaunay_neighbours(const std::vector<Vec3>& points) {
                                  n - dt.number_of_vertices()));
   Neighbourhood nb;
   nb.boundary.assign(n, 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(2 * 8 * n);
-  for (auto e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-    const std::uint32_t a = e->first->vertex(e->second)->info(), b = e->first->vertex(e->third)->info();
-    edges.push_back({a, b});
-    edges.push_back({b, a});
-  }
-  std::sort(edges.begin(), edges.end());
-  nb.offset.assign(n + 1, 0);
-  for (const auto& [a, b] : edges) ++nb.offset[a + 1];
-  for (std::size_t i = 0; i < n; ++i) nb.offset[i + 1] += nb.offset[i];
-  nb.adj.resize(edges.size());
-  for (std::size_t q = 0; q < edges.size(); ++q) nb.adj[q] = edges[q].second;
-  std::vector<Delaunay::Vertex_handle> hull;
-  dt.finite_adjacent_vertices(dt.infinite_vertex(), std::back_inserter(hull));
-  for (const auto& v : hull) nb.boundary[v->info()] = 1;
   nb.tets.reserve(dt.number_of_finite_cells());
   for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c)
     nb.tets.push_back({c->vertex(0)->info(), c->vertex(1)->info(), c->vertex(2)->info(), c->vertex(3)->info()});
+  // Neighbours from the cells (faster than CGAL's edge iterator): per grain, the corners of
+  // its cells, unique and ascending, in parallel over grains.
+  std::vector<std::uint32_t> first(n + 1, 0), cells(4 * nb.tets.size());
+  for (const auto& t : nb.tets)
+    for (std::uint32_t v : t) ++first[v + 1];
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  {
+    std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t k = 0; k < nb.tets.size(); ++k)
+      for (std::uint32_t v : nb.tets[k]) cells[fill[v]++] = std::uint32_t(k);
+  }
+  // One pass into room for every corner (3 per cell), unique by a per-thread stamp, sorted;
+  // then compacted.
+  std::vector<std::uint32_t> room(3 * std::size_t(first[n])), count(n);
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> stamp(n, std::uint32_t(-1));
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t* out = room.data() + 3 * std::size_t(first[i]);
+      std::uint32_t m = 0;
+      for (std::uint32_t k = first[i]; k < first[i + 1]; ++k)
+        for (std::uint32_t v : nb.tets[cells[k]])
+          if (v != i && stamp[v] != i) {
+            stamp[v] = std::uint32_t(i);
+            out[m++] = v;
+          }
+      std::sort(out, out + m);
+      count[i] = m;
+    }
+  }
+  nb.offset.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) nb.offset[i + 1] = nb.offset[i] + count[i];
+  nb.adj.resize(nb.offset[n]);
+  for (std::size_t i = 0; i < n; ++i)
+    std::copy_n(room.data() + 3 * std::size_t(first[i]), count[i], nb.adj.begin() + nb.offset[i]);
+  std::vector<Delaunay::Vertex_handle> hull;
+  dt.finite_adjacent_vertices(dt.infinite_vertex(), std::back_inserter(hull));
+  for (const auto& v : hull) nb.boundary[v->info()] = 1;
   // Surface grains just inside the hull: corners of the flat tetrahedra that join grains of
   // the surface across it, whose circumspheres are far larger than the grain spacing.
   std::vector<double> len(nb.adj.size());
