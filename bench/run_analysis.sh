@@ -22,7 +22,9 @@ if [ ! -f "$WORK/tri54k/run.json" ] || ! grep -q '"completed"' "$WORK/tri54k/run
   "$GL" run "$ROOT/bench/analysis/spheres_54k.toml" -o "$WORK/tri54k" -q -j 2
 fi
 # The first two frames of shearing (0 % and 1 %).
-read -r A B < <(ls "$WORK/tri54k/frames" | sed -n 's/^particles_0*\([0-9][0-9]*\)\.vtu$/\1/p' | sort -n | head -2 | tr '\n' ' ')
+STEPS=$(ls "$WORK/tri54k/frames" | sed -n 's/^particles_0*\([0-9][0-9]*\)\.vtu$/\1/p' | sort -n)
+A=$(echo "$STEPS" | sed -n 1p)
+B=$(echo "$STEPS" | sed -n 2p)
 : > "$WORK/grainlab.log"
 for t in 1 2; do
   for r in $(seq "$REPS"); do

@@ -418,8 +418,8 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     for (const auto& s : band.surfaces)
       what += fmt::format("; inclination {:.1f} deg, orientation {}, thickness {:.1f} D50", s.inclination_deg,
                           std::isfinite(s.orientation_deg) ? fmt::format("{:.1f} deg", s.orientation_deg) : "-", s.thickness / d50);
-    log << fmt::format("{} -> {}: {} grains ({} boundary), {} contacts, band: {}  [read {:.2f} s, triangulation {:.2f} s, "
-                       "strain {:.2f} s, band {:.2f} s, cells {:.2f} s, stress {:.2f} s, total {:.2f} s]\n",
+    log << fmt::format("{} -> {}: {} grains ({} boundary), {} contacts, band: {}  [read {:.3f} s, triangulation {:.3f} s, "
+                       "strain {:.3f} s, band {:.3f} s, cells {:.3f} s, stress {:.3f} s, total {:.3f} s]\n",
                        inc.from.name, inc.to.name, n, std::count(nb.boundary.begin(), nb.boundary.end(), 1), n_contacts_read, what,
                        t_read, t_tri, t_strain, t_band, t_cells, t_stress, seconds_since(t0));
   }
