@@ -251,6 +251,7 @@ int main(int argc, char** argv) {
   ana->add_option("--tables", an.tables, "CSV grain tables (id,x,y,z[,qw,qx,qy,qz][,volume|radius]) in time order");
   ana->add_option("--increment", an.increment, "pair frames every this much axial strain (default 0.01 for a triaxial run)");
   ana->add_option("--frames", an.frames, "analyse this pair of frames: FROM TO (steps)")->expected(2);
+  ana->add_option("--strains", an.strains, "analyse the shear frames nearest to these axial strains: FROM TO")->expected(2);
   ana->add_option("-o,--output", an.dest, "folder to write (default OUT/analysis, or ./analysis for tables)");
   ana->add_option("--k", an.k, "band grains: field above mean + k standard deviations")->capture_default_str();
   ana->add_option("--d50", an.d50, "median grain diameter [length unit of the input] (default: from volumes or radii)");

@@ -434,7 +434,9 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   if (!(opt.k > 0)) throw InputError("--k must be > 0");
   if (opt.d50 < 0) throw InputError("--d50 must be > 0");
   if (!opt.frames.empty() && opt.frames.size() != 2) throw InputError("--frames takes two steps: FROM TO");
-  if (!opt.frames.empty() && opt.increment > 0) throw InputError("give --frames or --increment, not both");
+  if (!opt.strains.empty() && opt.strains.size() != 2) throw InputError("--strains takes two axial strains: FROM TO");
+  if (int(!opt.frames.empty()) + int(!opt.strains.empty()) + int(opt.increment > 0) > 1)
+    throw InputError("give one of --frames, --strains and --increment");
   // The increments.
   std::vector<Increment> incs;
   TriaxialHistory history;
@@ -442,7 +444,8 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   if (!opt.tables.empty()) {
     if (!opt.out.empty()) throw InputError("give an OUT folder or --tables, not both");
     if (opt.tables.size() < 2) throw InputError("--tables needs at least two grain tables");
-    if (opt.increment > 0 || !opt.frames.empty()) throw InputError("--increment and --frames need an OUT folder; tables pair in order");
+    if (opt.increment > 0 || !opt.frames.empty() || !opt.strains.empty())
+      throw InputError("--increment, --frames and --strains need an OUT folder; tables pair in order");
     for (std::size_t i = 0; i + 1 < opt.tables.size(); ++i) {
       Source a{fs::path(opt.tables[i]).stem().string(), opt.tables[i], kNaN, true};
       Source b{fs::path(opt.tables[i + 1]).stem().string(), opt.tables[i + 1], kNaN, true};
@@ -464,6 +467,21 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
         throw InputError(fmt::format("{}: no frame at step {} (frames: {})", opt.out, step, have));
       };
       incs.push_back({find(opt.frames[0]), find(opt.frames[1])});
+    } else if (!opt.strains.empty()) {
+      // The shear frames nearest to the two axial strains.
+      auto nearest = [&](double e) {
+        const Source* best = nullptr;
+        for (const auto& f : frames)
+          if (std::isfinite(f.axial_strain) && (!best || std::fabs(f.axial_strain - e) < std::fabs(best->axial_strain - e)))
+            best = &f;
+        if (!best)
+          throw InputError(fmt::format("{}: --strains needs frames during a triaxial shear stage (none found)", opt.out));
+        return *best;
+      };
+      incs.push_back({nearest(opt.strains[0]), nearest(opt.strains[1])});
+      if (incs.back().from.name == incs.back().to.name)
+        throw InputError(fmt::format("{}: axial strains {} and {} fall on the same frame (step {})", opt.out, opt.strains[0],
+                                     opt.strains[1], incs.back().from.name));
     } else {
       std::vector<Source> sheared;
       for (const auto& f : frames)

@@ -14,6 +14,7 @@ struct AnalyzeOptions {
   std::vector<std::string> tables;      // CSV grain tables, in time order
   double increment = 0;                 // pairs every this much axial strain (0: see below)
   std::vector<std::int64_t> frames;     // exactly two steps: that pair
+  std::vector<double> strains;          // exactly two axial strains: the shear frames nearest to them
   std::string dest;                     // default OUT/analysis, or ./analysis for tables
   double k = 2;                         // band grains: field > mean + k sd
   double d50 = 0;                       // [length]; 0: from the grain volumes
@@ -22,7 +23,7 @@ struct AnalyzeOptions {
   std::string figures = "last";         // last | all | none: PNG figures of the last / every increment
   bool quiet = false;
 };
-// Without --frames and --increment: every 1 % of axial strain for a triaxial run, else
+// Without --frames, --strains and --increment: every 1 % of axial strain for a triaxial run, else
 // consecutive frames (or tables).
 
 struct AnalyzeSummary {

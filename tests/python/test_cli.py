@@ -428,6 +428,12 @@ class Triaxial(unittest.TestCase):
         macro = read_json(os.path.join(dest, "macroscopic.json"))
         self.assertGreater(macro["friction_angle_deg"], 20)
         self.assertAlmostEqual(macro["mohr_coulomb_band_deg"], 45 + macro["friction_angle_deg"] / 2, places=6)
+        # By axial strain: the frames nearest to 4 % and 6 %.
+        r = run("analyze", out, "--strains", "0.04", "0.06", "-o", os.path.join(self.tmp, "by_strain"), "--figures", "none")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        b = read_csv(os.path.join(self.tmp, "by_strain", "bands.csv"))[0]
+        self.assertAlmostEqual(float(b["axial_strain_from"]), 0.04, delta=0.003)
+        self.assertAlmostEqual(float(b["axial_strain_to"]), 0.06, delta=0.003)
         # A missing step: exit 2, naming the steps present.
         r = run("analyze", out, "--frames", "1", "2", "-o", dest)
         self.assertEqual(r.returncode, 2)
