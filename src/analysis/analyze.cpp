@@ -121,7 +121,7 @@ struct Tables {
                       "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50\n";
   std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
                        "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
-                       "fabric_anisotropy,coordination\n";
+                       "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z\n";
   std::string porosity = "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains\n";
   std::set<std::string> porosity_frames;  // each frame once
 };
@@ -302,15 +302,16 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
       for (std::size_t i = 0; i < n; ++i)
         if (mask[r][i]) { solid += B.volume.empty() ? kNaN : B.volume[pr.b[i]]; ++grains; }
       if (grains == 0) {  // an empty region (no band): a row of blanks
-        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(21, ','));
+        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(27, ','));
         continue;
       }
       tables.stress += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
           region_name[r], grains, num(vol), region_contacts[r], num(sig[0]), num(sig[1]), num(sig[2]), num(sig[3]), num(sig[4]),
           num(sig[5]), num(ps.s1), num(ps.s2), num(ps.s3), num(ps.s1_inclination_deg), num(ps.p), num(ps.q),
           num(vol > 0 ? 1 - solid / vol : kNaN), num(fab[0]), num(fab[1]), num(fab[2]), num(fab[3]), num(fab[4]), num(fab[5]),
-          num(normals[r].empty() ? kNaN : pf.s1 - pf.s3), num(grains ? 2.0 * double(region_contacts[r]) / double(grains) : kNaN));
+          num(normals[r].empty() ? kNaN : pf.s1 - pf.s3), num(grains ? 2.0 * double(region_contacts[r]) / double(grains) : kNaN),
+          num(ps.dir1.x), num(ps.dir1.y), num(ps.dir1.z), num(ps.dir3.x), num(ps.dir3.y), num(ps.dir3.z));
       const DirectionHistogram h = direction_histogram(normals[r], forces[r]);
       for (int ic = 0; ic < h.n_cos; ++ic)
         for (int ip = 0; ip < h.n_phi; ++ip) {

@@ -76,6 +76,9 @@ PrincipalStress principal(const Sym3& s) {
   const Eigen::Vector3d d = es.eigenvectors().col(2);
   r.dir1 = normalized(Vec3{d(0), d(1), d(2)});
   if (r.dir1.z < 0) r.dir1 = -r.dir1;
+  const Eigen::Vector3d d3 = es.eigenvectors().col(0);
+  r.dir3 = normalized(Vec3{d3(0), d3(1), d3(2)});
+  if (r.dir3.z < 0) r.dir3 = -r.dir3;
   r.s1_inclination_deg = std::acos(std::clamp(r.dir1.z, -1.0, 1.0)) * 180 / kPi;
   r.p = (r.s1 + r.s2 + r.s3) / 3;
   r.q = std::sqrt(0.5 * ((r.s1 - r.s2) * (r.s1 - r.s2) + (r.s2 - r.s3) * (r.s2 - r.s3) + (r.s3 - r.s1) * (r.s3 - r.s1)));

@@ -37,7 +37,7 @@ std::vector<Sym3> force_moments(const std::vector<std::int64_t>& ids, const std:
 struct PrincipalStress {
   Sym3 sigma{};              // [Pa] (force / length^2 of the input)
   double s1 = 0, s2 = 0, s3 = 0;  // principal values, s1 the most compressive
-  Vec3 dir1;                 // direction of s1 (z >= 0)
+  Vec3 dir1, dir3;           // directions of s1 and s3 (unit, z >= 0)
   double s1_inclination_deg = 0;  // angle of dir1 from the vertical (z) axis
   double p = 0, q = 0;       // (s1 + s2 + s3) / 3, sqrt(3 J2)
 };

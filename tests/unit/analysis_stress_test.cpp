@@ -90,6 +90,20 @@ TEST(AnalysisStress, ForceNetworkInEquilibriumHasTheBoundaryTractionAsItsStress)
   EXPECT_NEAR(p.s1, 5, 1e-12);
   EXPECT_NEAR(p.s3, 2, 1e-12);
   EXPECT_NEAR(p.s1_inclination_deg, 0, 1e-6);
+  EXPECT_NEAR(p.dir1.z, 1, 1e-12);
+  EXPECT_NEAR(std::fabs(p.dir3.y), 1, 1e-12);
+  // sigma1 = 5 turned by 30 degrees from z towards x: sxx = 5 s^2 + 3 c^2, szz = 5 c^2 + 3 s^2,
+  // sxz = (5 - 3) s c (sigma3 = 3 along the turned x axis, sigma2 = 4 along y).
+  const double c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  const auto tilted = analysis::principal({5 * s30 * s30 + 3 * c30 * c30, 4, 5 * c30 * c30 + 3 * s30 * s30, 0, 2 * s30 * c30, 0});
+  EXPECT_NEAR(tilted.s1, 5, 1e-12);
+  EXPECT_NEAR(tilted.s2, 4, 1e-12);
+  EXPECT_NEAR(tilted.s3, 3, 1e-12);
+  EXPECT_NEAR(tilted.s1_inclination_deg, 30, 1e-9);
+  EXPECT_NEAR(tilted.dir1.x, s30, 1e-12);
+  // sigma3 along the turned x axis (c, 0, -s), reported with z >= 0.
+  EXPECT_NEAR(tilted.dir3.x, -c30, 1e-12);
+  EXPECT_NEAR(tilted.dir3.z, s30, 1e-12);
   EXPECT_NEAR(p.p, 10.0 / 3, 1e-12);
   EXPECT_NEAR(p.q, std::sqrt(0.5 * (1 + 9 + 4)), 1e-12);
   // Interior grains with their Laguerre cells (unit cubes): the same stress.
