@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "analysis/band.hpp"
+#include "analysis/csv.hpp"
 #include "analysis/response.hpp"
 #include "analysis/delaunay.hpp"
 #include "analysis/grains.hpp"
@@ -137,18 +138,12 @@ std::vector<std::array<double, 4>> measurement_spheres(const AnalyzeOptions& opt
     std::size_t lineno = 0;
     while (std::getline(f, line)) {
       ++lineno;
-      if (line.empty() || line[0] == '#' || line.rfind("x,", 0) == 0) continue;
+      if (skip_csv_line(line) || line.rfind("x,", 0) == 0) continue;  // comments, a header
+      const auto fields = split_csv(line);
+      if (fields.size() != 4) throw InputError(fmt::format("{}:{}: expected x,y,z,radius", opt.spheres, lineno));
       std::array<double, 4> v{};
-      std::stringstream ss(line);
-      std::string c;
-      int k = 0;
-      for (; k < 4 && std::getline(ss, c, ','); ++k) {
-        char* e = nullptr;
-        v[std::size_t(k)] = std::strtod(c.c_str(), &e);
-        if (e == c.c_str() || !std::isfinite(v[std::size_t(k)]))
-          throw InputError(fmt::format("{}:{}: '{}' is not a number (expected x,y,z,radius)", opt.spheres, lineno, c));
-      }
-      if (k != 4) throw InputError(fmt::format("{}:{}: expected x,y,z,radius", opt.spheres, lineno));
+      const char* names[4] = {"x", "y", "z", "radius"};
+      for (std::size_t k = 0; k < 4; ++k) v[k] = csv_number(fields[k], opt.spheres, lineno, names[k]);
       if (!(v[3] > 0)) throw InputError(fmt::format("{}:{}: radius must be > 0", opt.spheres, lineno));
       s.push_back(v);
     }

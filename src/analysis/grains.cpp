@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/csv.hpp"
 #include "core/error.hpp"
 #include "io/vtu.hpp"
 
@@ -17,20 +18,6 @@ namespace grainlab::analysis {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t s = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i)
-    if (i == line.size() || line[i] == ',') {
-      std::string_view f = line.substr(s, i - s);
-      while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
-      while (!f.empty() && (f.back() == ' ' || f.back() == '\t' || f.back() == '\r')) f.remove_suffix(1);
-      out.push_back(f);
-      s = i + 1;
-    }
-  return out;
-}
 
 }  // namespace
 
@@ -44,8 +31,8 @@ GrainSet read_grain_table(const std::string& path) {
   std::vector<std::string> names;
   while (std::getline(f, line)) {
     ++lineno;
-    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    for (auto c : split(line)) names.emplace_back(c);
+    if (skip_csv_line(line)) continue;
+    for (auto c : split_csv(line)) names.emplace_back(c);
     break;
   }
   if (names.empty()) throw InputError(path + ": empty grain table (expected a header line id,x,y,z[,qw,qx,qy,qz][,volume])");
@@ -66,18 +53,11 @@ GrainSet read_grain_table(const std::string& path) {
   std::unordered_map<std::int64_t, std::size_t> seen;
   while (std::getline(f, line)) {
     ++lineno;
-    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const auto fields = split(line);
+    if (skip_csv_line(line)) continue;
+    const auto fields = split_csv(line);
     if (fields.size() != names.size())
       throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path, lineno, fields.size(), names.size()));
-    auto number = [&](int c) {
-      const std::string_view s = fields[std::size_t(c)];
-      double v = 0;
-      const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-      if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-        throw InputError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", path, lineno, names[std::size_t(c)], s));
-      return v;
-    };
+    auto number = [&](int c) { return csv_number(fields[std::size_t(c)], path, lineno, names[std::size_t(c)]); };
     const std::string_view sid = fields[std::size_t(ci)];
     std::int64_t id = 0;
     const auto r = std::from_chars(sid.data(), sid.data() + sid.size(), id);

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/csv.hpp"
 #include "core/error.hpp"
 
 namespace grainlab::analysis {
@@ -23,12 +24,10 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
   std::vector<std::string> cols;
   int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1;
   for (std::size_t lineno = 1; std::getline(f, line); ++lineno) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) fields.push_back(c);
+    if (skip_csv_line(line)) continue;
+    const auto fields = split_csv(line);
     if (cols.empty()) {
-      cols = fields;
+      cols.assign(fields.begin(), fields.end());
       auto at = [&](const char* n) {
         const auto it = std::find(cols.begin(), cols.end(), n);
         return it == cols.end() ? -1 : int(it - cols.begin());
@@ -39,18 +38,12 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
       continue;
     }
     if (fields.size() != cols.size()) throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path.string(), lineno, fields.size(), cols.size()));
-    auto number = [&](int c) {
-      char* end = nullptr;
-      const std::string& v = fields[std::size_t(c)];
-      const double x = std::strtod(v.c_str(), &end);
-      if (end == v.c_str()) throw InputError(fmt::format("{}:{}: column {}: '{}' is not a number", path.string(), lineno, cols[std::size_t(c)], v));
-      return x;
-    };
+    auto number = [&](int c) { return csv_number(fields[std::size_t(c)], path.string(), lineno, cols[std::size_t(c)], true); };
     h.step.push_back(number(c_step));
     h.axial.push_back(number(c_axial));
     h.volumetric.push_back(number(c_vol));
     h.ratio.push_back(number(c_ratio));
-    const std::string& st = fields[std::size_t(c_stage)];
+    const std::string_view st = fields[std::size_t(c_stage)];
     h.shearing.push_back(st == "shear" || st == "done");
   }
   return h;

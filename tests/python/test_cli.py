@@ -498,6 +498,13 @@ class AnalyzeTables(unittest.TestCase):
         self.assertGreater(turned, 0.8 * len(inside))
         self.assertFalse(os.path.exists(os.path.join(dest, "stress.csv")) and
                          len(read_csv(os.path.join(dest, "stress.csv"))) > 0, "no contacts, no stresses")
+        # The default measurement spheres: three on the axis; one grain (volume pi/6) per unit
+        # volume: porosity 1 - pi/6 in each.
+        import math
+        por = read_csv(os.path.join(dest, "porosity.csv"))
+        self.assertEqual(len(por), 6)  # 3 spheres x 2 tables
+        for p in por:
+            self.assertAlmostEqual(float(p["porosity"]), 1 - math.pi / 6, delta=0.03, msg=p)
         # The same bits on one thread.
         one = os.path.join(self.tmp, "one")
         r = run("analyze", "--tables", *self.tables, "-o", one, "--figures", "none", "-j", "1")
@@ -524,6 +531,12 @@ class AnalyzeTables(unittest.TestCase):
         r = run("analyze", os.path.join(self.tmp, "nowhere"))
         self.assertEqual(r.returncode, 2)
         self.assertIn("no frames/ folder", r.stderr)
+        spheres = os.path.join(self.tmp, "spheres.csv")
+        with open(spheres, "w") as f:
+            f.write("x,y,z,radius\n13.5,13.5,13.5,-1\n")
+        r = run("analyze", "--tables", *self.tables, "--spheres", spheres, "-o", os.path.join(self.tmp, "bad_spheres"))
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("spheres.csv:2: radius must be > 0", r.stderr)
 
 
 if __name__ == "__main__":
