@@ -42,9 +42,15 @@ void kick(ParticleStore& ps, const Params& p, double half_dt) {
     if (ps.isotropic(i)) {
       const double inertia = ps.inertia[i].x;
       Vec3 t = ps.torque[i] - (c * inertia) * w;
-      if (fixed == 0 && alpha == 0) {  // the common case, branch-free
-        v += (half_dt / m) * f;
-        w += (half_dt / inertia) * t;
+      if (fixed == 0) {  // the common cases, without a branch per component
+        const double a = half_dt / m, b = half_dt / inertia;
+        if (alpha == 0) {
+          v += a * f;
+          w += b * t;
+        } else {
+          v = {v.x + a * damped(f.x, v.x, alpha), v.y + a * damped(f.y, v.y, alpha), v.z + a * damped(f.z, v.z, alpha)};
+          w = {w.x + b * damped(t.x, w.x, alpha), w.y + b * damped(t.y, w.y, alpha), w.z + b * damped(t.z, w.z, alpha)};
+        }
         continue;
       }
       for (int k = 0; k < 3; ++k) {
