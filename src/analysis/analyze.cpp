@@ -71,16 +71,20 @@ std::vector<Source> list_frames(const fs::path& out) {
 // Axial strain of the shear stage at each frame's step, interpolated linearly in steps
 // between the history's shear rows (the platen moves at constant speed); NaN before shearing.
 void attach_axial_strain(const TriaxialHistory& h, std::vector<Source>& frames) {
-  std::vector<std::pair<double, double>> shear;  // step, strain
+  std::vector<std::pair<double, double>> shear;  // step, strain (steps strictly ascending)
   double last_other = -1;                        // last step of an earlier stage
   for (std::size_t r = 0; r < h.step.size(); ++r) {
-    if (h.shearing[r]) shear.push_back({h.step[r], h.axial[r]});
-    else last_other = h.step[r];
+    if (!h.shearing[r]) last_other = h.step[r];
+    else if (std::isfinite(h.axial[r]) && (shear.empty() || h.step[r] > shear.back().first)) shear.push_back({h.step[r], h.axial[r]});
   }
   if (shear.size() < 2) return;
+  // Shearing starts where the first rows' strain extrapolates to zero.
+  const auto [a0, b0] = shear[0];
+  const auto [a1, b1] = shear[1];
+  const double start = b1 > b0 ? a0 - b0 * (a1 - a0) / (b1 - b0) : a0;
   for (Source& s : frames) {
     const double step = std::stod(s.name);
-    if (step <= last_other) continue;
+    if (step <= last_other || step < start - 0.5) continue;  // before shearing
     std::size_t k = 1;
     while (k + 1 < shear.size() && shear[k].first < step) ++k;
     const auto [s0, e0] = shear[k - 1];
@@ -125,10 +129,12 @@ struct Tables {
                        "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z\n";
   std::string porosity = "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains\n";
   std::set<std::string> porosity_frames;  // each frame once
+  std::vector<std::array<double, 4>> spheres;  // measurement spheres, fixed for all frames
 };
 
 // Measurement spheres: the user's (CSV x,y,z,radius), or three on the axis of the grains'
-// bounding cylinder at 1/4, 1/2 and 3/4 of its height, radius min(0.45 R, H / 8).
+// bounding cylinder (in the first frame analysed) at 1/4, 1/2 and 3/4 of its height, radius
+// min(0.45 R, H / 8). Either way fixed in space for every frame, as PFC's measurement spheres.
 std::vector<std::array<double, 4>> measurement_spheres(const AnalyzeOptions& opt, const std::vector<Vec3>& x) {
   std::vector<std::array<double, 4>> s;
   if (!opt.spheres.empty()) {
@@ -179,9 +185,12 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   const bool rotations = !A.orientation.empty() && !B.orientation.empty();
   const double d50 = opt.d50 > 0 ? opt.d50 : d50_by_volume(A);
   if (!(d50 > 0)) throw InputError(A.source + ": no grain volumes or radii; give --d50");
-  std::vector<double> radius(n, d50 / 2);  // volume-equivalent
-  if (!B.volume.empty())
-    for (std::size_t i = 0; i < n; ++i) radius[i] = std::cbrt(3 * B.volume[pr.b[i]] / (4 * kPi));
+  // Volume-equivalent radii in each frame (D50 / 2 without volumes).
+  std::vector<double> radius0(n, d50 / 2), radius(n, d50 / 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!A.volume.empty()) radius0[i] = std::cbrt(3 * A.volume[pr.a[i]] / (4 * kPi));
+    if (!B.volume.empty()) radius[i] = std::cbrt(3 * B.volume[pr.b[i]] / (4 * kPi));
+  }
   const double t_read = seconds_since(t0);
 
   // Kinematics over the increment, on the Delaunay neighbourhoods of the first frame.
@@ -339,19 +348,19 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     write_text(dest / ("strong_section_" + tag + ".csv"), slice);
   }
   // Porosity in measurement spheres, at each frame once.
-  auto sphere_rows = [&](const Source& src, const std::vector<Vec3>& x) {
+  if (tables.spheres.empty()) tables.spheres = measurement_spheres(opt, x0);
+  auto sphere_rows = [&](const Source& src, const std::vector<Vec3>& x, const std::vector<double>& r) {
     if (!tables.porosity_frames.insert(src.name).second) return;
-    const auto spheres = measurement_spheres(opt, x0);
-    for (std::size_t s = 0; s < spheres.size(); ++s) {
-      const auto& m = spheres[s];
+    for (std::size_t s = 0; s < tables.spheres.size(); ++s) {
+      const auto& m = tables.spheres[s];
       std::size_t k = 0;
-      const double ph = sphere_porosity({m[0], m[1], m[2]}, m[3], x, radius, &k);
+      const double ph = sphere_porosity({m[0], m[1], m[2]}, m[3], x, r, &k);
       tables.porosity += fmt::format("{},{},{},{},{},{},{},{},{}\n", src.name, num(src.axial_strain), s + 1, num(m[0]), num(m[1]),
                                      num(m[2]), num(m[3]), num(ph), k);
     }
   };
-  sphere_rows(inc.from, x0);
-  sphere_rows(inc.to, x1);
+  sphere_rows(inc.from, x0, radius0);
+  sphere_rows(inc.to, x1, radius);
   const double t_stress = seconds_since(t5);
 
   // Per-grain outputs.

@@ -297,8 +297,10 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
         measure_thickness(two.surfaces[s], x, field, near, opt.d50);
       }
       const BandSurface& q2 = two.surfaces[1];
+      two.surfaces[0].n_grains = count_within(two.surfaces[0], sel, half_width(two.surfaces[0], w));
       two.surfaces[1].n_grains = count_within(q2, rest, half_width(q2, w));
-      if (two.surfaces[1].n_grains >= std::max<std::size_t>(10, std::size_t(0.3 * double(p1.n_grains))) &&
+      const bool apart = std::fabs(dot(two.surfaces[0].normal, q2.normal)) < std::cos(20.0 * kPi / 180);  // after the refits too
+      if (apart && two.surfaces[1].n_grains >= std::max<std::size_t>(10, std::size_t(0.3 * double(p1.n_grains))) &&
           resolved(two.surfaces[0], opt.d50) && resolved(two.surfaces[1], opt.d50)) {
         for (const Vec3& q : sel) {
           bool hit = false;

@@ -21,6 +21,7 @@
 // maximum within 3 D50 of the surface), interpolated linearly between bins.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -54,7 +55,7 @@ struct BandResult {
   BandKind kind = BandKind::None;
   std::vector<BandSurface> surfaces;    // 1 (single, cone) or 2 (x)
   std::vector<std::uint8_t> in_band;    // per grain: 1 + index of its surface, 0 not a band grain
-  double threshold = 0;                 // mean + k sd
+  double threshold = std::numeric_limits<double>::quiet_NaN();  // mean + k sd (NaN: too few usable grains)
   std::size_t n_band_grains = 0;
 };
 

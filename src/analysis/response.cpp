@@ -1,6 +1,7 @@
 #include "analysis/response.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -53,7 +54,7 @@ Macroscopic macroscopic_response(const TriaxialHistory& h) {
   Macroscopic m;
   std::vector<double> e1, ev, ratio;
   for (std::size_t r = 0; r < h.step.size(); ++r)
-    if (h.shearing[r]) {
+    if (h.shearing[r] && std::isfinite(h.axial[r]) && std::isfinite(h.volumetric[r]) && std::isfinite(h.ratio[r])) {
       e1.push_back(h.axial[r]);
       ev.push_back(h.volumetric[r]);
       ratio.push_back(h.ratio[r]);
@@ -65,18 +66,21 @@ Macroscopic macroscopic_response(const TriaxialHistory& h) {
   m.peak_strain = e1[std::size_t(peak)];
   m.phi_deg = std::asin((m.peak_ratio - 1) / (m.peak_ratio + 1)) * 180 / kPi;
   double best = -1;
+  bool found = false;
   for (std::size_t i = 0, j = 0; i < e1.size(); ++i) {
+    j = std::max(j, i);
     while (j < e1.size() && e1[j] < e1[i] + 0.005) ++j;
     if (j >= e1.size()) break;
     const double d1 = e1[j] - e1[i], dv = ev[j] - ev[i];
     if (!(d1 > 0)) continue;
     const double sp = -dv / (2 * d1 - dv);
-    if (sp > best) {
+    if (sp > best || !found) {
       best = sp;
+      found = true;
       m.psi_strain = 0.5 * (e1[i] + e1[j]);
     }
   }
-  m.psi_deg = std::asin(std::clamp(best, -1.0, 1.0)) * 180 / kPi;
+  if (found) m.psi_deg = std::asin(std::clamp(best, -1.0, 1.0)) * 180 / kPi;  // else NaN: under 0.5 % sheared
   return m;
 }
 

@@ -119,6 +119,7 @@ DirectionHistogram direction_histogram(const std::vector<Vec3>& normals, const s
   h.force.assign(std::size_t(n_cos * n_phi), 0);
   h.solid_angle = 2 * kPi / double(n_cos * n_phi);  // the hemisphere in equal-area bins
   for (std::size_t q = 0; q < normals.size(); ++q) {
+    if (!isfinite(normals[q]) || !(norm2(normals[q]) > 0)) continue;  // no direction
     Vec3 n = normalized(normals[q]);
     if (n.z < 0) n = -n;
     const int ic = std::min(n_cos - 1, int(n.z * n_cos));

@@ -239,6 +239,19 @@ TEST(AnalysisResponse, FrictionAndDilatancyAnglesOfAKnownResponse) {
   EXPECT_NEAR(m.mohr_coulomb_deg(), 60, 1e-9);
   EXPECT_NEAR(m.roscoe_deg(), 45 + m.psi_deg / 2, 1e-12);
   EXPECT_FALSE(analysis::macroscopic_response({}).triaxial);
+  // Sheared less than the 0.5 % window, or with a blown-up (nan) row: no dilatancy angle, and
+  // the nan row is not the peak.
+  analysis::TriaxialHistory s;
+  for (int k = 0; k < 4; ++k) {
+    s.step.push_back(k);
+    s.axial.push_back(0.001 * k);
+    s.volumetric.push_back(0);
+    s.ratio.push_back(k == 3 ? std::nan("") : 1.5 + k);
+    s.shearing.push_back(1);
+  }
+  const auto short_run = analysis::macroscopic_response(s);
+  EXPECT_TRUE(std::isnan(short_run.psi_deg));
+  EXPECT_DOUBLE_EQ(short_run.peak_ratio, 3.5);
 }
 
 }  // namespace
