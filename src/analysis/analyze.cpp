@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -25,6 +26,7 @@
 #include "analysis/strain.hpp"
 #include "analysis/stress.hpp"
 #include "analysis/tessellation.hpp"
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "io/vtu.hpp"
 
@@ -34,7 +36,7 @@ namespace {
 namespace fs = std::filesystem;
 using clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 
@@ -97,15 +99,7 @@ void attach_axial_strain(const TriaxialHistory& h, std::vector<Source>& frames) 
 // CSV field: NaN as empty.
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.8g}", v) : std::string(); }
 
-void write_text(const fs::path& p, const std::string& text) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw InputError(p.string() + ": cannot write");
-    f << text;
-  }
-  fs::rename(tmp, p);
-}
+void write_text(const fs::path& p, const std::string& text) { write_file_atomic(p.string(), text); }
 
 struct Increment {
   Source from, to;

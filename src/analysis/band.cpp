@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -13,7 +14,7 @@
 namespace grainlab::analysis {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kPlaneTrials = 600, kConeTrials = 200, kConeApexes = 49;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -14,7 +15,7 @@
 
 namespace grainlab::analysis {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 }
 
 TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <unordered_map>
 
@@ -13,7 +14,7 @@
 
 namespace grainlab::analysis {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 }
 
 ContactSet read_contact_frame(const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -15,7 +16,7 @@
 
 namespace grainlab::analysis {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K, CGAL::Regular_triangulation_vertex_base_3<K>>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<std::uint32_t, K, CGAL::Regular_triangulation_cell_base_3<K>>;

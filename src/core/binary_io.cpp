@@ -12,21 +12,25 @@ std::uint64_t fnv1a(const char* p, std::size_t n) {
   return h;
 }
 
+void write_file_atomic(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw InputError("cannot write " + tmp + " (is the folder writable?)");
+    f.write(bytes.data(), std::streamsize(bytes.size()));
+    f.flush();
+    if (!f) throw InputError("writing " + tmp + " failed (disk full?)");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 void write_binary_file(const std::string& path, const char (&magic)[8], std::uint32_t version, const std::string& payload) {
   std::string buf(magic, 8);
   buf.append(reinterpret_cast<const char*>(&version), sizeof(version));
   buf += payload;
   const std::uint64_t sum = fnv1a(buf.data(), buf.size());
   buf.append(reinterpret_cast<const char*>(&sum), sizeof(sum));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw InputError("cannot write " + tmp + " (is the folder writable?)");
-    f.write(buf.data(), std::streamsize(buf.size()));
-    f.flush();
-    if (!f) throw InputError("writing " + tmp + " failed (disk full?)");
-  }
-  std::filesystem::rename(tmp, path);
+  write_file_atomic(path, buf);
 }
 
 std::string read_binary_file(const std::string& path, const char (&magic)[8], std::uint32_t version, const char* what,

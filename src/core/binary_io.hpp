@@ -69,6 +69,9 @@ struct BinaryReader {
 std::uint64_t fnv1a(const char* p, std::size_t n);
 
 // Writes magic + version + payload + checksum to path (atomically).
+// Writes `bytes` to path + ".tmp", then renames it onto path: readers never see a half-written
+// file. Throws InputError naming the file if it cannot be written.
+void write_file_atomic(const std::string& path, const std::string& bytes);
 void write_binary_file(const std::string& path, const char (&magic)[8], std::uint32_t version, const std::string& payload);
 // Reads and checks a file written by write_binary_file; returns the whole buffer and sets
 // `payload_at` to the first payload byte. `what` names the kind of file in messages.

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/binary_io.hpp"
 #include "core/error.hpp"
 
 namespace grainlab::io {
@@ -224,12 +225,7 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
   x << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n";
   for (const auto& [t, file] : entries) x << "<DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << file << "\"/>\n";
   x << "</Collection>\n</VTKFile>\n";
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << x.str();
-  }
-  std::rename(tmp.c_str(), path.c_str());
+  write_file_atomic(path, x.str());
 }
 
 VtuArrays read_vtu(const std::string& path) {
