@@ -28,7 +28,7 @@ target_link_libraries(grainlab_broadphase PUBLIC grainlab_state)
 add_library(grainlab_bonds STATIC bonds/bonds.cpp)
 target_link_libraries(grainlab_bonds PUBLIC grainlab_state)
 
-add_library(grainlab_integrate STATIC integrate/verlet.cpp)
+add_library(grainlab_integrate STATIC integrate/verlet.cpp integrate/clumps.cpp)
 target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 
 add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp)

@@ -131,10 +131,11 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
       const auto i = static_cast<std::uint32_t>(ii);
       const Vec3 xi = ps.pos[i];
       const double ri = ps.radius[i];
-      const std::uint32_t gi = ps.group[i];
+      const std::uint32_t gi = ps.group[i], bi = ps.body[i];
       cand.clear();
+      // Same contact group or members of the same clump: never in contact.
       auto test = [&](std::uint32_t j) {
-        if (j <= i || (gi != 0 && ps.group[j] == gi)) return;
+        if (j <= i || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
         const double reach = ri + ps.radius[j] + skin;
         if (norm2(xi - ps.pos[j]) < reach * reach) cand.push_back(j);
       };

@@ -30,19 +30,11 @@ struct BodyA {
   Quat q;
 };
 
-// Geometry of a pair that is not two spheres (one contact per pair, reduced to an equivalent
-// sphere contact, narrowphase/levelset_levelset.hpp): normal from b to a, overlap, R*, point.
-inline narrowphase::LevelSetContact grain_geometry(const Shapes& shapes, const BodyA& a, const ParticleStore& ps,
-                                                   std::uint32_t j) {
-  const std::uint32_t sj = ps.shape[j];
-  if (a.shape != ParticleStore::kSphere && sj != ParticleStore::kSphere)
-    return narrowphase::levelset_levelset(shapes[a.shape], {a.x, a.q}, shapes[sj], {ps.pos[j], ps.ori[j]});
-  if (a.shape != ParticleStore::kSphere) {  // b is the sphere: normal from b to a as returned
-    return narrowphase::levelset_sphere(shapes[a.shape], {a.x, a.q}, ps.pos[j], ps.radius[j]);
-  }
-  narrowphase::LevelSetContact c = narrowphase::levelset_sphere(shapes[sj], {ps.pos[j], ps.ori[j]}, a.x, a.r);
-  c.normal = -1.0 * c.normal;  // returned from a (the sphere) to b
-  return c;
+inline narrowphase::ShapeKind kind_of(std::uint32_t shape) {
+  return shape == ParticleStore::kSphere ? narrowphase::ShapeKind::Sphere : narrowphase::ShapeKind::LevelSet;
+}
+inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t shape) {
+  return shape == ParticleStore::kSphere ? nullptr : &shapes[shape];
 }
 
 // One candidate pair (a, j = b): returns the force on a, adds a's torque to ta, and stores
@@ -65,15 +57,9 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     return {};
   };
   if (dist2 >= rsum * rsum) return separated();
-  ContactKinematics k;
-  Vec3 la, lb;  // centre of a / of b -> contact point
+  narrowphase::ContactGeometry g;
   if (!kGrains || (a.shape == ParticleStore::kSphere && ps.shape[j] == ParticleStore::kSphere)) {
-    const double dist = std::sqrt(dist2);
-    k.n = (1.0 / dist) * d;
-    k.overlap = rsum - dist;
-    k.r_eff = ri * rj / rsum;
-    la = -(ri - 0.5 * k.overlap) * k.n;
-    lb = (rj - 0.5 * k.overlap) * k.n;
+    g = narrowphase::sphere_sphere(d, dist2, ri, rj);
   } else {
     // Two grains found apart are skipped until they could have closed the gap (this gives
     // the same result as evaluating: the bound is conservative).
@@ -82,18 +68,19 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
         narrowphase::motion_bound(c.clearance[q].d, c.clearance[q].qa, c.clearance[q].qb, d, a.q, ps.ori[j],
                                   shapes[a.shape].reach, shapes[ps.shape[j]].reach) < c.clearance[q].gap)
       return separated();
-    const narrowphase::LevelSetContact g = grain_geometry(shapes, a, ps, j);
+    g = narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
+                                   {kind_of(ps.shape[j]), {ps.pos[j], ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
     node_checks += g.nodes_checked;
     if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
     if (!g.touching) return separated();
-    k.n = g.normal;
-    k.overlap = g.overlap;
-    k.r_eff = g.r_eff;
-    la = g.point - a.x;
-    lb = g.point - ps.pos[j];
     c.normal[q] = g.normal;
     c.point[q] = g.point;
   }
+  ContactKinematics k;
+  k.n = g.normal;
+  k.overlap = g.overlap;
+  k.r_eff = g.r_eff;
+  const Vec3 la = g.arm_a, lb = g.arm_b;
   const double inv_m = a.inv_m + ps.contact_inv_mass[j];
   k.m_eff = inv_m > 0 ? 1.0 / inv_m : a.m * ps.mass[j] / (a.m + ps.mass[j]);
   const Vec3 wj = ps.omega[j];
@@ -158,24 +145,14 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];
     const double r = ps.radius[i];
+    const narrowphase::ContactGeometry g =
+        narrowphase::wall_geometry({kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, r, grain_of(shapes, ps.shape[i])}, w);
+    const bool touching = g.touching;
     ContactKinematics k;
-    Vec3 la;
-    bool touching;
-    if (ps.shape[i] == ParticleStore::kSphere) {
-      const WallGap g = wall_gap(w, ps.pos[i], r);
-      touching = g.gap < 0.0 && g.in_range;
-      k.n = g.normal;
-      k.overlap = -g.gap;
-      k.r_eff = g.r_eff;
-      la = -(r - 0.5 * k.overlap) * k.n;
-    } else {
-      const narrowphase::LevelSetContact g = narrowphase::levelset_wall(shapes[ps.shape[i]], {ps.pos[i], ps.ori[i]}, w);
-      touching = g.touching;
-      k.n = g.normal;
-      k.overlap = g.overlap;
-      k.r_eff = g.r_eff;
-      la = g.point - ps.pos[i];
-    }
+    k.n = g.normal;
+    k.overlap = g.overlap;
+    k.r_eff = g.r_eff;
+    const Vec3 la = g.arm_a;
     if (!touching) {
       if (c.overlap[q] == 0.0) continue;
       c.overlap[q] = 0.0;

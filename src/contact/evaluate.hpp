@@ -7,7 +7,7 @@
 #include "state/contacts.hpp"
 #include "contact/law.hpp"
 #include "contact/mixing.hpp"
-#include "narrowphase/levelset_levelset.hpp"
+#include "narrowphase/shape_pairs.hpp"
 #include "shapes/level_set.hpp"
 #include "state/particles.hpp"
 

@@ -8,6 +8,7 @@
 #include "core/binary_io.hpp"
 #include "contact/mixing.hpp"
 #include "core/error.hpp"
+#include "sim/step.hpp"
 
 namespace grainlab::scenarios {
 
@@ -203,7 +204,7 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   for (std::uint32_t i : st.membrane.top) w.particles.fixed[i] = kFixZ | kFixRotation;
   w.membrane.pressure = def.cell_pressure;
   mould.active = false;
-  w.particles.update_derived();
+  update_derived(w);
   w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts);  // history carried by key
   st.stage = TriaxialStage::Isotropic;
   st.settled_checks = 0;

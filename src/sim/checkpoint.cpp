@@ -16,14 +16,35 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
-// switch and radius, bonds, membrane, controller state
-constexpr std::uint32_t kVersion = 5;
+// switch and radius, bonds, membrane, controller state; 6: body column, clumps
+constexpr std::uint32_t kVersion = 6;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
   double active;  // 1 or 0 (a double: no padding bytes in the file)
   double radius, radial_velocity;
 };
+
+void write_store(BinaryWriter& wr, const ParticleStore& p) {
+  wr.vec(p.pos); wr.vec(p.vel); wr.vec(p.ori); wr.vec(p.omega); wr.vec(p.force); wr.vec(p.torque);
+  wr.vec(p.radius); wr.vec(p.mass); wr.vec(p.inertia); wr.vec(p.material); wr.vec(p.fixed); wr.vec(p.id);
+  wr.vec(p.shape);
+  wr.vec(p.group);
+  wr.vec(p.body);
+}
+
+void read_store(BinaryReader& rd, ParticleStore& p, const std::string& path, const char* what) {
+  rd.vec(p.pos); rd.vec(p.vel); rd.vec(p.ori); rd.vec(p.omega); rd.vec(p.force); rd.vec(p.torque);
+  rd.vec(p.radius); rd.vec(p.mass); rd.vec(p.inertia); rd.vec(p.material); rd.vec(p.fixed); rd.vec(p.id);
+  rd.vec(p.shape);
+  rd.vec(p.group);
+  rd.vec(p.body);
+  const std::size_t n = p.pos.size();
+  for (auto sz : {p.vel.size(), p.ori.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
+                  p.mass.size(), p.inertia.size(), p.material.size(), p.fixed.size(), p.id.size(), p.shape.size(),
+                  p.group.size(), p.body.size()})
+    if (sz != n) throw InputError(path + ": checkpoint is corrupt (" + what + " columns differ in length)");
+}
 
 }  // namespace
 
@@ -46,6 +67,7 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.domain_lo = w.domain_lo;
   c.domain_hi = w.domain_hi;
   c.particles = w.particles;
+  c.clumps = w.clumps;
   c.walls = w.walls;
   const ParticleStore& ps = w.particles;
   for (std::size_t q = 0; q < w.contacts.size(); ++q)
@@ -66,11 +88,9 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.pod(c.dt);
   wr.pod(c.domain_lo);
   wr.pod(c.domain_hi);
-  const ParticleStore& p = c.particles;
-  wr.vec(p.pos); wr.vec(p.vel); wr.vec(p.ori); wr.vec(p.omega); wr.vec(p.force); wr.vec(p.torque);
-  wr.vec(p.radius); wr.vec(p.mass); wr.vec(p.inertia); wr.vec(p.material); wr.vec(p.fixed); wr.vec(p.id);
-  wr.vec(p.shape);
-  wr.vec(p.group);
+  write_store(wr, c.particles);
+  write_store(wr, c.clumps.body);
+  wr.vec(c.clumps.volume); wr.vec(c.clumps.member_start); wr.vec(c.clumps.member_id); wr.vec(c.clumps.member_offset);
   wr.pod(std::uint64_t(c.walls.size()));
   for (const Wall& w : c.walls)
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque,
@@ -99,16 +119,17 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.dt = rd.pod<double>();
   c.domain_lo = rd.pod<Vec3>();
   c.domain_hi = rd.pod<Vec3>();
-  ParticleStore& p = c.particles;
-  rd.vec(p.pos); rd.vec(p.vel); rd.vec(p.ori); rd.vec(p.omega); rd.vec(p.force); rd.vec(p.torque);
-  rd.vec(p.radius); rd.vec(p.mass); rd.vec(p.inertia); rd.vec(p.material); rd.vec(p.fixed); rd.vec(p.id);
-  rd.vec(p.shape);
-  rd.vec(p.group);
-  const std::size_t n = p.pos.size();
-  for (auto sz : {p.vel.size(), p.ori.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
-                  p.mass.size(), p.inertia.size(), p.material.size(), p.fixed.size(), p.id.size(), p.shape.size(),
-                  p.group.size()})
-    if (sz != n) throw InputError(path + ": checkpoint is corrupt (particle columns differ in length)");
+  read_store(rd, c.particles, path, "particle");
+  const std::size_t n = c.particles.size();
+  {
+    ClumpStore& k = c.clumps;
+    read_store(rd, k.body, path, "clump");
+    rd.vec(k.volume); rd.vec(k.member_start); rd.vec(k.member_id); rd.vec(k.member_offset);
+    bool ok = k.volume.size() == k.size() && k.member_start.size() == k.size() + 1 && k.member_start.front() == 0 &&
+              k.member_start.back() == k.member_id.size() && k.member_offset.size() == k.member_id.size();
+    for (std::size_t b = 0; ok && b < k.size(); ++b) ok = k.member_start[b] <= k.member_start[b + 1];
+    if (!ok) throw InputError(path + ": checkpoint is corrupt (clump members)");
+  }
   const auto nw = rd.pod<std::uint64_t>();
   if (nw > 1'000'000) throw InputError(path + ": checkpoint is corrupt (wall count)");
   c.walls.resize(nw);
@@ -153,7 +174,11 @@ void restore(World& w, const Checkpoint& c) {
   if (c.walls.size() != w.walls.size())
     throw InputError("checkpoint has " + std::to_string(c.walls.size()) + " walls but the scenario has " +
                      std::to_string(w.walls.size()));
+  for (std::uint32_t s : c.clumps.body.shape)
+    if (s >= w.clump_shapes.size())
+      throw InputError("checkpoint has clumps of more [[clump]] shapes than the scenario defines");
   w.particles = c.particles;
+  w.clumps = c.clumps;
   for (std::size_t i = 0; i < w.walls.size(); ++i) {
     Wall& d = w.walls[i];
     const Wall& s = c.walls[i];
@@ -172,7 +197,7 @@ void restore(World& w, const Checkpoint& c) {
   // Rebuild lists, restore history; keep the saved forces (they are the ones of the last
   // step, which the first half kick needs, and recomputing them would advance the springs).
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-  w.particles.update_derived();
+  update_derived(w);
   w.contacts = {};
   w.wall_contacts = {};
   w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);

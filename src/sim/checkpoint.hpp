@@ -20,6 +20,7 @@ struct Checkpoint {
   double dt = 0;
   Vec3 domain_lo, domain_hi;
   ParticleStore particles;
+  ClumpStore clumps;
   std::vector<Wall> walls;
   std::vector<SavedHistory> pair_history;   // touching pairs, ascending key
   std::vector<SavedHistory> wall_history;   // touching wall contacts, ascending key

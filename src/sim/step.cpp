@@ -9,13 +9,14 @@
 #include "contact/evaluate.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "integrate/clumps.hpp"
 
 namespace grainlab {
 
 void prepare(World& w, std::span<const SavedHistory> restored_pairs,
              std::span<const SavedHistory> restored_walls) {
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-  w.particles.update_derived();
+  update_derived(w);
   w.contacts = {};
   w.wall_contacts = {};
   w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
@@ -32,6 +33,15 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs,
   bonds::evaluate_bonds(w.bonds, w.particles, 0.0);
   bonds::evaluate_pressure(w.membrane, w.particles);
   bonds::add_forces(w.bonds, w.membrane, w.particles);
+  if (w.clumps.size() > 0) integrate::gather_members(w.clumps, w.particles);
+}
+
+void update_derived(World& w) {
+  w.particles.update_derived();
+  if (w.clumps.size() > 0) {
+    w.clumps.finalize(w.particles);
+    integrate::sync_members(w.clumps, w.particles);
+  }
 }
 
 void step(World& w) {
@@ -43,8 +53,14 @@ void step(World& w) {
     into += std::chrono::duration<double>(now - last).count();
     last = now;
   };
+  const bool clumps = w.clumps.size() > 0;
   integrate::kick(w.particles, w.integration, 0.5 * dt);         // v(t + dt/2)
   integrate::drift(w.particles, dt);                             // x(t + dt), q(t + dt)
+  if (clumps) {                                                  // bodies of many shapes
+    integrate::kick(w.clumps.body, w.integration, 0.5 * dt);
+    integrate::drift(w.clumps.body, dt);
+    integrate::sync_members(w.clumps, w.particles);
+  }
   const Vec3 centre = 0.5 * (w.domain_hi + w.domain_lo);
   const double size = norm(w.domain_hi - w.domain_lo);
   for (Wall& wall : w.walls) move_wall(wall, dt, size + norm(wall.point - centre));  // prescribed motion
@@ -65,7 +81,12 @@ void step(World& w) {
     bonds::add_forces(w.bonds, w.membrane, w.particles);         // fixed order per particle
     lap(tm.bonds);
   }
+  if (clumps) integrate::gather_members(w.clumps, w.particles);  // member forces -> bodies, in member order
   integrate::kick(w.particles, w.integration, 0.5 * dt);         // v(t + dt)
+  if (clumps) {
+    integrate::kick(w.clumps.body, w.integration, 0.5 * dt);
+    integrate::sync_members(w.clumps, w.particles, false);
+  }
   lap(tm.integrate);
   tm.contact_evaluations += w.contacts.size() + w.wall_contacts.size();
   ++tm.steps;
@@ -73,11 +94,13 @@ void step(World& w) {
   ++w.step;
 }
 
-Diagnostics diagnose(const World& w) {
-  Diagnostics d;
-  const ParticleStore& ps = w.particles;
+namespace {
+
+// Energies and the largest speed of the bodies in a store (clump members skipped: their
+// clump counts), summed in fixed blocks combined in block order: the same bits for any
+// thread count. Returns {kinetic, rotational, potential, max v^2}.
+std::array<double, 4> body_sums(const ParticleStore& ps, const Vec3& gravity, bool skip_members) {
   const std::size_t n = ps.size();
-  // Sums in fixed blocks, combined in block order: the same bits for any thread count.
   constexpr std::size_t kBlock = 4096;
   const std::size_t nb = (n + kBlock - 1) / kBlock;
   // Reused between calls (no allocation). The reference is what the loop uses: a thread_local
@@ -89,20 +112,36 @@ Diagnostics diagnose(const World& w) {
   for (std::size_t b = 0; b < nb; ++b) {
     double ke_b = 0, re_b = 0, pe_b = 0, v2_b = 0;
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (skip_members && ps.body[i] != ParticleStore::kNoBody) continue;
       const double v2 = norm2(ps.vel[i]);
       ke_b += 0.5 * ps.mass[i] * v2;
       re_b += ps.rotational_energy(i);
-      pe_b -= ps.mass[i] * dot(w.integration.gravity, ps.pos[i]);
+      pe_b -= ps.mass[i] * dot(gravity, ps.pos[i]);
       v2_b = std::max(v2_b, v2);
     }
     part[b] = {ke_b, re_b, pe_b, v2_b};
   }
-  double ke = 0, re = 0, pe = 0, vmax2 = 0;
-  for (const auto& p : part) { ke += p[0]; re += p[1]; pe += p[2]; vmax2 = std::max(vmax2, p[3]); }
-  d.kinetic_energy = ke;
-  d.rotational_energy = re;
-  d.potential_energy = pe;
-  d.max_speed = std::sqrt(vmax2);
+  std::array<double, 4> sum{0, 0, 0, 0};
+  for (const auto& p : part) { sum[0] += p[0]; sum[1] += p[1]; sum[2] += p[2]; sum[3] = std::max(sum[3], p[3]); }
+  return sum;
+}
+
+}  // namespace
+
+Diagnostics diagnose(const World& w) {
+  Diagnostics d;
+  const ParticleStore& ps = w.particles;
+  const bool clumps = w.clumps.size() > 0;
+  std::array<double, 4> s = body_sums(ps, w.integration.gravity, clumps);
+  if (clumps) {
+    const std::array<double, 4> c = body_sums(w.clumps.body, w.integration.gravity, false);
+    for (int k = 0; k < 3; ++k) s[k] += c[k];
+    s[3] = std::max(s[3], c[3]);
+  }
+  d.kinetic_energy = s[0];
+  d.rotational_energy = s[1];
+  d.potential_energy = s[2];
+  d.max_speed = std::sqrt(s[3]);
   for (std::size_t q = 0; q < w.contacts.size(); ++q) {
     const double o = w.contacts.overlap[q];
     if (o <= 0) continue;

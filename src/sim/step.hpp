@@ -11,6 +11,10 @@ namespace grainlab {
 void prepare(World& w, std::span<const SavedHistory> restored_pairs = {},
              std::span<const SavedHistory> restored_walls = {});
 
+// Derived per-particle data (contact inverse masses, clump member slots and poses) after the
+// stores were filled or restored.
+void update_derived(World& w);
+
 // One velocity-Verlet step of length w.dt.
 void step(World& w);
 

@@ -12,6 +12,7 @@
 #include "integrate/verlet.hpp"
 #include "shapes/level_set.hpp"
 #include "state/materials.hpp"
+#include "state/clumps.hpp"
 #include "state/particles.hpp"
 
 namespace grainlab {
@@ -25,7 +26,9 @@ struct StageTimes {
 };
 
 struct World {
-  ParticleStore particles;
+  ParticleStore particles;           // contact shapes: free bodies and clump members
+  ClumpStore clumps;                 // bodies made of several member shapes
+  std::vector<ClumpShape> clump_shapes;
   std::vector<shapes::LevelSetShape> templates;  // shared shapes of level-set grains
   std::vector<Material> materials;
   std::vector<MaterialPairOverride> material_pairs;

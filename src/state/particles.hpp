@@ -1,5 +1,7 @@
-// Structure-of-arrays particle store. Every particle is a rigid body with a pose
-// (position + quaternion); spheres are the only shape so far (radius column).
+// Structure-of-arrays particle store: one contact shape per slot (a sphere, a disc in 2D, a
+// level-set grain), each with a pose (position + quaternion) and velocities. A slot is a rigid
+// body of its own, or a member of a clump (`body`): then it is not integrated but follows its
+// clump (state/clumps.hpp), which is integrated instead.
 //
 // Invariant: dense order is ascending stable-id order. Removal compacts in order and new
 // particles are appended with larger ids, so contact lists built by walking the dense order
@@ -42,10 +44,15 @@ struct ParticleStore {
   // Contact group: particles of the same non-zero group never touch each other (the spheres
   // of a bonded membrane, whose neighbours are held by bonds instead). 0: touches everything.
   std::vector<std::uint32_t> group;
+  // Stable id of the clump this shape is a member of, kNoBody if it is a body of its own.
+  // Members of one clump never touch each other; their forces sum on the clump. A member's
+  // mass is its clump's (for contact laws); it is held (fixed = kFixAll) by the integrator.
+  std::vector<std::uint32_t> body;
   // Derived (not checkpointed): 1/m for contacts, 0 where translation is fixed [1/kg].
   std::vector<double> contact_inv_mass;
 
   static constexpr std::uint32_t kSphere = ~0u;
+  static constexpr std::uint32_t kNoBody = ~0u;
 
   std::size_t size() const { return pos.size(); }
 
@@ -72,6 +79,7 @@ struct ParticleStore {
     const double I = 0.4 * m * r * r;
     radius.push_back(r); mass.push_back(m); inertia.push_back({I, I, I});
     material.push_back(mat); fixed.push_back(0); id.push_back(new_id); shape.push_back(kSphere); group.push_back(0);
+    body.push_back(kNoBody);
     return static_cast<std::uint32_t>(pos.size() - 1);
   }
 

@@ -1,0 +1,150 @@
+// The narrow phase as one table: a row per pair of shape kinds, each row a function in one
+// place, the order of the two sides handled once (Swapped). Adding a shape kind means adding
+// its rows to kPairRows / kWallRows, not branches across the engine.
+//
+// Kinds: a particle slot is a sphere (also a disc in 2D, and the member of a clump) or a
+// level-set grain; a wall is a plane, a cylinder or a triangle mesh. Every row returns the
+// same ContactGeometry, reduced to one equivalent sphere contact per pair (or per mesh
+// patch), so every contact law applies to every row.
+#pragma once
+#include <cstdint>
+
+#include "boundaries/walls.hpp"
+#include "narrowphase/levelset_levelset.hpp"
+
+namespace grainlab::narrowphase {
+
+enum class ShapeKind : std::uint8_t { Sphere = 0, LevelSet = 1 };
+constexpr int kShapeKinds = 2;
+constexpr int kWallKinds = 2;  // WallKind::Plane, WallKind::Cylinder
+
+// One side of a pair: its kind, pose, radius (a sphere's, or a grain's bounding radius) and,
+// for a level-set grain, its template.
+struct ShapeRef {
+  ShapeKind kind;
+  Pose pose;
+  double radius;
+  const shapes::LevelSetShape* grain;  // LevelSet only
+};
+
+// One contact: normal from b to a, overlap, R*, the lever arms from each centre to the
+// contact point (the point is centre + arm), and for level-set rows their cost and clearance.
+struct ContactGeometry {
+  bool touching = false;
+  Vec3 normal;                // unit, from b to a (from the wall to the particle)
+  double overlap = 0;         // [m]
+  double r_eff = 0;           // [m]
+  Vec3 arm_a, arm_b;          // centre of a / of b -> contact point [m]
+  Vec3 point;                 // contact point (level-set rows) [m]
+  double clearance = 0;       // two grains apart: lower bound of the motion before touching [m]
+  std::size_t nodes_checked = 0;
+};
+
+// Sphere - sphere, from d = x_a - x_b and |d|^2 < (r_a + r_b)^2 (the hot path of the sphere
+// engine calls it directly): the point halfway through the overlap.
+inline ContactGeometry sphere_sphere(const Vec3& d, double dist2, double ra, double rb) {
+  ContactGeometry g;
+  const double rsum = ra + rb;
+  const double dist = std::sqrt(dist2);
+  g.touching = true;
+  g.normal = (1.0 / dist) * d;
+  g.overlap = rsum - dist;
+  g.r_eff = ra * rb / rsum;
+  g.arm_a = -(ra - 0.5 * g.overlap) * g.normal;
+  g.arm_b = (rb - 0.5 * g.overlap) * g.normal;
+  return g;
+}
+
+namespace rows {
+
+inline ContactGeometry from_level_set(const LevelSetContact& c, const Vec3& xa, const Vec3& xb) {
+  ContactGeometry g;
+  g.touching = c.touching;
+  g.normal = c.normal;
+  g.overlap = c.overlap;
+  g.r_eff = c.r_eff;
+  g.point = c.point;
+  g.arm_a = c.point - xa;
+  g.arm_b = c.point - xb;
+  g.clearance = c.clearance;
+  g.nodes_checked = c.nodes_checked;
+  return g;
+}
+
+inline ContactGeometry sphere_sphere_row(const ShapeRef& a, const ShapeRef& b) {
+  const Vec3 d = a.pose.x - b.pose.x;
+  const double dist2 = norm2(d), rsum = a.radius + b.radius;
+  if (dist2 >= rsum * rsum) return {};
+  return sphere_sphere(d, dist2, a.radius, b.radius);
+}
+
+// The grain's nodes inside the exact sphere (levelset_sphere returns the normal from the
+// sphere to the grain: from a to b here, hence the flip).
+inline ContactGeometry sphere_levelset_row(const ShapeRef& a, const ShapeRef& b) {
+  LevelSetContact c = levelset_sphere(*b.grain, b.pose, a.pose.x, a.radius);
+  c.normal = -1.0 * c.normal;
+  return from_level_set(c, a.pose.x, b.pose.x);
+}
+
+inline ContactGeometry levelset_levelset_row(const ShapeRef& a, const ShapeRef& b) {
+  return from_level_set(levelset_levelset(*a.grain, a.pose, *b.grain, b.pose), a.pose.x, b.pose.x);
+}
+
+// Row (B, A) from row (A, B): the sides exchanged, the normal and arms swapped back.
+template <ContactGeometry (*Row)(const ShapeRef&, const ShapeRef&)>
+inline ContactGeometry swapped(const ShapeRef& a, const ShapeRef& b) {
+  ContactGeometry g = Row(b, a);
+  g.normal = -1.0 * g.normal;
+  std::swap(g.arm_a, g.arm_b);
+  return g;
+}
+
+// A sphere against a plane or a cylinder: the wall point under the centre.
+inline ContactGeometry sphere_wall_row(const ShapeRef& a, const Wall& w) {
+  const WallGap wg = wall_gap(w, a.pose.x, a.radius);
+  ContactGeometry g;
+  g.touching = wg.gap < 0.0 && wg.in_range;
+  g.normal = wg.normal;
+  g.overlap = -wg.gap;
+  g.r_eff = wg.r_eff;
+  g.arm_a = -(a.radius - 0.5 * g.overlap) * g.normal;
+  return g;
+}
+
+// A grain's nodes against a plane or a cylinder (arm_b is not used for walls).
+inline ContactGeometry levelset_wall_row(const ShapeRef& a, const Wall& w) {
+  const LevelSetContact c = levelset_wall(*a.grain, a.pose, w);
+  ContactGeometry g;
+  g.touching = c.touching;
+  g.normal = c.normal;
+  g.overlap = c.overlap;
+  g.r_eff = c.r_eff;
+  g.arm_a = c.point - a.pose.x;
+  g.nodes_checked = c.nodes_checked;
+  return g;
+}
+
+}  // namespace rows
+
+using PairRow = ContactGeometry (*)(const ShapeRef&, const ShapeRef&);
+using WallRow = ContactGeometry (*)(const ShapeRef&, const Wall&);
+
+// [kind of a][kind of b]; rows below the diagonal are the swapped ones above it.
+inline constexpr PairRow kPairRows[kShapeKinds][kShapeKinds] = {
+    {rows::sphere_sphere_row, rows::sphere_levelset_row},
+    {rows::swapped<rows::sphere_levelset_row>, rows::levelset_levelset_row},
+};
+// [kind of the particle][kind of the wall]
+inline constexpr WallRow kWallRows[kShapeKinds][kWallKinds] = {
+    {rows::sphere_wall_row, rows::sphere_wall_row},
+    {rows::levelset_wall_row, rows::levelset_wall_row},
+};
+
+inline ContactGeometry pair_geometry(const ShapeRef& a, const ShapeRef& b) {
+  return kPairRows[int(a.kind)][int(b.kind)](a, b);
+}
+inline ContactGeometry wall_geometry(const ShapeRef& a, const Wall& w) {
+  return kWallRows[int(a.kind)][int(w.kind)](a, w);
+}
+
+}  // namespace grainlab::narrowphase

@@ -1,0 +1,591 @@
+// Triangle meshes for mesh walls: STL input and output, welding, adjacency, closedness,
+// generators and the static grid index.
+#include "shapes/triangle_mesh.hpp"
+
+#include <bit>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <numbers>
+#include <string_view>
+#include <unordered_map>
+
+#include "core/error.hpp"
+
+namespace grainlab::shapes {
+
+namespace {
+
+constexpr std::uint32_t kNone = TriangleMesh::kNone;
+
+std::string point_str(const Vec3& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.9g, %.9g, %.9g)", p.x, p.y, p.z);
+  return buf;
+}
+
+const std::string& label(const TriangleMesh& m) {
+  static const std::string kUnnamed = "triangle mesh";
+  return m.name.empty() ? kUnnamed : m.name;
+}
+
+std::string facet_str(std::size_t t) { return "facet " + std::to_string(t + 1); }
+
+}  // namespace
+
+void finalize(TriangleMesh& m) {
+  const std::string& who = label(m);
+  if (m.triangles.empty()) throw InputError(who + ": the mesh has no facets; a wall needs at least one triangle");
+  if (m.vertices.size() >= kNone) throw InputError(who + ": more than 2^32 - 1 vertices");
+  const std::size_t nv = m.vertices.size(), nt = m.triangles.size();
+  m.lo = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  m.hi = -m.lo;
+  for (std::size_t v = 0; v < nv; ++v) {
+    const Vec3& p = m.vertices[v];
+    if (!isfinite(p))
+      throw InputError(who + ": vertex " + std::to_string(v + 1) + " " + point_str(p) +
+                       " is not finite; every coordinate must be a finite number");
+    for (int a = 0; a < 3; ++a) {
+      m.lo[a] = std::min(m.lo[a], p[a]);
+      m.hi[a] = std::max(m.hi[a], p[a]);
+    }
+  }
+  m.diagonal = norm(m.hi - m.lo);
+
+  m.normals.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    for (int k = 0; k < 3; ++k)
+      if (m.triangles[t][k] >= nv)
+        throw InputError(who + ": " + facet_str(t) + " refers to vertex " + std::to_string(m.triangles[t][k]) +
+                         " (0-based) but the mesh has " + std::to_string(nv) + " vertices");
+    const Vec3 &a = m.vertex(std::uint32_t(t), 0), &b = m.vertex(std::uint32_t(t), 1), &c = m.vertex(std::uint32_t(t), 2);
+    const Vec3 cr = cross(b - a, c - a);
+    const double longest2 = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
+    // |cr| = longest edge x height: the test bounds height / longest edge, i.e. the smallest
+    // angle, so it does not depend on the units.
+    if (!(norm(cr) > 1e-12 * longest2))
+      throw InputError(who + ": " + facet_str(t) + " is degenerate (zero area): its corners " + point_str(a) + ", " +
+                       point_str(b) + ", " + point_str(c) +
+                       " coincide or are collinear; remove the facet (e.g. MeshLab 'Remove Zero Area Faces')");
+    m.normals[t] = normalized(cr);
+  }
+
+  // Vertex -> triangles, CSR; filled in triangle order, so each list is ascending.
+  m.vertex_start.assign(nv + 1, 0);
+  for (const auto& tri : m.triangles)
+    for (std::uint32_t v : tri) ++m.vertex_start[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) m.vertex_start[v + 1] += m.vertex_start[v];
+  m.vertex_triangles.resize(m.vertex_start[nv]);
+  {
+    std::vector<std::uint32_t> fill(m.vertex_start.begin(), m.vertex_start.end() - 1);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (std::uint32_t v : m.triangles[t]) m.vertex_triangles[fill[v]++] = std::uint32_t(t);
+  }
+
+  m.neighbours.assign(nt, {kNone, kNone, kNone});
+  m.nonmanifold.assign(nt, 0);
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      std::uint32_t mate = kNone;
+      int count = 0;
+      for_each_across_edge(m, std::uint32_t(t), k, [&](std::uint32_t s) {
+        mate = s;
+        ++count;
+      });
+      if (count == 1) {
+        m.neighbours[t][k] = mate;
+      } else if (count > 1) {
+        m.nonmanifold[t] |= std::uint8_t(1u << k);
+      }
+    }
+  // Count each non-manifold edge once, at the lowest-index triangle that has it.
+  m.nonmanifold_edges = 0;
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      if (!(m.nonmanifold[t] >> k & 1u)) continue;
+      bool first = true;
+      for_each_across_edge(m, std::uint32_t(t), k, [&](std::uint32_t s) { first = first && s > t; });
+      if (first) ++m.nonmanifold_edges;
+    }
+}
+
+TriangleMesh mesh_from_soup(std::string name, const std::vector<std::array<Vec3, 3>>& facets, double weld_rel) {
+  TriangleMesh m;
+  m.name = std::move(name);
+  const std::string& who = label(m);
+  const std::size_t nf = facets.size();
+  if (nf == 0) throw InputError(who + ": the mesh has no facets; a wall needs at least one triangle");
+  if (3 * nf >= kNone) throw InputError(who + ": too many facets (" + std::to_string(nf) + ")");
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi = -lo;
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = facets[f][k];
+      if (!isfinite(p))
+        throw InputError(who + ": " + facet_str(f) + ": corner " + std::to_string(k + 1) + " " + point_str(p) +
+                         " is not finite; every coordinate must be a finite number");
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], p[a]);
+        hi[a] = std::max(hi[a], p[a]);
+      }
+    }
+  const double tol = std::max(weld_rel, 0.0) * norm(hi - lo);
+  // Hash grid of cell tol: two corners within tol lie in the same or adjacent cells. Cells are
+  // chained through `next`, so no list is allocated per cell.
+  const double h = tol > 0 ? tol : 1.0;
+  struct Key {
+    std::int64_t i, j, k;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& c) const {
+      std::uint64_t x = std::uint64_t(c.i) * 0x9E3779B97F4A7C15ull;
+      x ^= std::uint64_t(c.j) * 0xC2B2AE3D27D4EB4Full + (x << 6) + (x >> 2);
+      x ^= std::uint64_t(c.k) * 0x165667B19E3779F9ull + (x << 6) + (x >> 2);
+      return std::size_t(x ^ (x >> 29));
+    }
+  };
+  std::unordered_map<Key, std::uint32_t, KeyHash> head;
+  head.reserve(nf);
+  std::vector<std::uint32_t> next;
+  m.triangles.resize(nf);
+  auto cell_of = [&](const Vec3& p) {
+    return Key{std::int64_t(std::floor((p.x - lo.x) / h)), std::int64_t(std::floor((p.y - lo.y) / h)),
+               std::int64_t(std::floor((p.z - lo.z) / h))};
+  };
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = facets[f][k];
+      const Key c = cell_of(p);
+      std::uint32_t found = kNone;
+      const int reach = tol > 0 ? 1 : 0;
+      for (int dk = -reach; dk <= reach; ++dk)
+        for (int dj = -reach; dj <= reach; ++dj)
+          for (int di = -reach; di <= reach; ++di) {
+            const auto it = head.find(Key{c.i + di, c.j + dj, c.k + dk});
+            if (it == head.end()) continue;
+            for (std::uint32_t q = it->second; q != kNone; q = next[q])
+              if (q < found && norm(m.vertices[q] - p) <= tol) found = q;  // lowest index: deterministic
+          }
+      if (found == kNone) {
+        found = std::uint32_t(m.vertices.size());
+        m.vertices.push_back(p);
+        const auto [it, inserted] = head.try_emplace(c, found);
+        next.push_back(inserted ? kNone : it->second);
+        if (!inserted) it->second = found;
+      }
+      m.triangles[f][k] = found;
+    }
+  finalize(m);
+  return m;
+}
+
+namespace {
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const char x = a[i] >= 'A' && a[i] <= 'Z' ? char(a[i] - 'A' + 'a') : a[i];
+    if (x != b[i]) return false;
+  }
+  return true;
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+
+// ASCII STL is text: a byte below 32 other than white space means binary.
+bool looks_ascii(const std::string& bytes) {
+  std::size_t i = 0;
+  while (i < bytes.size() && is_space(bytes[i])) ++i;
+  if (bytes.size() - i < 5 || !iequals(std::string_view(bytes).substr(i, 5), "solid")) return false;
+  for (const char c : bytes)
+    if (static_cast<unsigned char>(c) < 32 && !is_space(c)) return false;
+  return true;
+}
+
+struct Lexer {
+  std::string_view s;
+  std::size_t at = 0;
+  int line = 1;        // line of `at`
+  int token_line = 1;  // line of the last token returned
+
+  std::string_view next() {
+    while (at < s.size() && is_space(s[at])) {
+      if (s[at] == '\n') ++line;
+      ++at;
+    }
+    token_line = line;
+    const std::size_t b = at;
+    while (at < s.size() && !is_space(s[at])) ++at;
+    return s.substr(b, at - b);
+  }
+  void skip_line() {
+    while (at < s.size() && s[at] != '\n') ++at;
+  }
+};
+
+std::vector<std::array<Vec3, 3>> parse_ascii(const std::string& path, const std::string& bytes) {
+  Lexer lx{bytes};
+  std::vector<std::array<Vec3, 3>> facets;
+  auto fail = [&](const std::string& what) {
+    throw InputError(path + ":" + std::to_string(lx.token_line) + ": " + what);
+  };
+  auto found = [](std::string_view tok) {
+    return tok.empty() ? std::string("the end of the file") : "'" + std::string(tok.substr(0, 40)) + "'";
+  };
+  auto expect = [&](const char* word, const std::string& where) {
+    const std::string_view tok = lx.next();
+    if (!iequals(tok, word)) fail(std::string("expected '") + word + "' " + where + ", found " + found(tok));
+  };
+  auto number = [&](const std::string& what) {
+    std::string_view tok = lx.next();
+    std::string_view digits = tok;
+    if (!digits.empty() && digits[0] == '+') digits.remove_prefix(1);  // from_chars rejects a '+'
+    double x = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), x);
+    if (tok.empty() || ec != std::errc() || end != digits.data() + digits.size())
+      fail("expected a number (" + what + "), found " + found(tok));
+    return x;
+  };
+  expect("solid", "at the start of an ASCII STL file");
+  lx.skip_line();  // the solid's name
+  static const char* kAxis[3] = {"x", "y", "z"};
+  for (;;) {
+    const std::string_view tok = lx.next();
+    const std::string facet = facet_str(facets.size());
+    if (iequals(tok, "facet")) {
+      expect("normal", "after 'facet' (" + facet + ")");
+      for (int a = 0; a < 3; ++a) number(std::string(kAxis[a]) + " of the normal of " + facet);  // ignored
+      expect("outer", "(" + facet + ")");
+      expect("loop", "after 'outer' (" + facet + ")");
+      std::array<Vec3, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        const std::string corner = "vertex " + std::to_string(k + 1) + " of " + facet;
+        expect("vertex", "(" + corner + ")");
+        for (int a = 0; a < 3; ++a) tri[k][a] = number(std::string(kAxis[a]) + " of " + corner);
+        if (!isfinite(tri[k]))
+          fail(corner + " has a non-finite coordinate " + point_str(tri[k]) + "; every coordinate must be a finite number");
+      }
+      expect("endloop", "after three vertices (" + facet + "; STL facets are triangles)");
+      expect("endfacet", "(" + facet + ")");
+      facets.push_back(tri);
+    } else if (iequals(tok, "endsolid")) {
+      lx.skip_line();
+      const std::string_view after = lx.next();
+      if (after.empty()) break;
+      if (!iequals(after, "solid")) fail("expected 'solid' or the end of the file after 'endsolid', found " + found(after));
+      lx.skip_line();
+    } else if (tok.empty()) {
+      fail("the file ends without 'endsolid' after " + std::to_string(facets.size()) +
+           " facets: truncated? re-export the file");
+    } else {
+      fail("expected 'facet' or 'endsolid' (after " + std::to_string(facets.size()) + " facets), found " + found(tok));
+    }
+  }
+  return facets;
+}
+
+template <class T>
+T read_le(const char* p) {
+  static_assert(sizeof(T) == 4);
+  std::uint32_t u;
+  std::memcpy(&u, p, 4);
+  if constexpr (std::endian::native == std::endian::big)
+    u = (u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24);
+  return std::bit_cast<T>(u);
+}
+
+template <class T>
+void write_le(std::string& out, T v) {
+  static_assert(sizeof(T) == 4);
+  std::uint32_t u = std::bit_cast<std::uint32_t>(v);
+  if constexpr (std::endian::native == std::endian::big)
+    u = (u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24);
+  char b[4];
+  std::memcpy(b, &u, 4);
+  out.append(b, 4);
+}
+
+// 80-byte header, uint32 count, then per facet: normal, three corners (12 floats), uint16.
+std::vector<std::array<Vec3, 3>> parse_binary(const std::string& path, const std::string& bytes) {
+  const std::uint32_t count = read_le<std::uint32_t>(bytes.data() + 80);
+  std::vector<std::array<Vec3, 3>> facets(count);
+  for (std::uint32_t f = 0; f < count; ++f) {
+    const char* rec = bytes.data() + 84 + 50ull * f;
+    for (int k = 0; k < 3; ++k) {
+      Vec3& p = facets[f][k];
+      for (int a = 0; a < 3; ++a) p[a] = double(read_le<float>(rec + 12 + 12 * k + 4 * a));
+      if (!isfinite(p))
+        throw InputError(path + ": " + facet_str(f) + ": vertex " + std::to_string(k + 1) + " " + point_str(p) +
+                         " is not finite; every coordinate must be a finite number");
+    }
+  }
+  return facets;
+}
+
+}  // namespace
+
+TriangleMesh read_stl(const std::string& path, double scale) {
+  if (!(scale > 0) || !std::isfinite(scale))
+    throw InputError(path + ": the STL length scale must be a positive, finite factor, got " + std::to_string(scale));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the STL file (missing or unreadable); check the path");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::array<Vec3, 3>> facets;
+  const std::size_t size = bytes.size();
+  const std::uint64_t count = size >= 84 ? read_le<std::uint32_t>(bytes.data() + 80) : 0;
+  // The size test comes first: binary headers may start with "solid" too.
+  if (size >= 84 && 84 + 50 * count == size) {
+    facets = parse_binary(path, bytes);
+  } else if (looks_ascii(bytes)) {
+    facets = parse_ascii(path, bytes);
+  } else if (size < 84) {
+    throw InputError(path + ": not an STL file: " + std::to_string(size) +
+                     " bytes is shorter than a binary STL header (84 bytes) and the file does not start with "
+                     "'solid' (ASCII STL)");
+  } else {
+    throw InputError(path + ": truncated or corrupt binary STL: the header announces " + std::to_string(count) +
+                     " facets, which need 84 + 50 x " + std::to_string(count) + " = " + std::to_string(84 + 50 * count) +
+                     " bytes, but the file has " + std::to_string(size) + " bytes (" + std::to_string((size - 84) / 50) +
+                     " whole facets); re-export the file");
+  }
+  if (scale != 1.0)
+    for (auto& tri : facets)
+      for (Vec3& p : tri) p *= scale;
+  return mesh_from_soup(path, facets);
+}
+
+void write_stl(const TriangleMesh& mesh, const std::string& path) {
+  std::string out;
+  out.reserve(84 + 50 * mesh.size());
+  // Not "solid ...": other readers take such a header for ASCII.
+  std::string header = "grainlab binary STL " + mesh.name;
+  header.resize(80, '\0');
+  out += header;
+  write_le(out, std::uint32_t(mesh.size()));
+  for (std::size_t t = 0; t < mesh.size(); ++t) {
+    const Vec3 n = t < mesh.normals.size() ? mesh.normals[t] : Vec3{};
+    for (int a = 0; a < 3; ++a) write_le(out, float(n[a]));
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) write_le(out, float(mesh.vertex(std::uint32_t(t), k)[a]));
+    out.append(2, '\0');  // attribute byte count
+  }
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw InputError("cannot write " + path + " (is the folder writable?)");
+  f.write(out.data(), std::streamsize(out.size()));
+  f.close();
+  if (!f) throw InputError("writing " + path + " failed (disk full?)");
+}
+
+namespace {
+
+void flip_all(TriangleMesh& m) {
+  for (auto& t : m.triangles) std::swap(t[1], t[2]);
+}
+
+}  // namespace
+
+TriangleMesh make_cylinder_mesh(double radius, double length, int n_around, int n_along, bool caps,
+                                bool normals_inward) {
+  if (!(radius > 0) || !(length > 0) || !std::isfinite(radius) || !std::isfinite(length))
+    throw InputError("cylinder mesh: radius and length must be positive and finite, got " + std::to_string(radius) +
+                     " and " + std::to_string(length));
+  if (n_around < 3 || n_along < 1)
+    throw InputError("cylinder mesh: needs at least 3 segments around and 1 along, got " + std::to_string(n_around) +
+                     " and " + std::to_string(n_along));
+  TriangleMesh m;
+  m.name = "cylinder mesh";
+  const std::uint32_t na = std::uint32_t(n_around);
+  // Each ring vertex is computed once, so the seam and the caps share exact coordinates.
+  for (int k = 0; k <= n_along; ++k)
+    for (int j = 0; j < n_around; ++j) {
+      const double th = 2.0 * std::numbers::pi * j / n_around;
+      m.vertices.push_back({radius * std::cos(th), radius * std::sin(th), k == n_along ? length : length * k / n_along});
+    }
+  auto ring = [&](int k, int j) { return std::uint32_t(k) * na + std::uint32_t(j % n_around); };
+  // (theta, z) runs counter-clockwise seen from outside: theta x z = r, outward.
+  for (int k = 0; k < n_along; ++k)
+    for (int j = 0; j < n_around; ++j) {
+      const std::uint32_t v00 = ring(k, j), v01 = ring(k, j + 1), v10 = ring(k + 1, j), v11 = ring(k + 1, j + 1);
+      m.triangles.push_back({v00, v01, v11});
+      m.triangles.push_back({v00, v11, v10});
+    }
+  if (caps) {
+    const std::uint32_t bottom = std::uint32_t(m.vertices.size());
+    m.vertices.push_back({0, 0, 0});
+    m.vertices.push_back({0, 0, length});
+    for (int j = 0; j < n_around; ++j) {
+      m.triangles.push_back({bottom, ring(0, j + 1), ring(0, j)});                  // -z
+      m.triangles.push_back({bottom + 1, ring(n_along, j), ring(n_along, j + 1)});  // +z
+    }
+  }
+  if (normals_inward) flip_all(m);
+  finalize(m);
+  return m;
+}
+
+TriangleMesh make_box_mesh(const Vec3& lo, const Vec3& hi, bool normals_inward) {
+  if (!isfinite(lo) || !isfinite(hi) || !(hi.x > lo.x) || !(hi.y > lo.y) || !(hi.z > lo.z))
+    throw InputError("box mesh: needs lo < hi on every axis, got lo " + point_str(lo) + ", hi " + point_str(hi));
+  TriangleMesh m;
+  m.name = "box mesh";
+  for (int i = 0; i < 8; ++i) m.vertices.push_back({i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z});
+  // Vertex i has bit 0 = x, bit 1 = y, bit 2 = z at hi; each face's quad is counter-clockwise
+  // seen from outside.
+  const std::uint32_t quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                     {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& q : quads) {
+    m.triangles.push_back({q[0], q[1], q[2]});
+    m.triangles.push_back({q[0], q[2], q[3]});
+  }
+  if (normals_inward) flip_all(m);
+  finalize(m);
+  return m;
+}
+
+TriangleMesh make_plane_mesh(const Vec3& origin, const Vec3& u, const Vec3& v, int nu, int nv,
+                             bool alternate_diagonals) {
+  if (nu < 1 || nv < 1)
+    throw InputError("plane mesh: needs at least 1 x 1 quads, got " + std::to_string(nu) + " x " + std::to_string(nv));
+  TriangleMesh m;
+  m.name = "plane mesh";
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) m.vertices.push_back(origin + (double(i) / nu) * u + (double(j) / nv) * v);
+  auto at = [&](int i, int j) { return std::uint32_t(j) * std::uint32_t(nu + 1) + std::uint32_t(i); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const std::uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+      if (alternate_diagonals && (i + j) % 2 == 1) {  // diagonal b-d
+        m.triangles.push_back({a, b, d});
+        m.triangles.push_back({b, c, d});
+      } else {  // diagonal a-c
+        m.triangles.push_back({a, b, c});
+        m.triangles.push_back({a, c, d});
+      }
+    }
+  finalize(m);  // a zero u x v is reported as degenerate facets
+  return m;
+}
+
+std::optional<std::string> closed_mesh_problem(const TriangleMesh& m) {
+  const std::string& who = label(m);
+  for (std::uint32_t t = 0; t < m.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.triangles[t][k], b = m.triangles[t][(k + 1) % 3];
+      const std::string edge = point_str(m.vertices[a]) + " - " + point_str(m.vertices[b]);
+      int count = 0;
+      std::uint32_t mate = kNone;
+      for_each_across_edge(m, t, k, [&](std::uint32_t s) {
+        ++count;
+        mate = s;
+      });
+      if (count == 0)
+        return who + ": the mesh is not closed: " + facet_str(t) + " has an open edge " + edge +
+               " that no other facet shares (a hole); add the missing facets (e.g. MeshLab 'Close Holes')";
+      if (count > 1)
+        return who + ": the mesh is not a closed surface: the edge " + edge + " of " + facet_str(t) + " is shared by " +
+               std::to_string(count + 1) + " facets (non-manifold: at most two may share an edge); remove the extra "
+               "facets or split the mesh into closed parts";
+      // Consistent neighbours run their shared edge in opposite directions.
+      const auto& s = m.triangles[mate];
+      const int ia = s[0] == a ? 0 : (s[1] == a ? 1 : 2);
+      if (s[(ia + 1) % 3] == b)
+        return who + ": the mesh is inconsistently oriented: " + facet_str(t) + " and " + facet_str(mate) +
+               " run their shared edge " + edge +
+               " in the same direction, so their normals point to opposite sides; reverse the vertex order of one of "
+               "them (e.g. MeshLab 'Re-Orient all faces coherently')";
+    }
+  return std::nullopt;
+}
+
+double enclosed_volume(const TriangleMesh& m) {
+  // (a - o) . ((b - a) x (c - a)) equals (a - o) . ((b - o) x (c - o)) but crosses the short
+  // edge vectors, not the long ones from o: no cancellation for thin triangles (1e-13 -> 1e-17
+  // relative for a 1000-sided cylinder).
+  const Vec3 o = 0.5 * (m.lo + m.hi);
+  double v6 = 0;
+  for (std::uint32_t t = 0; t < m.size(); ++t) {
+    const Vec3& a = m.vertex(t, 0);
+    v6 += dot(a - o, cross(m.vertex(t, 1) - a, m.vertex(t, 2) - a));
+  }
+  return v6 / 6.0;
+}
+
+MeshIndex build_mesh_index(const TriangleMesh& mesh, double cell_size) {
+  MeshIndex idx;
+  const std::size_t nt = mesh.size();
+  idx.lo = mesh.lo;
+  idx.hi = mesh.hi;
+  idx.origin = mesh.lo;
+  idx.tri_lo.resize(nt);
+  idx.tri_hi.resize(nt);
+  std::vector<double> extent(nt);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    Vec3 lo = mesh.vertex(t, 0), hi = lo;
+    for (int k = 1; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], mesh.vertex(t, k)[a]);
+        hi[a] = std::max(hi[a], mesh.vertex(t, k)[a]);
+      }
+    idx.tri_lo[t] = lo;
+    idx.tri_hi[t] = hi;
+    extent[t] = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  }
+  double cell = cell_size;
+  if (!(cell > 0) || !std::isfinite(cell)) {
+    if (nt == 0) {
+      cell = 1;
+    } else {
+      std::nth_element(extent.begin(), extent.begin() + nt / 2, extent.end());
+      cell = extent[nt / 2];
+    }
+  }
+  if (!(cell > 0)) cell = mesh.diagonal > 0 ? mesh.diagonal : 1.0;
+  const Vec3 span = mesh.hi - mesh.lo;
+  const double max_cells = 8.0 * double(nt) + 1024.0;
+  auto cells = [&](double h, int a) { return std::max(1.0, std::ceil(span[a] / h)); };
+  while (cells(cell, 0) * cells(cell, 1) * cells(cell, 2) > max_cells) cell *= 1.26;
+  idx.cell = cell;
+  for (int a = 0; a < 3; ++a) idx.n[a] = int(cells(cell, a));
+  const std::size_t nc = std::size_t(idx.n[0]) * idx.n[1] * idx.n[2];
+
+  auto range = [&](std::uint32_t t, int c0[3], int c1[3]) {
+    for (int a = 0; a < 3; ++a) {
+      const double top = double(idx.n[a] - 1);
+      c0[a] = int(std::clamp(std::floor((idx.tri_lo[t][a] - idx.origin[a]) / cell), 0.0, top));
+      c1[a] = int(std::clamp(std::floor((idx.tri_hi[t][a] - idx.origin[a]) / cell), 0.0, top));
+    }
+  };
+  auto cell_index = [&](int i, int j, int k) { return (std::size_t(k) * idx.n[1] + j) * idx.n[0] + i; };
+  idx.start.assign(nc + 1, 0);
+  int c0[3], c1[3];
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    range(t, c0, c1);
+    for (int k = c0[2]; k <= c1[2]; ++k)
+      for (int j = c0[1]; j <= c1[1]; ++j)
+        for (int i = c0[0]; i <= c1[0]; ++i) ++idx.start[cell_index(i, j, k) + 1];
+  }
+  std::uint64_t total = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    total += idx.start[c + 1];
+    if (total >= kNone)
+      throw InputError(label(mesh) + ": the mesh index would hold more than 2^32 entries; give a larger cell size");
+    idx.start[c + 1] = std::uint32_t(total);
+  }
+  idx.items.resize(idx.start[nc]);
+  std::vector<std::uint32_t> fill(idx.start.begin(), idx.start.end() - 1);
+  for (std::uint32_t t = 0; t < nt; ++t) {
+    range(t, c0, c1);
+    for (int k = c0[2]; k <= c1[2]; ++k)
+      for (int j = c0[1]; j <= c1[1]; ++j)
+        for (int i = c0[0]; i <= c1[0]; ++i) idx.items[fill[cell_index(i, j, k)]++] = t;
+  }
+  return idx;
+}
+
+}  // namespace grainlab::shapes
