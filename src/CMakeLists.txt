@@ -13,7 +13,7 @@ target_link_libraries(grainlab_imaging PUBLIC grainlab_core PRIVATE TIFF::TIFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
-add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp)
+add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp shapes/clump.cpp)
 target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eigen3::Eigen PRIVATE CGAL::CGAL)
 
 add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp)
@@ -39,7 +39,7 @@ add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_o
             scenarios/triaxial.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
-add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/triaxial_table.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
+add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/triaxial_table.cpp io/clump_table.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
 target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})
 target_link_libraries(grainlab_io PUBLIC grainlab_scenarios grainlab_shapes grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}"

@@ -27,6 +27,11 @@ inline std::uint64_t state_hash(const World& w) {
   mix(ps.vel.data(), ps.vel.size() * sizeof(Vec3));
   mix(ps.ori.data(), ps.ori.size() * sizeof(Quat));
   mix(ps.omega.data(), ps.omega.size() * sizeof(Vec3));
+  const ParticleStore& cb = w.clumps.body;
+  mix(cb.pos.data(), cb.pos.size() * sizeof(Vec3));
+  mix(cb.vel.data(), cb.vel.size() * sizeof(Vec3));
+  mix(cb.ori.data(), cb.ori.size() * sizeof(Quat));
+  mix(cb.omega.data(), cb.omega.size() * sizeof(Vec3));
   return h;
 }
 

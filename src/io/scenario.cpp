@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "contact/registry.hpp"
+#include "io/clump_table.hpp"
 #include "io/templates.hpp"
 #include "io/triaxial_table.hpp"
 #include "io/toml_reader.hpp"
@@ -376,6 +377,29 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     return ks.front();
   };
 
+  // [[clump]]: rigid bodies of several member spheres.
+  std::map<std::string, std::uint32_t> clump_index;
+  std::string clump_names;
+  if (const toml::array* a = top.array("clump")) {
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::table* t = a->get(i)->as_table();
+      if (!t) top.fail("clump", "must be an array of tables: write [[clump]]");
+      TableReader r(*t, ordinal_path("clump", i), name);
+      ClumpShape cs = read_clump_table(r);
+      if (clump_index.count(cs.name)) r.fail("name", "clump \"" + cs.name + "\" is defined twice");
+      r.finish();
+      clump_index[cs.name] = std::uint32_t(w.clump_shapes.size());
+      clump_names += (clump_names.empty() ? "\"" : ", \"") + cs.name + "\"";
+      w.clump_shapes.push_back(std::move(cs));
+    }
+  }
+  auto clump_of = [&](TableReader& r, const std::string& key, const std::string& cn) -> std::uint32_t {
+    auto it = clump_index.find(cn);
+    if (it == clump_index.end())
+      r.fail(key, "unknown clump \"" + cn + "\"; defined: " + (clump_names.empty() ? "none (add a [[clump]] table)" : clump_names));
+    return it->second;
+  };
+
   // Particles: explicit, generated, loaded.
   ParticleStore& ps = w.particles;
   std::vector<scenarios::GenerateDef> generates;
@@ -389,6 +413,23 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       const Quat q = r.quat("orientation", Quat{});
       std::uint32_t k;
       double radius;
+      if (r.has("clump")) {
+        // A clump placed by the coordinates its members were given in: member p goes to x + q p.
+        for (const char* other : {"radius", "template"})
+          if (r.has(other)) r.fail(other, "give clump, template or radius, not several");
+        r.known({"radius", "template"});
+        const std::uint32_t ci = clump_of(r, "clump", r.string("clump", std::nullopt));
+        const ClumpShape& cs = w.clump_shapes[ci];
+        const Vec3 xc = x + rotate(q, cs.source_centroid);
+        const std::uint32_t c = w.clumps.add(ps, cs, ci, xc, normalized(q * cs.source_frame), w.materials[m].density, m);
+        w.clumps.body.vel[c] = r.vec3("velocity", Vec3{});
+        w.clumps.body.omega[c] = r.vec3("angular_velocity", Vec3{});
+        w.clumps.body.fixed[c] = parse_fixed(r);
+        r.finish();
+        extend(xc, cs.bounding_radius);
+        continue;
+      }
+      r.known({"clump"});
       if (r.has("template")) {
         if (r.has("radius")) r.fail("radius", "give radius (a sphere) or template (a level-set grain), not both");
         r.known({"radius"});
@@ -425,7 +466,27 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       // of the templates, one per size class.
       std::vector<std::string> tnames;
       std::vector<std::uint32_t> bases;
-      if (r.has("template")) {
+      if (r.has("clump")) {
+        // clump = "name" | ["a", "b", ...]: clumps of these shapes at their own size, drawn at
+        // random, kept apart by their bounding spheres, uniformly random orientations.
+        if (r.has("template")) r.fail("template", "give template (level-set grains) or clump, not both");
+        for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution", "size_classes"})
+          if (r.has(k)) r.fail(k, "clumps are generated at the size of their [[clump]] shape; remove this key");
+        std::vector<std::string> cnames;
+        if (t->get("clump")->is_array()) cnames = r.strings("clump");
+        else cnames.push_back(r.string("clump", std::nullopt));
+        if (cnames.empty()) r.fail("clump", "give at least one [[clump]] name");
+        for (const std::string& cn : cnames) {
+          const std::uint32_t ci = clump_of(r, "clump", cn);
+          const ClumpShape& cs = w.clump_shapes[ci];
+          g.grains.push_back({ci, cs.bounding_radius, cs.volume, cs.inertia_per_density});
+          g.placement_radius_max = std::max(g.placement_radius_max, cs.bounding_radius);
+        }
+        g.clumps = true;
+        r.known({"template"});
+      }
+      r.known({"clump"});
+      if (!g.clumps && r.has("template")) {
         if (t->get("template")->is_array()) tnames = r.strings("template");
         else tnames.push_back(r.string("template", std::nullopt));
         if (tnames.empty()) r.fail("template", "give at least one [[template]] name");
@@ -433,67 +494,71 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
           for (std::uint32_t ti : catalog.find(r, "template", tn)) bases.push_back(ti);
       }
       r.known({"template"});
-      const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
-      const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
-      r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
-      if (bases.empty() || sized) {
-        if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
-        if (dist == "lognormal" && r.has("radius"))
-          r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");
-        if (r.has("radius")) {
-          g.radius_min = g.radius_max = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-        } else if (r.has("radius_range")) {
-          const auto rr = r.numbers("radius_range", 2);
-          if (!(rr[0] > 0 && rr[1] >= rr[0])) r.fail("radius_range", "needs 0 < min <= max [m]");
-          g.radius_min = rr[0]; g.radius_max = rr[1];
-        } else if (dist != "lognormal") {
-          r.fail("radius", "missing; give radius [m] or radius_range = [min, max] [m]");
-        }
-        if (dist == "lognormal") {
-          g.distribution = scenarios::SizeDistribution::LogNormal;
-          g.radius_median = r.number("radius_median", std::nullopt, 1e-300, kBig, "[m], > 0");
-          g.radius_sigma = r.number("radius_sigma", std::nullopt, 0.0, 3.0, "standard deviation of ln r");
-          if (!r.has("radius_range")) {  // clip at 3 sigma so that sizes (and region checks) are bounded
-            g.radius_min = g.radius_median * std::exp(-3.0 * g.radius_sigma);
-            g.radius_max = g.radius_median * std::exp(3.0 * g.radius_sigma);
-          } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
-            r.fail("radius_median", "must lie inside radius_range");
+      if (g.clumps) {
+        g.radius_max = g.placement_radius_max;
+      } else {
+        const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
+        const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
+        r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
+        if (bases.empty() || sized) {
+          if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
+          if (dist == "lognormal" && r.has("radius"))
+            r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");
+          if (r.has("radius")) {
+            g.radius_min = g.radius_max = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
+          } else if (r.has("radius_range")) {
+            const auto rr = r.numbers("radius_range", 2);
+            if (!(rr[0] > 0 && rr[1] >= rr[0])) r.fail("radius_range", "needs 0 < min <= max [m]");
+            g.radius_min = rr[0]; g.radius_max = rr[1];
+          } else if (dist != "lognormal") {
+            r.fail("radius", "missing; give radius [m] or radius_range = [min, max] [m]");
           }
-        } else if (r.has("radius_median") || r.has("radius_sigma")) {
-          r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
-        }
-      } else if (r.has("distribution") || r.has("radius_sigma")) {
-        r.fail(r.has("distribution") ? "distribution" : "radius_sigma",
-               "a size distribution of templates needs radius, radius_range or radius_median (equivalent radius [m])");
-      }
-      const auto classes = std::size_t(r.integer("size_classes", 15, 1, 1000));
-      if (!bases.empty() && !sized) {
-        if (r.has("size_classes")) r.fail("size_classes", "needs a size distribution (radius, radius_range or radius_median)");
-        for (std::uint32_t ti : bases) {
-          const shapes::LevelSetShape& s = w.templates[ti];
-          g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
-          g.radius_max = std::max(g.radius_max, s.bounding_radius);
-        }
-      } else if (!bases.empty()) {
-        // Size classes log-spaced over [radius_min, radius_max]; class c holds scaled copies
-        // of every template with the class's geometric-mean equivalent radius.
-        g.size_classes = g.radius_max > g.radius_min ? classes : 1;
-        const double ratio = g.radius_max / g.radius_min;
-        double reach = 0;
-        for (std::uint32_t ti : bases)
-          for (std::size_t c = 0; c < g.size_classes; ++c) {
-            const double r_c = g.radius_min * std::pow(ratio, (c + 0.5) / double(g.size_classes));
-            const shapes::LevelSetShape& base = w.templates[ti];
-            char label[64];
-            std::snprintf(label, sizeof label, "@%.4g", r_c);
-            w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
-            const shapes::LevelSetShape& s = w.templates.back();
-            g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
-            reach = std::max(reach, s.bounding_radius);
+          if (dist == "lognormal") {
+            g.distribution = scenarios::SizeDistribution::LogNormal;
+            g.radius_median = r.number("radius_median", std::nullopt, 1e-300, kBig, "[m], > 0");
+            g.radius_sigma = r.number("radius_sigma", std::nullopt, 0.0, 3.0, "standard deviation of ln r");
+            if (!r.has("radius_range")) {  // clip at 3 sigma so that sizes (and region checks) are bounded
+              g.radius_min = g.radius_median * std::exp(-3.0 * g.radius_sigma);
+              g.radius_max = g.radius_median * std::exp(3.0 * g.radius_sigma);
+            } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
+              r.fail("radius_median", "must lie inside radius_range");
+            }
+          } else if (r.has("radius_median") || r.has("radius_sigma")) {
+            r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
           }
-        g.placement_radius_max = reach;
-      } else if (r.has("size_classes")) {
-        r.fail("size_classes", "only for level-set grains (with template = ...)");
+        } else if (r.has("distribution") || r.has("radius_sigma")) {
+          r.fail(r.has("distribution") ? "distribution" : "radius_sigma",
+                 "a size distribution of templates needs radius, radius_range or radius_median (equivalent radius [m])");
+        }
+        const auto classes = std::size_t(r.integer("size_classes", 15, 1, 1000));
+        if (!bases.empty() && !sized) {
+          if (r.has("size_classes")) r.fail("size_classes", "needs a size distribution (radius, radius_range or radius_median)");
+          for (std::uint32_t ti : bases) {
+            const shapes::LevelSetShape& s = w.templates[ti];
+            g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+            g.radius_max = std::max(g.radius_max, s.bounding_radius);
+          }
+        } else if (!bases.empty()) {
+          // Size classes log-spaced over [radius_min, radius_max]; class c holds scaled copies
+          // of every template with the class's geometric-mean equivalent radius.
+          g.size_classes = g.radius_max > g.radius_min ? classes : 1;
+          const double ratio = g.radius_max / g.radius_min;
+          double reach = 0;
+          for (std::uint32_t ti : bases)
+            for (std::size_t c = 0; c < g.size_classes; ++c) {
+              const double r_c = g.radius_min * std::pow(ratio, (c + 0.5) / double(g.size_classes));
+              const shapes::LevelSetShape& base = w.templates[ti];
+              char label[64];
+              std::snprintf(label, sizeof label, "@%.4g", r_c);
+              w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
+              const shapes::LevelSetShape& s = w.templates.back();
+              g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
+              reach = std::max(reach, s.bounding_radius);
+            }
+          g.placement_radius_max = reach;
+        } else if (r.has("size_classes")) {
+          r.fail("size_classes", "only for level-set grains (with template = ...)");
+        }
       }
       const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
       const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
@@ -623,7 +688,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   top.finish();
 
   if (build_particles) {
-    for (const auto& g : generates) scenarios::generate_particles(g, ps);
+    for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
   } else {
     ps = restart->particles;
     for (std::uint32_t m : ps.material)

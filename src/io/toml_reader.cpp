@@ -149,6 +149,28 @@ std::vector<double> TableReader::numbers(const std::string& key, std::size_t cou
   return out;
 }
 
+std::vector<std::vector<double>> TableReader::number_rows(const std::string& key, std::size_t width) {
+  const toml::node* n = get(key);
+  const std::string shape = "an array of arrays of " + std::to_string(width) + " numbers";
+  if (!n) fail(key, "missing; give " + shape);
+  const toml::array* a = n->as_array();
+  if (!a || a->empty()) fail(key, "must be " + shape + " (at least one)");
+  std::vector<std::vector<double>> rows;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::array* row = a->get(i)->as_array();
+    if (!row || row->size() != width)
+      fail(key, "row " + std::to_string(i + 1) + " must be an array of " + std::to_string(width) + " numbers");
+    std::vector<double>& out = rows.emplace_back();
+    for (const auto& e : *row) {
+      if (auto f = e.value_exact<double>()) out.push_back(*f);
+      else if (auto k = e.value_exact<std::int64_t>()) out.push_back(double(*k));
+      else fail(key, "row " + std::to_string(i + 1) + " must hold numbers only");
+      if (!std::isfinite(out.back())) fail(key, "row " + std::to_string(i + 1) + " must hold finite numbers");
+    }
+  }
+  return rows;
+}
+
 Vec3 TableReader::vec3(const std::string& key, std::optional<Vec3> def) {
   if (!has(key) && def) { get(key); return *def; }
   const auto v = numbers(key, 3);

@@ -32,6 +32,8 @@ class TableReader {
   Vec3 vec3(const std::string& key, std::optional<Vec3> def);
   Quat quat(const std::string& key, std::optional<Quat> def);
   std::vector<double> numbers(const std::string& key, std::size_t count);
+  // An array of rows of `width` numbers each, e.g. members = [[x, y, z, r], ...]; at least one row.
+  std::vector<std::vector<double>> number_rows(const std::string& key, std::size_t width);
   const toml::table* table(const std::string& key);
   const toml::array* array(const std::string& key);
   std::vector<std::string> strings(const std::string& key);

@@ -111,13 +111,53 @@ void write_particles_vtu(const World& w, const std::string& path) {
     conn[i] = std::int64_t(i);
     offs[i] = std::int64_t(i + 1);
   }
-  write_unstructured(path, n, pts, conn, offs, types,
-                     {make_array("id", "Int64", 1, id), make_array("radius", "Float64", 1, rad),
-                      make_array("velocity", "Float64", 3, vel), make_array("angular_velocity", "Float64", 3, omg),
-                      make_array("orientation", "Float64", 4, ori), make_array("force", "Float64", 3, frc),
-                      make_array("material", "Int64", 1, mat), make_array("shape", "Int64", 1, shape),
-                      make_array("equivalent_radius", "Float64", 1, r_eq), make_array("group", "Int64", 1, group)},
+  std::vector<Array> arrays{make_array("id", "Int64", 1, id), make_array("radius", "Float64", 1, rad),
+                            make_array("velocity", "Float64", 3, vel), make_array("angular_velocity", "Float64", 3, omg),
+                            make_array("orientation", "Float64", 4, ori), make_array("force", "Float64", 3, frc),
+                            make_array("material", "Int64", 1, mat), make_array("shape", "Int64", 1, shape),
+                            make_array("equivalent_radius", "Float64", 1, r_eq), make_array("group", "Int64", 1, group)};
+  if (w.clumps.size() > 0) {  // the clump of each member, -1 for a body of its own
+    std::vector<std::int64_t> body(n);
+    for (std::size_t i = 0; i < n; ++i) body[i] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
+    arrays.push_back(make_array("body", "Int64", 1, body));
+  }
+  write_unstructured(path, n, pts, conn, offs, types, arrays, {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
+}
+
+bool write_bodies_vtu(const World& w, const std::string& path) {
+  const ClumpStore& c = w.clumps;
+  const std::size_t n = c.size();
+  if (n == 0) return false;
+  std::vector<double> pts(3 * n), vel(3 * n), omg(3 * n), ori(4 * n), frc(3 * n), trq(3 * n), mass(n), vol(n), r_eq(n);
+  std::vector<std::int64_t> id(n), shape(n), members(n), conn(n), offs(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    for (int k = 0; k < 3; ++k) {
+      pts[3 * b + k] = c.body.pos[b][k];
+      vel[3 * b + k] = c.body.vel[b][k];
+      omg[3 * b + k] = c.body.omega[b][k];
+      frc[3 * b + k] = c.body.force[b][k];
+      trq[3 * b + k] = c.body.torque[b][k];
+    }
+    const Quat& q = c.body.ori[b];
+    ori[4 * b] = q.w; ori[4 * b + 1] = q.x; ori[4 * b + 2] = q.y; ori[4 * b + 3] = q.z;
+    mass[b] = c.body.mass[b];
+    vol[b] = c.volume[b];
+    r_eq[b] = std::cbrt(3.0 * c.volume[b] / (4.0 * 3.14159265358979323846));
+    id[b] = c.body.id[b];
+    shape[b] = c.body.shape[b];
+    members[b] = c.member_start[b + 1] - c.member_start[b];
+    conn[b] = std::int64_t(b);
+    offs[b] = std::int64_t(b + 1);
+  }
+  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1),
+                     {make_array("id", "Int64", 1, id), make_array("velocity", "Float64", 3, vel),
+                      make_array("angular_velocity", "Float64", 3, omg), make_array("orientation", "Float64", 4, ori),
+                      make_array("force", "Float64", 3, frc), make_array("torque", "Float64", 3, trq),
+                      make_array("mass", "Float64", 1, mass), make_array("volume", "Float64", 1, vol),
+                      make_array("equivalent_radius", "Float64", 1, r_eq), make_array("shape", "Int64", 1, shape),
+                      make_array("members", "Int64", 1, members)},
                      {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
+  return true;
 }
 
 bool write_grain_surfaces_vtu(const World& w, const std::string& path) {

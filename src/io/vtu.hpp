@@ -17,6 +17,10 @@ void write_contacts_vtu(const World& w, const std::string& path);
 // data `id`), so ParaView shows the real shapes. Returns false (and writes nothing) if the
 // world has no grains.
 bool write_grain_surfaces_vtu(const World& w, const std::string& path);
+// Clump bodies (centroid, pose, velocities, force and torque summed from the members, mass,
+// volume, clump shape, member count), point data keyed by clump id. Returns false (and writes
+// nothing) if the world has no clumps. Members are in the particle frames, with `body`.
+bool write_bodies_vtu(const World& w, const std::string& path);
 // A cloud of points with named Float64 point arrays (e.g. per-grain analysis fields), so that
 // ParaView colours the grains by them.
 struct PointArray {

@@ -28,24 +28,21 @@ MeshContact contact_from(const TriangleMesh& m, std::uint32_t t, const TriangleP
   return {cp.point, dist > 0 ? d / dist : n, dist, t, cp.feature};
 }
 
-// Moving from the closest point into the triangle(s) across edge k does not bring it closer.
+// Moving from the closest point into the triangle(s) across edge k does not bring it closer:
+// d . m <= tol, m pointing into the neighbour (precomputed; on the fly for a non-manifold edge).
 bool edge_is_minimum(const TriangleMesh& m, std::uint32_t t, int k, const Vec3& d, double tol) {
+  if (!(m.nonmanifold[t] >> k & 1u)) return dot(d, m.across[t][k]) <= tol;  // zero if open: kept
   const std::uint32_t ia = m.triangles[t][k], ib = m.triangles[t][(k + 1) % 3];
   const Vec3& a = m.vertices[ia];
   const Vec3 e = normalized(m.vertices[ib] - a);
   bool ok = true;
-  auto check = [&](std::uint32_t s) {
+  shapes::for_each_across_edge(m, t, k, [&](std::uint32_t s) {
     const auto& v = m.triangles[s];
     const std::uint32_t ic = v[0] != ia && v[0] != ib ? v[0] : (v[1] != ia && v[1] != ib ? v[1] : v[2]);
-    Vec3 into = cross(m.normals[s], e);  // unit, in s's plane, perpendicular to the edge
+    Vec3 into = cross(m.normals[s], e);
     if (dot(into, m.vertices[ic] - a) < 0) into = -into;
     if (dot(d, into) > tol) ok = false;
-  };
-  if (m.nonmanifold[t] >> k & 1u) {
-    shapes::for_each_across_edge(m, t, k, check);
-  } else if (m.neighbours[t][k] != TriangleMesh::kNone) {
-    check(m.neighbours[t][k]);
-  }
+  });
   return ok;
 }
 
@@ -53,13 +50,8 @@ bool edge_is_minimum(const TriangleMesh& m, std::uint32_t t, int k, const Vec3& 
 // triangles' sectors are positive combinations of their edges, so this covers every direction
 // on the surface.
 bool vertex_is_minimum(const TriangleMesh& m, std::uint32_t v, const Vec3& d, double tol) {
-  const Vec3& p = m.vertices[v];
-  for (std::uint32_t q = m.vertex_start[v]; q < m.vertex_start[v + 1]; ++q)
-    for (const std::uint32_t w : m.triangles[m.vertex_triangles[q]]) {
-      if (w == v) continue;
-      const Vec3 u = m.vertices[w] - p;
-      if (dot(d, u) > tol * norm(u)) return false;
-    }
+  for (std::uint32_t q = m.vertex_edge_start[v]; q < m.vertex_edge_start[v + 1]; ++q)
+    if (dot(d, m.vertex_edges[q]) > tol) return false;
   return true;
 }
 
@@ -71,9 +63,9 @@ bool is_local_minimum(const TriangleMesh& m, std::uint32_t t, const MeshContact&
   return vertex_is_minimum(m, m.triangles[t][c.feature - kFeatureVertex], d, tol);
 }
 
-bool closer(const MeshContact& x, const MeshContact& y) {
+constexpr auto closer = [](const MeshContact& x, const MeshContact& y) {
   return x.distance < y.distance || (x.distance == y.distance && x.triangle < y.triangle);
-}
+};
 
 }  // namespace
 
@@ -90,6 +82,8 @@ int sphere_mesh_contacts(const TriangleMesh& mesh, const shapes::MeshIndex& inde
     const MeshContact c = contact_from(mesh, t, cp, centre);
     if (c.distance < reach && is_local_minimum(mesh, t, c, centre)) found.push_back(c);
   });
+  // Few points survive the local-minimum rule (one per cluster plus duplicates), so the sort
+  // and the clustering cost little.
   std::sort(found.begin(), found.end(), closer);
   const double merge = std::min(cos_merge, kSameDirection);
   std::size_t accepted = 0;  // found[0, accepted) are the clusters' representatives

@@ -92,12 +92,15 @@ struct SphereMeshScratch {
   std::vector<MeshContact> found;
 };
 
-// Every contact of the sphere centre with distance < reach (pass radius, or radius + skin for
-// a contact list), reduced as in the header comment; writes at most max_out of them to out,
-// by increasing distance (ties by triangle index), and returns how many. cos_merge: the cosine
-// of the largest angle between normals that still counts as one contact; choose it above the
-// cosine of the mesh's finest deliberate corner (a box's 90 degrees) and below that of its
-// coarsest tessellation dihedral (2 pi / n_around for a drum), e.g. cos(20 deg).
+// Every contact of the sphere centre with distance < reach, reduced as in the header comment;
+// writes at most max_out of them to out, by increasing distance (ties by triangle index), and
+// returns how many. reach: the radius, or radius + skin for a contact list (overlap = radius -
+// distance, negative while apart); since clusters are formed nearest first, the contacts closer
+// than the radius are the same for any reach >= radius. cos_merge: the cosine of the largest
+// angle between two normals that still counts as one contact. The angle must exceed the
+// tessellation's dihedral angles that stand for a smooth surface (2 pi / n_around for a drum)
+// and stay below the angles of real corners (90 deg between a box's faces), e.g. cos(20 deg).
+// Thread-safe for distinct scratches: mesh and index are only read.
 int sphere_mesh_contacts(const shapes::TriangleMesh& mesh, const shapes::MeshIndex& index, const Vec3& centre,
                          double reach, double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out);
 

@@ -24,7 +24,8 @@ struct HashGrid {
 
 }  // namespace
 
-void generate_particles(const GenerateDef& def, ParticleStore& ps) {
+void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* clumps,
+                        const std::vector<ClumpShape>* clump_shapes) {
   Rng rng(def.seed);
   // Radii first, largest first: large particles are the hardest to place. For grains the
   // radius is the bounding radius of the template drawn for the particle.
@@ -64,6 +65,8 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps) {
   const double r_big = radii.empty() ? 1.0 : radii.front();
   double r_existing = 0;
   for (double r : ps.radius) r_existing = std::max(r_existing, r);
+  if (clumps)  // a clump is kept apart by its bounding sphere, not by its members
+    for (double r : clumps->body.radius) r_existing = std::max(r_existing, r);
   HashGrid grid{2.0 * std::max(r_big, r_existing), {}};
   std::vector<Vec3> placed_x;
   std::vector<double> placed_r;
@@ -72,7 +75,10 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps) {
     placed_r.push_back(r);
     grid.cells[HashGrid::key(grid.c(x.x), grid.c(x.y), grid.c(x.z))].push_back(std::uint32_t(placed_x.size() - 1));
   };
-  for (std::size_t i = 0; i < ps.size(); ++i) insert(ps.pos[i], ps.radius[i]);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody) insert(ps.pos[i], ps.radius[i]);
+  if (clumps)
+    for (std::size_t c = 0; c < clumps->size(); ++c) insert(clumps->body.pos[c], clumps->body.radius[c]);
   const std::size_t n_existing = placed_x.size();
 
   const std::size_t budget = def.max_attempts ? def.max_attempts : 200 * std::max<std::size_t>(def.count, 1);
@@ -124,7 +130,8 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps) {
   }
   std::vector<std::size_t> kinds(new_x.size());
   for (std::size_t k = 0; k < kinds.size(); ++k) kinds[k] = drawn[k].second;
-  append_grains(ps, new_x, q, kinds, def.grains, def.density, def.material, def.velocity);
+  if (def.clumps) append_clumps(*clumps, ps, *clump_shapes, new_x, q, kinds, def.grains, def.density, def.material, def.velocity);
+  else append_grains(ps, new_x, q, kinds, def.grains, def.density, def.material, def.velocity);
 }
 
 }  // namespace grainlab::scenarios

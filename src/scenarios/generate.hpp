@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "state/clumps.hpp"
 #include "state/particles.hpp"
 
 namespace grainlab::scenarios {
@@ -15,9 +16,9 @@ namespace grainlab::scenarios {
 enum class Region { Box, Cylinder };
 enum class SizeDistribution { Uniform, LogNormal };
 
-// A level-set template as the generator needs it.
+// A level-set template or a clump shape as the generator needs it.
 struct GrainKind {
-  std::uint32_t shape = 0;           // template index
+  std::uint32_t shape = 0;           // template index (clump shape index if GenerateDef::clumps)
   double bounding_radius = 0;        // [m]
   double volume = 0;                 // [m^3]
   Vec3 inertia_per_density;          // [m^5]
@@ -29,6 +30,7 @@ struct GenerateDef {
   // (kind t * size_classes + c), the class from a radius drawn from the distribution below
   // (log-spaced classes over [radius_min, radius_max], equivalent radius).
   std::vector<GrainKind> grains;
+  bool clumps = false;                         // the kinds are clump shapes (state/clumps.hpp)
   std::size_t size_classes = 0;
   double placement_radius_max = 0;             // [m] largest bounding radius of the kinds
   std::size_t count = 0;
@@ -47,8 +49,9 @@ struct GenerateDef {
   std::string where;                           // "file:line" for error messages
 };
 
-// Appends the particles to ps (avoiding those already there). Throws InputError with advice
-// if the region cannot hold them.
-void generate_particles(const GenerateDef& def, ParticleStore& ps);
+// Appends the particles to ps (avoiding those already there), clumps to `clumps` (their members
+// to ps). Throws InputError with advice if the region cannot hold them.
+void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* clumps = nullptr,
+                        const std::vector<ClumpShape>* clump_shapes = nullptr);
 
 }  // namespace grainlab::scenarios

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "state/clumps.hpp"
 #include "state/particles.hpp"
 
 namespace grainlab::scenarios {
@@ -28,5 +29,11 @@ struct GrainKind;
 std::size_t append_grains(ParticleStore& ps, const std::vector<Vec3>& x, const std::vector<Quat>& q,
                           const std::vector<std::size_t>& kind, const std::vector<GrainKind>& kinds, double density,
                           std::uint32_t material, const Vec3& velocity);
+
+// Appends clumps (clump shape index of `kinds[kind[k]]`, centroid x, principal frame q) in
+// spatial order, their members to ps; returns the first clump slot.
+std::size_t append_clumps(ClumpStore& clumps, ParticleStore& ps, const std::vector<ClumpShape>& shapes,
+                          const std::vector<Vec3>& x, const std::vector<Quat>& q, const std::vector<std::size_t>& kind,
+                          const std::vector<GrainKind>& kinds, double density, std::uint32_t material, const Vec3& velocity);
 
 }  // namespace grainlab::scenarios

@@ -102,51 +102,66 @@ struct Interval {
   bool operator<(const Interval& o) const { return lo < o.lo || (lo == o.lo && hi < o.hi); }
 };
 
+// Scratch for circle_union, reused from slice to slice.
+struct CircleScratch {
+  std::vector<std::vector<Interval>> covered;  // per circle: angles inside other circles
+  std::vector<char> hidden;                    // inside another circle (or equal to an earlier one)
+};
+
+void add_covered(std::vector<Interval>& out, double centre, double half) {
+  double lo = centre - half;
+  lo -= kTwoPi * std::floor(lo / kTwoPi);
+  const double hi = lo + 2 * half;
+  if (hi > kTwoPi) {
+    out.push_back({lo, kTwoPi});
+    out.push_back({0, hi - kTwoPi});
+  } else {
+    out.push_back({lo, hi});
+  }
+}
+
 // For each circle the angles inside other circles are merged; the rest of it is the union's
 // boundary, traversed CCW on its own circle: around holes of the union that is clockwise, as
 // Green's theorem wants. A circle inside another (or equal to one of lower index) contributes
 // nothing.
-AreaMoments circle_union(const std::vector<Circle>& circles, std::vector<Interval>& covered) {
-  AreaMoments out;
+AreaMoments circle_union(const std::vector<Circle>& circles, CircleScratch& w) {
   const std::size_t n = circles.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Circle& ci = circles[i];
-    covered.clear();
-    bool hidden = false;
-    for (std::size_t j = 0; j < n && !hidden; ++j) {
-      if (j == i) continue;
-      const Circle& cj = circles[j];
+  if (w.covered.size() < n) w.covered.resize(n);
+  for (std::size_t i = 0; i < n; ++i) w.covered[i].clear();
+  w.hidden.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Circle &ci = circles[i], &cj = circles[j];
       const double dx = cj.x - ci.x, dy = cj.y - ci.y;
       const double d = std::hypot(dx, dy);
-      if (d >= ci.r + cj.r) continue;                          // apart (or touching)
-      if (d <= cj.r - ci.r) {                                  // i inside j, or equal
-        hidden = ci.r < cj.r || j < i;
+      if (d >= ci.r + cj.r) continue;  // apart (or touching)
+      if (d <= std::fabs(ci.r - cj.r)) {  // one inside the other; equal: the later one hidden
+        w.hidden[ci.r < cj.r ? i : j] = 1;
         continue;
       }
-      if (d <= ci.r - cj.r) continue;                          // j inside i
-      // Half-angle of i's arc inside j from its chord: atan2(h, a) with h^2 as a product of
-      // the four triangle factors, accurate near tangency where acos of a cosine is not.
+      // The two arcs meet at the chord's ends, a from ci along the line of centres and h off
+      // it; both half-angles come from the same a, d - a and h, so that the two arcs end at
+      // the same points even where these are ill-conditioned (nearly equal circles: the
+      // rounding of r_i^2 - r_j^2 would otherwise open a gap of order eps r / d). h^2 is the
+      // product of the four triangle factors, accurate near tangency.
       const double a = (d * d + ci.r * ci.r - cj.r * cj.r) / (2 * d);
       const double h2 = (ci.r + cj.r - d) * (cj.r + d - ci.r) * (ci.r + d - cj.r) * (ci.r + d + cj.r) / (4 * d * d);
-      const double half = std::atan2(std::sqrt(std::max(h2, 0.0)), a);
-      double lo = std::atan2(dy, dx) - half;
-      if (lo < 0) lo += kTwoPi;
-      const double hi = lo + 2 * half;
-      if (hi > kTwoPi) {
-        covered.push_back({lo, kTwoPi});
-        covered.push_back({0, hi - kTwoPi});
-      } else {
-        covered.push_back({lo, hi});
-      }
+      const double h = std::sqrt(std::max(h2, 0.0));
+      const double phi = std::atan2(dy, dx);
+      add_covered(w.covered[i], phi, std::atan2(h, a));
+      add_covered(w.covered[j], phi + std::numbers::pi, std::atan2(h, d - a));
     }
-    if (hidden) continue;
-    std::sort(covered.begin(), covered.end());
+  AreaMoments out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (w.hidden[i]) continue;
+    std::vector<Interval>& cov = w.covered[i];
+    std::sort(cov.begin(), cov.end());
     double t = 0;  // end of the covered angles so far
-    for (const Interval& iv : covered) {
-      if (iv.lo > t) add_arc(ci, t, iv.lo, out);
+    for (const Interval& iv : cov) {
+      if (iv.lo > t) add_arc(circles[i], t, iv.lo, out);
       t = std::max(t, iv.hi);
     }
-    if (t < kTwoPi) add_arc(ci, t, kTwoPi, out);
+    if (t < kTwoPi) add_arc(circles[i], t, kTwoPi, out);
   }
   return out;
 }
@@ -203,7 +218,6 @@ class BallUnion {
     Moments m;
     std::array<double, 10> total{};
     for (std::size_t k = 0; k + 1 < z.size(); ++k) {
-      if (!(z[k + 1] > z[k])) continue;
       const std::array<double, 10> q = adaptive(z[k], z[k + 1], 0);
       for (int c = 0; c < 10; ++c) total[c] += q[c];
     }
@@ -247,7 +261,7 @@ class BallUnion {
         overlapping[i].push_back(j);
         const Vec3 u = e / d;
         const double a = (d * d + bi.r * bi.r - bj.r * bj.r) / (2 * d);
-        const double h = std::sqrt(std::max(bi.r * bi.r - a * a, 0.0));
+        const double h = std::sqrt(std::max((bi.r - a) * (bi.r + a), 0.0));
         const Vec3 p = bi.c + a * u;
         // Lowest and highest points of the circle: along -+ the z axis projected on its plane.
         const Vec3 zp = Vec3{0, 0, 1} - u.z * u;
@@ -264,7 +278,7 @@ class BallUnion {
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t a = 0; a < overlapping[i].size(); ++a)
         for (std::size_t b = a + 1; b < overlapping[i].size(); ++b) {
-          std::size_t j = overlapping[i][a], k = overlapping[i][b];
+          const std::size_t j = overlapping[i][a], k = overlapping[i][b];
           if (!std::binary_search(overlapping[j].begin(), overlapping[j].end(), k)) continue;
           triple_points(i, j, k, z);
         }
@@ -308,7 +322,7 @@ class BallUnion {
       if (r2 > 0) circles_.push_back({b.c.x, b.c.y, std::sqrt(r2)});
     }
     if (circles_.empty()) return;
-    const AreaMoments a = circle_union(circles_, covered_);
+    const AreaMoments a = circle_union(circles_, scratch_);
     acc[0] += w * a.a;
     acc[1] += w * a.mx;
     acc[2] += w * a.my;
@@ -351,7 +365,7 @@ class BallUnion {
   std::array<double, 10> scale_{};
   double length_ = 0;
   std::vector<Circle> circles_;
-  std::vector<Interval> covered_;
+  CircleScratch scratch_;
 };
 
 // Reference point for the working coordinates (volume-weighted mean of the centres): keeps
@@ -402,8 +416,8 @@ PrincipalFrame principal_axes(const std::array<double, 6>& t) {
     // Planar (every 2D clump): z is an eigenvector exactly, the in-plane pair in closed form,
     // so that the frame has exact zeros out of the plane and turns only about z.
     const double m = 0.5 * (t[0] + t[1]), q = std::hypot(0.5 * (t[0] - t[1]), t[3]);
-    const double hi = m + q, lo = hi > 0 ? (t[0] * t[1] - t[3] * t[3]) / hi : m - q;  // no cancellation
-    const double a = 0.5 * std::atan2(2 * t[3], t[0] - t[1]);                     // axis of hi
+    const double hi = m + q, lo = hi > 0 ? (t[0] * t[1] - t[3] * t[3]) / hi : m - q;  // lo: no cancellation
+    const double a = 0.5 * std::atan2(2 * t[3], t[0] - t[1]);  // angle of the axis of hi
     const std::array<std::pair<double, Eigen::Vector3d>, 3> e{
         {{lo, Eigen::Vector3d(-std::sin(a), std::cos(a), 0)},
          {hi, Eigen::Vector3d(std::cos(a), std::sin(a), 0)},
@@ -488,7 +502,7 @@ MassProperties disc_union_mass(std::span<const Vec3> centres, std::span<const do
   std::vector<Circle> circles;
   for (std::size_t i = 0; i < centres.size(); ++i)
     circles.push_back({centres[i].x - origin.x, centres[i].y - origin.y, radii[i]});
-  std::vector<Interval> scratch;
+  CircleScratch scratch;
   return plate(circle_union(circles, scratch), origin, thickness);
 }
 

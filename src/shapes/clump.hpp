@@ -8,10 +8,13 @@
 // (poles; z-extremes of pairwise intersection circles; triple points; only those on the union's
 // surface) the slice moments are analytic up to square-root terms at the interval ends, which
 // z = a + (b - a)(1 - cos t) / 2 makes analytic in t: 16- and 32-point Gauss-Legendre in t,
-// bisected until they agree to 1e-11 of the clump's scale. Measured against the closed forms
-// (tests/unit/clump_mass_test.cpp): relative error <= 4e-15 in volume and <= 2e-14 in
-// principal inertia (pairs, chains, contained and disjoint members); 8 balls rotated
-// arbitrarily agree with themselves to 3e-15. Discs and polygons are exact.
+// bisected until they agree to 1e-11 of the clump's scale (in practice never needed).
+// Measured (tests/unit/clump_mass_test.cpp): relative error <= 6e-15 in volume, centroid and
+// inertia tensor against the closed forms (equal and unequal pairs from nearly coincident to
+// nearly apart, chains, contained, repeated and disjoint members); 20 balls moved rigidly agree
+// with themselves to 1e-15 (30 densely overlapping: 5e-14); eight times finer intervals change
+// nothing above 3e-16. Cost ~ (events) x 48 slices x N^2: 0.3 ms for 3 balls, 11 ms for 20,
+// 70 ms for 50, 0.25 s for 100. Discs and polygons are exact (closed forms, microseconds).
 #pragma once
 #include <array>
 #include <span>

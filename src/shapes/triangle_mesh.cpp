@@ -102,6 +102,34 @@ void finalize(TriangleMesh& m) {
         m.nonmanifold[t] |= std::uint8_t(1u << k);
       }
     }
+  // What the local-minimum tests of narrowphase read: precomputed, so that rejecting an edge or
+  // vertex point costs a few dot products.
+  m.across.assign(nt, {Vec3{}, Vec3{}, Vec3{}});
+  for (std::uint32_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t s = m.neighbours[t][k];
+      if (s == kNone) continue;
+      const std::uint32_t ia = m.triangles[t][k], ib = m.triangles[t][(k + 1) % 3];
+      const auto& v = m.triangles[s];
+      const std::uint32_t ic = v[0] != ia && v[0] != ib ? v[0] : (v[1] != ia && v[1] != ib ? v[1] : v[2]);
+      const Vec3& a = m.vertices[ia];
+      Vec3 into = cross(m.normals[s], normalized(m.vertices[ib] - a));
+      if (dot(into, m.vertices[ic] - a) < 0) into = -into;
+      m.across[t][k] = into;
+    }
+  m.vertex_edge_start.assign(nv + 1, 0);
+  m.vertex_edges.clear();
+  m.vertex_edges.reserve(2 * m.vertex_triangles.size());
+  std::vector<std::uint32_t> others;
+  for (std::uint32_t v = 0; v < nv; ++v) {
+    others.clear();
+    for (std::uint32_t q = m.vertex_start[v]; q < m.vertex_start[v + 1]; ++q)
+      for (const std::uint32_t w : m.triangles[m.vertex_triangles[q]])
+        if (w != v && std::find(others.begin(), others.end(), w) == others.end()) others.push_back(w);
+    for (const std::uint32_t w : others) m.vertex_edges.push_back(normalized(m.vertices[w] - m.vertices[v]));
+    m.vertex_edge_start[v + 1] = std::uint32_t(m.vertex_edges.size());
+  }
+
   // Count each non-manifold edge once, at the lowest-index triangle that has it.
   m.nonmanifold_edges = 0;
   for (std::size_t t = 0; t < nt; ++t)
@@ -505,15 +533,18 @@ std::optional<std::string> closed_mesh_problem(const TriangleMesh& m) {
 
 double enclosed_volume(const TriangleMesh& m) {
   // (a - o) . ((b - a) x (c - a)) equals (a - o) . ((b - o) x (c - o)) but crosses the short
-  // edge vectors, not the long ones from o: no cancellation for thin triangles (1e-13 -> 1e-17
-  // relative for a 1000-sided cylinder).
+  // edge vectors; the sum is compensated (Neumaier): a plain sum of the 8,000 terms of a
+  // 1000-sided cylinder is off by 1e-13, this one by 1e-16.
   const Vec3 o = 0.5 * (m.lo + m.hi);
-  double v6 = 0;
+  double sum = 0, carry = 0;
   for (std::uint32_t t = 0; t < m.size(); ++t) {
     const Vec3& a = m.vertex(t, 0);
-    v6 += dot(a - o, cross(m.vertex(t, 1) - a, m.vertex(t, 2) - a));
+    const double x = dot(a - o, cross(m.vertex(t, 1) - a, m.vertex(t, 2) - a));
+    const double s = sum + x;
+    carry += std::fabs(sum) >= std::fabs(x) ? (sum - s) + x : (x - s) + sum;
+    sum = s;
   }
-  return v6 / 6.0;
+  return (sum + carry) / 6.0;
 }
 
 MeshIndex build_mesh_index(const TriangleMesh& mesh, double cell_size) {
@@ -521,7 +552,6 @@ MeshIndex build_mesh_index(const TriangleMesh& mesh, double cell_size) {
   const std::size_t nt = mesh.size();
   idx.lo = mesh.lo;
   idx.hi = mesh.hi;
-  idx.origin = mesh.lo;
   idx.tri_lo.resize(nt);
   idx.tri_hi.resize(nt);
   std::vector<double> extent(nt);
@@ -557,8 +587,8 @@ MeshIndex build_mesh_index(const TriangleMesh& mesh, double cell_size) {
   auto range = [&](std::uint32_t t, int c0[3], int c1[3]) {
     for (int a = 0; a < 3; ++a) {
       const double top = double(idx.n[a] - 1);
-      c0[a] = int(std::clamp(std::floor((idx.tri_lo[t][a] - idx.origin[a]) / cell), 0.0, top));
-      c1[a] = int(std::clamp(std::floor((idx.tri_hi[t][a] - idx.origin[a]) / cell), 0.0, top));
+      c0[a] = int(std::clamp(std::floor((idx.tri_lo[t][a] - idx.lo[a]) / cell), 0.0, top));
+      c1[a] = int(std::clamp(std::floor((idx.tri_hi[t][a] - idx.lo[a]) / cell), 0.0, top));
     }
   };
   auto cell_index = [&](int i, int j, int k) { return (std::size_t(k) * idx.n[1] + j) * idx.n[0] + i; };

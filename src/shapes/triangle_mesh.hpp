@@ -30,8 +30,15 @@ struct TriangleMesh {
   std::vector<std::array<std::uint32_t, 3>> neighbours;
   std::vector<std::uint8_t> nonmanifold;
   std::size_t nonmanifold_edges = 0;  // undirected edges shared by more than two triangles
+  // across[t][k]: unit vector in the plane of the neighbour across edge k, perpendicular to the
+  // edge and pointing into that neighbour; zero if the edge has no single neighbour.
+  std::vector<std::array<Vec3, 3>> across;
   // Triangles incident to vertex v, ascending: vertex_triangles[vertex_start[v] .. vertex_start[v+1]).
   std::vector<std::uint32_t> vertex_start, vertex_triangles;
+  // Unit directions of the distinct edges leaving vertex v:
+  // vertex_edges[vertex_edge_start[v] .. vertex_edge_start[v+1]).
+  std::vector<std::uint32_t> vertex_edge_start;
+  std::vector<Vec3> vertex_edges;
   Vec3 lo, hi;            // bounding box [m]
   double diagonal = 0;    // |hi - lo|: the length scale of relative tolerances [m]
 
@@ -99,15 +106,15 @@ std::optional<std::string> closed_mesh_problem(const TriangleMesh& mesh);
 double enclosed_volume(const TriangleMesh& mesh);
 
 // Static uniform grid over the mesh's bounding box; each cell lists (CSR, ascending) the
-// triangles whose bounding box overlaps it (closed boxes: touching counts).
+// triangles whose bounding box overlaps it (closed boxes: touching counts). Built once from a
+// finalized mesh; rebuild it if the mesh's vertices change.
 struct MeshIndex {
-  Vec3 origin;                          // low corner of cell (0, 0, 0) = mesh.lo [m]
+  Vec3 lo, hi;                          // mesh bounding box; lo is the low corner of cell (0, 0, 0) [m]
   double cell = 0;                      // cell edge [m]
   std::array<int, 3> n{};               // cells per axis
-  std::vector<std::uint32_t> start;     // n0 n1 n2 + 1
+  std::vector<std::uint32_t> start;     // cell c = (k n1 + j) n0 + i holds items[start[c] .. start[c+1])
   std::vector<std::uint32_t> items;     // triangle indices
   std::vector<Vec3> tri_lo, tri_hi;     // triangle bounding boxes [m]
-  Vec3 lo, hi;                          // mesh bounding box [m]
 };
 
 // cell_size <= 0: the median over triangles of their largest box extent, enlarged by 1.26 until
@@ -124,11 +131,12 @@ struct MeshQueryScratch {
 };
 
 // Calls f(triangle) exactly once for every triangle whose bounding box is within `radius` of
-// `centre` (squared distance from centre to the box <= radius^2), in a deterministic order.
+// `centre` (squared distance from centre to the box <= radius^2), in a deterministic order;
+// nothing for a non-finite centre.
 template <class F>
 void for_each_near(const MeshIndex& index, const Vec3& centre, double radius, MeshQueryScratch& scratch, F&& f) {
   const std::size_t ntri = index.tri_lo.size();
-  if (ntri == 0 || !(radius >= 0)) return;
+  if (ntri == 0 || !(radius >= 0) || !isfinite(centre)) return;  // (a NaN would make the cell index UB)
   for (int a = 0; a < 3; ++a)
     if (centre[a] + radius < index.lo[a] || centre[a] - radius > index.hi[a]) return;
   if (scratch.stamp.size() < ntri) scratch.stamp.resize(ntri, 0);
@@ -140,8 +148,8 @@ void for_each_near(const MeshIndex& index, const Vec3& centre, double radius, Me
   int c0[3], c1[3];
   for (int a = 0; a < 3; ++a) {
     const double top = double(index.n[a] - 1);
-    c0[a] = int(std::clamp(std::floor((centre[a] - radius - index.origin[a]) / index.cell), 0.0, top));
-    c1[a] = int(std::clamp(std::floor((centre[a] + radius - index.origin[a]) / index.cell), 0.0, top));
+    c0[a] = int(std::clamp(std::floor((centre[a] - radius - index.lo[a]) / index.cell), 0.0, top));
+    c1[a] = int(std::clamp(std::floor((centre[a] + radius - index.lo[a]) / index.cell), 0.0, top));
   }
   const double r2 = radius * radius;
   for (int k = c0[2]; k <= c1[2]; ++k)

@@ -119,5 +119,84 @@ TEST(Restart, CheckpointRoundTripIsBitwise) {
   std::remove(path.c_str());
 }
 
+// Clumps poured into a box: threads and a restart give the same bits, bodies included.
+std::string clump_pour() {
+  return R"([simulation]
+steps = 1
+seed = 4
+dt = 3e-6
+[contact]
+normal = "hertz"
+[[material]]
+name = "m"
+density = 2500
+youngs_modulus = 5e7
+restitution = 0.4
+friction = 0.5
+[[wall]]
+type = "plane"
+normal = [0, 0, 1]
+material = "m"
+[[wall]]
+name = "lid"
+type = "plane"
+point = [0, 0, 0.031]
+normal = [0, 0, -1]
+velocity = [0, 0, -2.5]
+material = "m"
+[[wall]]
+type = "cylinder"
+point = [0.007, 0.007, -0.001]
+radius = 0.01
+length = 0.033
+material = "m"
+[[clump]]
+name = "dimer"
+members = [[-2.5e-4, 0, 0, 5e-4], [2.5e-4, 0, 0, 5e-4]]
+[[clump]]
+name = "tri"
+members = [[0, 0, 0, 4e-4], [4e-4, 0, 0, 3.5e-4], [0, 4e-4, 0, 3.5e-4]]
+[[generate]]
+count = 1000
+material = "m"
+clump = ["dimer", "tri"]
+region = "box"
+min = [0, 0, 0]
+max = [0.014, 0.014, 0.03]
+)";
+}
+
+std::uint64_t clump_hash(int threads, int steps) {
+  set_threads(threads);
+  auto sc = scenario(clump_pour());
+  EXPECT_GE(sc.world.particles.size(), kMinParallel);
+  prepare(sc.world);
+  for (int s = 0; s < steps; ++s) step(sc.world);
+  std::size_t touching = 0;
+  for (double o : sc.world.contacts.overlap) touching += o > 0;
+  EXPECT_GT(touching, 300u);
+  return state_hash(sc.world);
+}
+
+TEST(Determinism, ClumpsIdenticalForAnyThreadCountAndAcrossARestart) {
+  const int n = 1500;
+  const std::uint64_t h1 = clump_hash(1, 2 * n);
+  EXPECT_EQ(clump_hash(2, 2 * n), h1);
+  set_threads(2);
+  auto first = scenario(clump_pour());
+  prepare(first.world);
+  for (int s = 0; s < n; ++s) step(first.world);
+  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_clump_restart_test.ckpt").string();
+  write_checkpoint(capture(first.world, first.text, first.name), path);
+  const Checkpoint c = read_checkpoint(path);
+  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
+  restore(second.world, c);
+  EXPECT_EQ(state_hash(second.world), state_hash(first.world));
+  for (int s = 0; s < n; ++s) step(second.world);
+  EXPECT_EQ(state_hash(second.world), h1);
+  std::remove(path.c_str());
+  set_threads(max_threads());
+}
+
 }  // namespace
 }  // namespace grainlab::test

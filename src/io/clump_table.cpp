@@ -1,0 +1,57 @@
+#include "io/clump_table.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "shapes/clump.hpp"
+
+namespace grainlab::io {
+
+ClumpShape read_clump_table(TableReader& r) {
+  ClumpShape s;
+  s.name = r.string("name", std::nullopt);
+  const auto rows = r.number_rows("members", 4);
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (!(rows[k][3] > 0))
+      r.fail("members", "row " + std::to_string(k + 1) + ": the radius (4th number) must be > 0 [m]; rows are [x, y, z, r]");
+    centres.push_back({rows[k][0], rows[k][1], rows[k][2]});
+    radii.push_back(rows[k][3]);
+  }
+  const std::string how = r.choice("mass_properties", "union", {"union", "given"});
+  shapes::MassProperties mp;
+  if (how == "union") {
+    for (const char* k : {"volume", "centroid", "inertia"})
+      if (r.has(k)) r.fail(k, "only with mass_properties = \"given\" (the union of the members is used now)");
+    r.known({"volume", "centroid", "inertia"});
+    mp = shapes::sphere_union_mass(centres, radii);
+  } else {
+    mp.volume = r.number("volume", std::nullopt, 1e-300, 1e300, "[m^3], > 0");
+    mp.centroid = r.vec3("centroid", std::nullopt);
+    const auto t = r.numbers("inertia", 6);
+    for (int k = 0; k < 6; ++k) mp.inertia[k] = t[k];
+    const shapes::PrincipalFrame f = shapes::principal_axes(mp.inertia);
+    const Vec3& m = f.moments;  // ascending
+    if (!(m.x > 0) || m.x + m.y < m.z * (1 - 1e-9))
+      r.fail("inertia", "is not the inertia tensor of a body: its principal moments per unit density (" + std::to_string(m.x) +
+                            ", " + std::to_string(m.y) + ", " + std::to_string(m.z) +
+                            " m^5) must be > 0 and each at most the sum of the other two; give [Ixx, Iyy, Izz, Ixy, Iyz, "
+                            "Izx] about the centroid, per unit density (off-diagonal terms are the tensor's, minus the "
+                            "products of inertia)");
+    mp.principal = f.moments;
+    mp.principal_frame = f.orientation;
+  }
+  const shapes::ClumpBody b = shapes::clump_body(mp, centres);
+  s.offset = b.members;
+  s.radius = radii;
+  s.volume = b.volume;
+  s.inertia_per_density = b.inertia_per_density;
+  s.source_centroid = b.centroid;
+  s.source_frame = b.orientation;
+  for (std::size_t k = 0; k < s.offset.size(); ++k) s.bounding_radius = std::max(s.bounding_radius, norm(s.offset[k]) + radii[k]);
+  return s;
+}
+
+}  // namespace grainlab::io
