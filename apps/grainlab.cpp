@@ -71,6 +71,9 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
   const World& w = sc.world;
   std::printf("%s: valid\n", sc.name.c_str());
   std::printf("  particles              %zu\n", w.particles.size());
+  if (w.clumps.size() > 0)
+    std::printf("  clumps                 %zu (%zu member spheres, %zu shapes)\n", w.clumps.size(), w.clumps.members(),
+                w.clump_shapes.size());
   std::printf("  walls                  %zu\n", w.walls.size());
   std::printf("  materials              %zu\n", w.materials.size());
   std::printf("  total mass             %.6g kg\n", t.total_mass);

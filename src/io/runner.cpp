@@ -201,6 +201,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   for (const auto& [slot_name, choice] : contact::describe(w.law)) info["contact_law"][slot_name] = choice;
   info["threads"] = max_threads();
   info["particles"] = w.particles.size();
+  if (w.clumps.size() > 0) info["clumps"] = w.clumps.size();
   info["walls"] = w.walls.size();
   info["dt"] = w.dt;
   info["dt_from_file"] = sc.dt_from_file;
