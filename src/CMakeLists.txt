@@ -23,7 +23,7 @@ add_library(grainlab_contact STATIC contact/registry.cpp contact/restitution.cpp
 target_link_libraries(grainlab_contact PUBLIC grainlab_state grainlab_narrowphase)
 
 add_library(grainlab_broadphase STATIC broadphase/neighbor_list.cpp)
-target_link_libraries(grainlab_broadphase PUBLIC grainlab_state)
+target_link_libraries(grainlab_broadphase PUBLIC grainlab_state grainlab_narrowphase)
 
 add_library(grainlab_bonds STATIC bonds/bonds.cpp)
 target_link_libraries(grainlab_bonds PUBLIC grainlab_state)

@@ -1,6 +1,7 @@
-// Walls are rigid bodies with prescribed motion: infinite planes and finite cylinders
-// (contact on the inside or the outside surface). Their contacts use the same laws as
-// particle pairs; the force and torque that particles exert on each wall are measured.
+// Walls are rigid bodies with prescribed motion: infinite planes, finite cylinders (contact on
+// the inside or the outside surface) and triangle meshes (docs/models/mesh_walls.md). Their
+// contacts use the same laws as particle pairs; the force and torque that particles exert on
+// each wall are measured.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -9,10 +10,23 @@
 
 #include "core/quat.hpp"
 #include "core/vec3.hpp"
+#include "shapes/triangle_mesh.hpp"
 
 namespace grainlab {
 
-enum class WallKind : std::uint8_t { Plane, Cylinder };
+enum class WallKind : std::uint8_t { Plane, Cylinder, Mesh };
+
+// The geometry of a mesh wall in its own frame (the wall's point and orientation place it),
+// with its spatial index. Shared by value in World::meshes; walls refer to it by index.
+struct WallMesh {
+  shapes::TriangleMesh mesh;
+  shapes::MeshIndex index;
+  double reach = 0;  // largest distance of a vertex from the frame's origin [m]
+};
+
+// A particle touches a mesh wall in at most this many places at once (a sphere in the corner
+// of a vane and a piston touches two or three faces); each has its own contact and history.
+constexpr std::uint32_t kMeshSlots = 4;
 
 struct Wall {
   std::string name;
@@ -24,6 +38,11 @@ struct Wall {
   bool inside = true;         // cylinder: particles are inside it
   bool active = true;         // switched off (e.g. a mould once the membrane holds the specimen): no contacts
   std::uint32_t material = 0;
+  // Mesh: index into World::meshes; orientation of the mesh frame (its origin at `point`, the
+  // centre of rotation); cosine of the merge angle of contacts (sphere_mesh.hpp).
+  std::uint32_t mesh = 0;
+  Quat orientation;
+  double merge_cos = 0.9396926207859084;  // cos 20 deg
   Vec3 velocity;              // prescribed translation [m/s]
   Vec3 angular_velocity;      // prescribed rotation about `point` [rad/s]
   double radial_velocity = 0; // cylinder: rate of change of the radius (a radial servo) [m/s]
@@ -43,6 +62,7 @@ struct WallGap {
   double r_eff;               // effective radius of curvature of the contact [m]
 };
 
+// (Planes and cylinders only: a mesh's gap is the mesh query's.)
 inline WallGap wall_gap(const Wall& w, const Vec3& x, double r) {
   if (w.kind == WallKind::Plane) return {dot(x - w.point, w.normal) - r, w.normal, true, r};
   const Vec3 d = x - w.point;
@@ -74,6 +94,7 @@ inline void move_wall(Wall& w, double dt, double reach) {
     w.turn_travel += dt * norm(moving) * reach;
     const Quat q = quat_from_rotation_vector(dt * w.angular_velocity);
     w.normal = normalized(rotate(q, w.normal));
+    if (w.kind == WallKind::Mesh) w.orientation = normalized(q * w.orientation);
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "narrowphase/sphere_mesh.hpp"
 
 namespace grainlab::broadphase {
 
@@ -16,21 +17,19 @@ int cell_coord(double x, double lo, double h, int n) {
   return std::clamp(c, 0, n - 1);
 }
 
-// Merge history from a key-sorted source into a key-sorted destination (linear, in order).
-// A carried entry gets overlap -1 ("history present, not yet evaluated"), so that the force
-// loop clears it if the pair no longer touches.
-template <class KeyOf, class SrcKeys, class SrcHist>
-void carry(std::size_t n, KeyOf key_of, HistoryColumns& dst, std::vector<double>& overlap,
-           const SrcKeys& src_key, const SrcHist& src_hist, std::size_t src_n) {
+// Merge history from a key-sorted source into a key-sorted destination (linear, in order):
+// assign(i, s) copies entry s into i. A carried entry gets overlap -1 ("history present, not
+// yet evaluated"), so that the force loop clears it if the pair no longer touches.
+template <class KeyOf, class SrcKeys, class Assign>
+void carry(std::size_t n, KeyOf key_of, std::vector<double>& overlap, const SrcKeys& src_key, std::size_t src_n,
+           Assign assign) {
   std::size_t s = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t k = key_of(i);
     while (s < src_n && src_key(s) < k) ++s;
-    if (s < src_n && src_key(s) == k) { dst.set(i, src_hist(s)); overlap[i] = -1.0; }
+    if (s < src_n && src_key(s) == k) { assign(i, s); overlap[i] = -1.0; }
   }
 }
-
-std::uint64_t wall_key(std::uint32_t particle_id, std::uint32_t wall) { return (std::uint64_t{particle_id} << 32) | wall; }
 
 }  // namespace
 
@@ -104,16 +103,21 @@ void NeighborList::bin_levels(const ParticleStore& ps) {
   }
 }
 
-void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, PairContacts& pairs,
+void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes,
+                         PairContacts& pairs,
                          WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs,
                          std::span<const SavedHistory> restored_walls) {
   const std::size_t n = ps.size();
   bin_levels(ps);
   const int nt = max_threads();
   pair_a_.resize(nt); pair_b_.resize(nt); wall_p_.resize(nt); wall_w_.resize(nt); cand_.resize(nt);
+  wall_s_.resize(nt); wall_tb_.resize(nt); wall_te_.resize(nt); tris_.resize(nt); mesh_scratch_.resize(nt);
   const std::size_t nw = walls.size();
 
-  for (int t = 0; t < nt; ++t) { pair_a_[t].clear(); pair_b_[t].clear(); wall_p_[t].clear(); wall_w_[t].clear(); }
+  for (int t = 0; t < nt; ++t) {
+    pair_a_[t].clear(); pair_b_[t].clear(); wall_p_[t].clear(); wall_w_[t].clear();
+    wall_s_[t].clear(); wall_tb_[t].clear(); wall_te_[t].clear(); tris_[t].clear();
+  }
 #pragma omp parallel if (n >= kMinParallel)
   {
     const int t = thread_index();
@@ -125,6 +129,7 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
 #endif
     }();
     auto& pa = pair_a_[t]; auto& pb = pair_b_[t]; auto& wp = wall_p_[t]; auto& ww = wall_w_[t];
+    auto& ws = wall_s_[t]; auto& wtb = wall_tb_[t]; auto& wte = wall_te_[t]; auto& tris = tris_[t];
     auto& cand = cand_[t];
     const std::size_t begin = n * t / tn, end = n * (t + 1) / tn;
     for (std::size_t ii = begin; ii < end; ++ii) {
@@ -166,24 +171,45 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
       for (std::uint32_t j : cand) { pa.push_back(i); pb.push_back(j); }
       for (std::size_t w = 0; w < nw; ++w) {
         if (!walls[w].active) continue;
+        if (walls[w].kind == WallKind::Mesh) {
+          // Every triangle within r + skin, in the mesh's frame: while the lists hold, any
+          // triangle the particle can touch is among them.
+          const WallMesh& m = meshes[walls[w].mesh];
+          const Vec3 xl = rotate(conj(walls[w].orientation), xi - walls[w].point);
+          const double reach = ri + skin, reach2 = reach * reach;
+          const std::size_t t0 = tris.size();
+          shapes::for_each_near(m.index, xl, reach, mesh_scratch_[t], [&](std::uint32_t tri) {
+            const auto cp = narrowphase::closest_point_on_triangle(xl, m.mesh.vertex(tri, 0), m.mesh.vertex(tri, 1),
+                                                                   m.mesh.vertex(tri, 2));
+            if (cp.dist2 < reach2) tris.push_back(tri);
+          });
+          if (tris.size() == t0) continue;
+          std::sort(tris.begin() + std::ptrdiff_t(t0), tris.end());
+          for (std::uint32_t slot = 0; slot < kMeshSlots; ++slot) {
+            wp.push_back(i); ww.push_back(static_cast<std::uint32_t>(w)); ws.push_back(std::uint8_t(slot));
+            wtb.push_back(std::uint32_t(t0)); wte.push_back(std::uint32_t(tris.size()));
+          }
+          continue;
+        }
         const WallGap g = wall_gap(walls[w], xi, ri);
         bool near = g.gap < skin;
         if (near && walls[w].kind == WallKind::Cylinder) {
           const double s = dot(xi - walls[w].point, walls[w].normal);
           near = s > -(ri + skin) && s < walls[w].length + ri + skin;
         }
-        if (near) { wp.push_back(i); ww.push_back(static_cast<std::uint32_t>(w)); }
+        if (near) { wp.push_back(i); ww.push_back(static_cast<std::uint32_t>(w)); ws.push_back(0); wtb.push_back(0); wte.push_back(0); }
       }
     }
   }
 
   // Concatenate the chunks in order: the result is the same for any thread count.
-  std::size_t np = 0, nwc = 0;
-  for (int t = 0; t < nt; ++t) { np += pair_a_[t].size(); nwc += wall_p_[t].size(); }
+  std::size_t np = 0, nwc = 0, ntris = 0;
+  for (int t = 0; t < nt; ++t) { np += pair_a_[t].size(); nwc += wall_p_[t].size(); ntris += tris_[t].size(); }
   next_pairs_.resize(np);
   next_walls_.resize(nwc);
+  next_walls_.mesh_tris.resize(ntris);
   {
-    std::size_t o = 0, ow = 0;
+    std::size_t o = 0, ow = 0, otri = 0;
     for (int t = 0; t < nt; ++t) {
       for (std::size_t q = 0; q < pair_a_[t].size(); ++q, ++o) {
         next_pairs_.a[o] = pair_a_[t][q];
@@ -193,7 +219,12 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
       for (std::size_t q = 0; q < wall_p_[t].size(); ++q, ++ow) {
         next_walls_.particle[ow] = wall_p_[t][q];
         next_walls_.wall[ow] = wall_w_[t][q];
+        next_walls_.slot[ow] = wall_s_[t][q];
+        next_walls_.tri_begin[ow] = std::uint32_t(otri + wall_tb_[t][q]);
+        next_walls_.tri_end[ow] = std::uint32_t(otri + wall_te_[t][q]);
       }
+      std::copy(tris_[t].begin(), tris_[t].end(), next_walls_.mesh_tris.begin() + std::ptrdiff_t(otri));
+      otri += tris_[t].size();
     }
   }
   next_pairs_.history.clear_all();
@@ -209,20 +240,29 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, Pair
   for (auto* v : {&next_walls_.force, &next_walls_.torque, &next_walls_.couple, &next_walls_.point, &next_walls_.normal})
     std::fill(v->begin(), v->end(), Vec3{});
 
-  // Carry history by key from the previous lists, then from checkpoint data if given.
-  carry(np, [&](std::size_t i) { return next_pairs_.key[i]; }, next_pairs_.history, next_pairs_.overlap,
-        [&](std::size_t s) { return pairs.key[s]; }, [&](std::size_t s) { return pairs.history.get(s); }, pairs.size());
-  auto wkey_next = [&](std::size_t i) { return wall_key(ps.id[next_walls_.particle[i]], next_walls_.wall[i]); };
-  carry(nwc, wkey_next, next_walls_.history, next_walls_.overlap,
-        [&](std::size_t s) { return wall_key(ps.id[wall_contacts.particle[s]], wall_contacts.wall[s]); },
-        [&](std::size_t s) { return wall_contacts.history.get(s); }, wall_contacts.size());
+  // Carry history by key from the previous lists, then from checkpoint data if given. Wall
+  // contacts carry their normal too: a mesh contact finds its slot by it (evaluate.cpp).
+  auto pkey_next = [&](std::size_t i) { return next_pairs_.key[i]; };
+  auto wkey_next = [&](std::size_t i) {
+    return wall_contact_key(ps.id[next_walls_.particle[i]], next_walls_.wall[i], next_walls_.slot[i]);
+  };
+  carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return pairs.key[s]; }, pairs.size(),
+        [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, pairs.history.get(s)); });
+  carry(nwc, wkey_next, next_walls_.overlap,
+        [&](std::size_t s) { return wall_contact_key(ps.id[wall_contacts.particle[s]], wall_contacts.wall[s], wall_contacts.slot[s]); },
+        wall_contacts.size(), [&](std::size_t i, std::size_t s) {
+          next_walls_.history.set(i, wall_contacts.history.get(s));
+          next_walls_.normal[i] = wall_contacts.normal[s];
+        });
   if (!restored_pairs.empty())
-    carry(np, [&](std::size_t i) { return next_pairs_.key[i]; }, next_pairs_.history, next_pairs_.overlap,
-          [&](std::size_t s) { return restored_pairs[s].key; }, [&](std::size_t s) { return restored_pairs[s].history; },
-          restored_pairs.size());
+    carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return restored_pairs[s].key; }, restored_pairs.size(),
+          [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[s].history); });
   if (!restored_walls.empty())
-    carry(nwc, wkey_next, next_walls_.history, next_walls_.overlap, [&](std::size_t s) { return restored_walls[s].key; },
-          [&](std::size_t s) { return restored_walls[s].history; }, restored_walls.size());
+    carry(nwc, wkey_next, next_walls_.overlap, [&](std::size_t s) { return restored_walls[s].key; }, restored_walls.size(),
+          [&](std::size_t i, std::size_t s) {
+            next_walls_.history.set(i, restored_walls[s].history);
+            next_walls_.normal[i] = restored_walls[s].normal;
+          });
 
   // Scatter adjacency. Contacts are in key order, so each particle's a-side contacts form one
   // range and its b-side ones, collected in that order, ascend in partner id too.

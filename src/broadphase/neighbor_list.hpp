@@ -36,7 +36,8 @@ class NeighborList {
 
   // Rebuild pair and wall candidate lists, carrying history from the previous lists (and
   // from `restored`, used once after loading a checkpoint).
-  void build(const ParticleStore& ps, std::vector<Wall>& walls, PairContacts& pairs,
+  // Mesh walls (kind Mesh) refer to `meshes` by index.
+  void build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, PairContacts& pairs,
              WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs = {},
              std::span<const SavedHistory> restored_walls = {});
 
@@ -51,6 +52,9 @@ class NeighborList {
   // Per-thread output buffers and scratch, reused across builds: once the lists have reached
   // their size, a rebuild allocates nothing.
   std::vector<std::vector<std::uint32_t>> pair_a_, pair_b_, wall_p_, wall_w_, cand_;
+  std::vector<std::vector<std::uint32_t>> wall_tb_, wall_te_, tris_;  // mesh rows: candidate triangles
+  std::vector<std::vector<std::uint8_t>> wall_s_;
+  std::vector<shapes::MeshQueryScratch> mesh_scratch_;
   std::vector<std::uint32_t> fill_;
   PairContacts next_pairs_;
   WallContacts next_walls_;

@@ -136,45 +136,94 @@ std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const Part
   return checks;
 }
 
+// Row q of a wall contact list: the law on a touching contact, or the row cleared.
+template <class N, class T, class R, class W, class C>
+GL_KERNEL void wall_contact(const PairTable& table, const ParticleStore& ps, const Wall& w, WallContacts& c,
+                            std::size_t q, const narrowphase::ContactGeometry& g, double dt) {
+  const std::uint32_t i = c.particle[q];
+  if (!g.touching) {
+    if (c.overlap[q] == 0.0) return;
+    c.overlap[q] = 0.0;
+    c.force[q] = {}; c.torque[q] = {}; c.couple[q] = {};
+    c.history.set(q, {});
+    return;
+  }
+  ContactKinematics k;
+  k.n = g.normal;
+  k.overlap = g.overlap;
+  k.r_eff = g.r_eff;
+  const Vec3 la = g.arm_a;
+  k.m_eff = ps.mass[i];
+  const Vec3 point = ps.pos[i] + la;
+  k.v_rel = ps.vel[i] + cross(ps.omega[i], la) - wall_velocity_at(w, point);
+  k.omega_rel = ps.omega[i] - w.angular_velocity;
+  k.omega_mean = 0.5 * (ps.omega[i] + w.angular_velocity);
+  k.dt = dt;
+  ContactHistory h = load_history<T, R, W>(c.history, q);
+  const ContactResult res = evaluate_law<N, T, R, W, C>(table(ps.material[i], w.material), k, h);
+  store_history<T, R, W>(c.history, q, h);
+  c.overlap[q] = k.overlap;
+  c.force[q] = res.force;
+  c.couple[q] = res.couple;
+  c.torque[q] = cross(la, res.force) + res.couple;
+  c.point[q] = point;
+  c.normal[q] = k.n;
+}
+
+// The kMeshSlots rows q0 ... of a (particle, mesh) candidate. Each place the particle touches
+// keeps the slot (and so the history) of the last step's contact whose normal is closest to
+// its own within the merge angle; a new place takes a free slot with fresh history. Places
+// are visited deepest first, slots in order: deterministic.
+template <class N, class T, class R, class W, class C>
+void mesh_group(const PairTable& table, const ParticleStore& ps, const narrowphase::ShapeRef& a, const Wall& w,
+                const WallMesh& mesh, WallContacts& c, std::size_t q0, double dt) {
+  constexpr int K = int(kMeshSlots);
+  narrowphase::ContactGeometry found[K];
+  const std::span<const std::uint32_t> tris(c.mesh_tris.data() + c.tri_begin[q0], c.tri_end[q0] - c.tri_begin[q0]);
+  const int n = narrowphase::wall_geometry(a, {&w, &mesh, tris}, found, K);
+  int slot_of[K];
+  bool taken[K] = {};
+  auto was_touching = [&](int s) { return c.overlap[q0 + s] != 0.0; };
+  for (int k = 0; k < n; ++k) {
+    slot_of[k] = -1;
+    double best = w.merge_cos;
+    for (int s = 0; s < K; ++s) {
+      if (taken[s] || !was_touching(s)) continue;
+      const double d = dot(c.normal[q0 + s], found[k].normal);
+      if (d >= best) { best = d; slot_of[k] = s; }
+    }
+    if (slot_of[k] >= 0) taken[slot_of[k]] = true;
+  }
+  for (int k = 0; k < n; ++k) {
+    if (slot_of[k] >= 0) continue;
+    for (int pass = 0; pass < 2 && slot_of[k] < 0; ++pass)  // an empty slot first, else a stale one
+      for (int s = 0; s < K && slot_of[k] < 0; ++s)
+        if (!taken[s] && (pass == 1 || !was_touching(s))) slot_of[k] = s;
+    taken[slot_of[k]] = true;
+    c.history.set(q0 + slot_of[k], {});
+  }
+  const narrowphase::ContactGeometry apart{};
+  for (int s = 0; s < K; ++s)
+    if (!taken[s]) wall_contact<N, T, R, W, C>(table, ps, w, c, q0 + s, apart, dt);
+  for (int k = 0; k < n; ++k) wall_contact<N, T, R, W, C>(table, ps, w, c, q0 + slot_of[k], found[k], dt);
+}
+
 template <class N, class T, class R, class W, class C>
 void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, const std::vector<Wall>& walls,
-               WallContacts& c, double dt) {
+               const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
   const std::size_t nc = c.size();
 #pragma omp parallel for schedule(static) if (nc >= kMinParallel)
   for (std::size_t q = 0; q < nc; ++q) {
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];
-    const double r = ps.radius[i];
-    const narrowphase::ContactGeometry g =
-        narrowphase::wall_geometry({kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, r, grain_of(shapes, ps.shape[i])}, w);
-    const bool touching = g.touching;
-    ContactKinematics k;
-    k.n = g.normal;
-    k.overlap = g.overlap;
-    k.r_eff = g.r_eff;
-    const Vec3 la = g.arm_a;
-    if (!touching) {
-      if (c.overlap[q] == 0.0) continue;
-      c.overlap[q] = 0.0;
-      c.force[q] = {}; c.torque[q] = {}; c.couple[q] = {};
-      c.history.set(q, {});
+    const narrowphase::ShapeRef a{kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, ps.radius[i], grain_of(shapes, ps.shape[i])};
+    if (w.kind == WallKind::Mesh) {  // the group's first row evaluates the whole group
+      if (c.slot[q] == 0) mesh_group<N, T, R, W, C>(table, ps, a, w, meshes[w.mesh], c, q, dt);
       continue;
     }
-    k.m_eff = ps.mass[i];
-    const Vec3 point = ps.pos[i] + la;
-    k.v_rel = ps.vel[i] + cross(ps.omega[i], la) - wall_velocity_at(w, point);
-    k.omega_rel = ps.omega[i] - w.angular_velocity;
-    k.omega_mean = 0.5 * (ps.omega[i] + w.angular_velocity);
-    k.dt = dt;
-    ContactHistory h = load_history<T, R, W>(c.history, q);
-    const ContactResult res = evaluate_law<N, T, R, W, C>(table(ps.material[i], w.material), k, h);
-    store_history<T, R, W>(c.history, q, h);
-    c.overlap[q] = k.overlap;
-    c.force[q] = res.force;
-    c.couple[q] = res.couple;
-    c.torque[q] = cross(la, res.force) + res.couple;
-    c.point[q] = point;
-    c.normal[q] = k.n;
+    narrowphase::ContactGeometry g;
+    narrowphase::wall_geometry(a, {&w}, &g, 1);
+    wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
   }
 }
 
@@ -193,9 +242,9 @@ std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, cons
 }
 
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
-                    const std::vector<Wall>& walls, WallContacts& c, double dt) {
+                    const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
-    wall_loop<decltype(n), decltype(t), decltype(r), decltype(w), decltype(co)>(table, shapes, ps, walls, c, dt);
+    wall_loop<decltype(n), decltype(t), decltype(r), decltype(w), decltype(co)>(table, shapes, ps, walls, meshes, c, dt);
   });
 }
 

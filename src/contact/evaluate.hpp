@@ -21,7 +21,7 @@ using Shapes = std::vector<shapes::LevelSetShape>;
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
                              const ParticleStore& ps, PairContacts& c, double dt);
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
-                    const std::vector<Wall>& walls, WallContacts& c, double dt);
+                    const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt);
 // Sets ps.force and ps.torque to the sum of contact forces (gravity is added by the integrator).
 void scatter(const PairContacts& pairs, const WallContacts& walls, ParticleStore& ps);
 // Sets force and torque (about wall.point) exerted by the particles on each wall.

@@ -77,6 +77,52 @@ std::uint8_t parse_fixed(TableReader& r) {
   return m;
 }
 
+// The geometry of a [[wall]] of type "mesh" (docs/scenario.md): an STL file or a generated
+// cylinder or box, in world coordinates at t = 0; a mesh that must be closed and is not is
+// an error naming the facet.
+WallMesh read_mesh_wall(TableReader& r, const std::string& base_dir) {
+  WallMesh m;
+  const Vec3 translate = r.vec3("translate", Vec3{});
+  if (r.has("file") == r.has("shape"))
+    r.fail(r.has("file") ? "shape" : "file", "give file (an STL mesh) or shape (\"cylinder\", \"box\"), one of them");
+  if (r.has("file")) {
+    std::string file = r.string("file", std::nullopt);
+    if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
+    const double scale = r.number("scale", 1.0, 1e-300, 1e300, "length factor applied to the file's coordinates");
+    try {
+      m.mesh = shapes::read_stl(file, scale);
+    } catch (const InputError& e) {
+      r.fail("file", e.what());
+    }
+    r.known({"radius", "length", "segments", "caps", "min", "max"});
+    for (const char* k : {"radius", "length", "segments", "caps", "min", "max"})
+      if (r.has(k)) r.fail(k, "only for a generated mesh (shape = ...)");
+  } else {
+    r.known({"scale"});
+    const std::string shape = r.choice("shape", std::nullopt, {"cylinder", "box"});
+    if (shape == "cylinder") {
+      const double radius = r.number("radius", std::nullopt, 1e-300, 1e300, "[m], > 0");
+      const double length = r.number("length", std::nullopt, 1e-300, 1e300, "[m], > 0");
+      const auto seg = r.numbers("segments", 2);
+      if (!(seg[0] >= 3 && seg[1] >= 1 && seg[0] == std::floor(seg[0]) && seg[1] == std::floor(seg[1])))
+        r.fail("segments", "[around, along]: integers, around >= 3, along >= 1");
+      m.mesh = shapes::make_cylinder_mesh(radius, length, int(seg[0]), int(seg[1]), r.boolean("caps", true), true);
+      r.known({"min", "max"});
+    } else {
+      const Vec3 lo = r.vec3("min", std::nullopt), hi = r.vec3("max", std::nullopt);
+      for (int k = 0; k < 3; ++k)
+        if (!(hi[k] > lo[k])) r.fail("max", "must exceed min on every axis");
+      m.mesh = shapes::make_box_mesh(lo, hi, true);
+      r.known({"radius", "length", "segments", "caps"});
+    }
+    m.mesh.name = r.where();
+  }
+  for (Vec3& v : m.mesh.vertices) v += translate;
+  if (r.boolean("closed", false))
+    if (const auto problem = shapes::closed_mesh_problem(m.mesh)) r.fail("closed", *problem);
+  return m;
+}
+
 std::string ordinal_path(const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
 
 }  // namespace
@@ -327,17 +373,33 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       wall.name = r.string("name", "wall" + std::to_string(i));
       for (const Wall& o : w.walls)
         if (o.name == wall.name) r.fail("name", "wall name \"" + wall.name + "\" is used twice");
-      const std::string type = r.choice("type", std::nullopt, {"plane", "cylinder"});
+      const std::string type = r.choice("type", std::nullopt, {"plane", "cylinder", "mesh"});
       wall.material = material_of(r);
       wall.point = r.vec3("point", Vec3{});
       wall.velocity = r.vec3("velocity", Vec3{});
       wall.angular_velocity = r.vec3("angular_velocity", Vec3{});
-      if (type == "plane") {
+      if (type == "mesh") {
+        wall.kind = WallKind::Mesh;
+        wall.mesh = std::uint32_t(w.meshes.size());
+        WallMesh m = read_mesh_wall(r, base_dir);
+        wall.merge_cos = std::cos(r.number("merge_angle", 20.0, 1e-3, 89.0, "[deg], the largest angle between the "
+                                           "normals of two touching places of one particle that still count as one") *
+                                  M_PI / 180.0);
+        // The mesh frame: origin at `point` (the centre of rotation), axes the world's at t = 0.
+        for (Vec3& v : m.mesh.vertices) {
+          extend(v, 0);
+          v -= wall.point;
+          m.reach = std::max(m.reach, norm(v));
+        }
+        shapes::finalize(m.mesh);
+        m.index = shapes::build_mesh_index(m.mesh);
+        w.meshes.push_back(std::move(m));
+      } else if (type == "plane") {
         wall.kind = WallKind::Plane;
         const Vec3 n = r.vec3("normal", std::nullopt);
         if (!(norm(n) > 0)) r.fail("normal", "must not be zero");
         wall.normal = normalized(n);
-      } else {
+      } else if (type == "cylinder") {
         wall.kind = WallKind::Cylinder;
         const Vec3 ax = r.vec3("axis", Vec3{0, 0, 1});
         if (!(norm(ax) > 0)) r.fail("axis", "must not be zero");

@@ -17,11 +17,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <span>
 
 #include "core/quat.hpp"
 #include "boundaries/walls.hpp"
 #include "core/vec3.hpp"
 #include "shapes/level_set.hpp"
+#include "shapes/triangle_mesh.hpp"
 
 namespace grainlab::narrowphase {
 
@@ -56,6 +58,13 @@ LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, c
 // Against any wall (plane or cylinder): each node's gap from wall_gap(); the normal is the
 // A d - weighted mean of the wall normals at the penetrating nodes.
 LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, const Wall& wall);
+
+// Against a triangle mesh posed at pm, over the given candidate triangles (those near the
+// grain): each node's closest point on them; a node on the other side of that triangle's
+// plane than the grain's centre penetrates by its distance, along the face normal turned
+// towards the centre; reduced like a wall (R* = the grain's equivalent radius).
+LevelSetContact levelset_mesh(const shapes::LevelSetShape& a, const Pose& pa, const shapes::TriangleMesh& mesh,
+                              const Pose& pm, std::span<const std::uint32_t> triangles);
 
 // A sphere (centre c, radius r) against a level-set grain a: the grain's nodes inside the exact
 // sphere, reduced like the other pairs; normal from the sphere to the grain, R* = r R_a / (r + R_a).

@@ -7,16 +7,20 @@
 // same ContactGeometry, reduced to one equivalent sphere contact per pair (or per mesh
 // patch), so every contact law applies to every row.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+
+#include <span>
 
 #include "boundaries/walls.hpp"
 #include "narrowphase/levelset_levelset.hpp"
+#include "narrowphase/sphere_mesh.hpp"
 
 namespace grainlab::narrowphase {
 
 enum class ShapeKind : std::uint8_t { Sphere = 0, LevelSet = 1 };
 constexpr int kShapeKinds = 2;
-constexpr int kWallKinds = 2;  // WallKind::Plane, WallKind::Cylinder
+constexpr int kWallKinds = 3;  // WallKind::Plane, WallKind::Cylinder, WallKind::Mesh
 
 // One side of a pair: its kind, pose, radius (a sphere's, or a grain's bounding radius) and,
 // for a level-set grain, its template.
@@ -25,6 +29,14 @@ struct ShapeRef {
   Pose pose;
   double radius;
   const shapes::LevelSetShape* grain;  // LevelSet only
+};
+
+// The wall side of a particle-wall pair: the wall, and for a mesh its geometry and the
+// candidate triangles near the particle (from the neighbour list).
+struct WallRef {
+  const Wall* wall;
+  const WallMesh* mesh = nullptr;
+  std::span<const std::uint32_t> triangles{};
 };
 
 // One contact: normal from b to a, overlap, R*, the lever arms from each centre to the
@@ -99,35 +111,76 @@ inline ContactGeometry swapped(const ShapeRef& a, const ShapeRef& b) {
   return g;
 }
 
-// A sphere against a plane or a cylinder: the wall point under the centre.
-inline ContactGeometry sphere_wall_row(const ShapeRef& a, const Wall& w) {
-  const WallGap wg = wall_gap(w, a.pose.x, a.radius);
-  ContactGeometry g;
+// A sphere against a plane or a cylinder: the wall point under the centre. Wall rows write up
+// to max_out contacts (one place each) to out and return how many they wrote; a plane or a
+// cylinder always writes one (touching or not).
+inline int sphere_wall_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
+  const WallGap wg = wall_gap(*w.wall, a.pose.x, a.radius);
+  ContactGeometry& g = out[0];
+  g = {};
   g.touching = wg.gap < 0.0 && wg.in_range;
   g.normal = wg.normal;
   g.overlap = -wg.gap;
   g.r_eff = wg.r_eff;
   g.arm_a = -(a.radius - 0.5 * g.overlap) * g.normal;
-  return g;
+  return 1;
 }
 
 // A grain's nodes against a plane or a cylinder (arm_b is not used for walls).
-inline ContactGeometry levelset_wall_row(const ShapeRef& a, const Wall& w) {
-  const LevelSetContact c = levelset_wall(*a.grain, a.pose, w);
-  ContactGeometry g;
+inline int levelset_wall_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
+  const LevelSetContact c = levelset_wall(*a.grain, a.pose, *w.wall);
+  ContactGeometry& g = out[0];
+  g = {};
   g.touching = c.touching;
   g.normal = c.normal;
   g.overlap = c.overlap;
   g.r_eff = c.r_eff;
   g.arm_a = c.point - a.pose.x;
   g.nodes_checked = c.nodes_checked;
-  return g;
+  return 1;
+}
+
+// A sphere against a triangle mesh: one contact per place it touches (sphere_mesh.hpp), each
+// like a plane contact there (R* = r, point halfway through the overlap), so a flat mesh gives
+// the plane's contact to rounding.
+inline int sphere_mesh_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int max_out) {
+  static thread_local SphereMeshScratch scratch;  // grows once, then no allocation
+  MeshContact found[kMeshSlots];
+  const Wall& wall = *w.wall;
+  const Vec3 xl = rotate(conj(wall.orientation), a.pose.x - wall.point);
+  const int n = sphere_mesh_contacts(w.mesh->mesh, w.triangles, xl, a.radius, wall.merge_cos, scratch, found,
+                                     std::min<int>(max_out, int(kMeshSlots)));
+  for (int k = 0; k < n; ++k) {
+    ContactGeometry& g = out[k];
+    g = {};
+    g.touching = true;
+    g.normal = rotate(wall.orientation, found[k].normal);
+    g.overlap = a.radius - found[k].distance;
+    g.r_eff = a.radius;
+    g.arm_a = -(a.radius - 0.5 * g.overlap) * g.normal;
+  }
+  return n;
+}
+
+// A grain's nodes against a triangle mesh: one reduced contact (levelset_mesh).
+inline int levelset_mesh_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
+  const LevelSetContact c = levelset_mesh(*a.grain, a.pose, w.mesh->mesh, {w.wall->point, w.wall->orientation}, w.triangles);
+  if (!c.touching) return 0;
+  ContactGeometry& g = out[0];
+  g = {};
+  g.touching = true;
+  g.normal = c.normal;
+  g.overlap = c.overlap;
+  g.r_eff = c.r_eff;
+  g.arm_a = c.point - a.pose.x;
+  g.nodes_checked = c.nodes_checked;
+  return 1;
 }
 
 }  // namespace rows
 
 using PairRow = ContactGeometry (*)(const ShapeRef&, const ShapeRef&);
-using WallRow = ContactGeometry (*)(const ShapeRef&, const Wall&);
+using WallRow = int (*)(const ShapeRef&, const WallRef&, ContactGeometry* out, int max_out);
 
 // [kind of a][kind of b]; rows below the diagonal are the swapped ones above it.
 inline constexpr PairRow kPairRows[kShapeKinds][kShapeKinds] = {
@@ -136,15 +189,16 @@ inline constexpr PairRow kPairRows[kShapeKinds][kShapeKinds] = {
 };
 // [kind of the particle][kind of the wall]
 inline constexpr WallRow kWallRows[kShapeKinds][kWallKinds] = {
-    {rows::sphere_wall_row, rows::sphere_wall_row},
-    {rows::levelset_wall_row, rows::levelset_wall_row},
+    {rows::sphere_wall_row, rows::sphere_wall_row, rows::sphere_mesh_row},
+    {rows::levelset_wall_row, rows::levelset_wall_row, rows::levelset_mesh_row},
 };
 
 inline ContactGeometry pair_geometry(const ShapeRef& a, const ShapeRef& b) {
   return kPairRows[int(a.kind)][int(b.kind)](a, b);
 }
-inline ContactGeometry wall_geometry(const ShapeRef& a, const Wall& w) {
-  return kWallRows[int(a.kind)][int(w.kind)](a, w);
+// Writes the contacts of a with the wall (at most max_out) and returns how many.
+inline int wall_geometry(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int max_out) {
+  return kWallRows[int(a.kind)][int(w.wall->kind)](a, w, out, max_out);
 }
 
 }  // namespace grainlab::narrowphase

@@ -69,14 +69,18 @@ constexpr auto closer = [](const MeshContact& x, const MeshContact& y) {
 
 }  // namespace
 
-int sphere_mesh_contacts(const TriangleMesh& mesh, const shapes::MeshIndex& index, const Vec3& centre, double reach,
-                         double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out) {
+namespace {
+
+// Steps a)-d) over the triangles that `each_candidate` visits.
+template <class ForEach>
+int reduce_contacts(const TriangleMesh& mesh, ForEach&& each_candidate, const Vec3& centre, double reach,
+                    double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out) {
   std::vector<MeshContact>& found = scratch.found;
   found.clear();
   // Ericson's squared distance may differ from the face distance |d . n| by rounding: the
   // margin keeps the final test (on the distance reported) the only one that decides.
   const double prefilter = reach * reach * (1 + 1e-9);
-  shapes::for_each_near(index, centre, reach, scratch.query, [&](std::uint32_t t) {
+  each_candidate([&](std::uint32_t t) {
     const TrianglePoint cp = closest_point_on_triangle(centre, mesh.vertex(t, 0), mesh.vertex(t, 1), mesh.vertex(t, 2));
     if (!(cp.dist2 < prefilter)) return;
     const MeshContact c = contact_from(mesh, t, cp, centre);
@@ -95,6 +99,22 @@ int sphere_mesh_contacts(const TriangleMesh& mesh, const shapes::MeshIndex& inde
   const int n = int(std::min<std::size_t>(accepted, std::size_t(std::max(max_out, 0))));
   std::copy(found.begin(), found.begin() + n, out);
   return n;
+}
+
+}  // namespace
+
+int sphere_mesh_contacts(const TriangleMesh& mesh, const shapes::MeshIndex& index, const Vec3& centre, double reach,
+                         double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out) {
+  auto each = [&](auto&& f) { shapes::for_each_near(index, centre, reach, scratch.query, f); };
+  return reduce_contacts(mesh, each, centre, reach, cos_merge, scratch, out, max_out);
+}
+
+int sphere_mesh_contacts(const TriangleMesh& mesh, std::span<const std::uint32_t> triangles, const Vec3& centre,
+                         double reach, double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out) {
+  auto each = [&](auto&& f) {
+    for (std::uint32_t t : triangles) f(t);
+  };
+  return reduce_contacts(mesh, each, centre, reach, cos_merge, scratch, out, max_out);
 }
 
 MeshClosest point_mesh_closest(const TriangleMesh& mesh, const shapes::MeshIndex& index, const Vec3& point,

@@ -26,6 +26,7 @@
 // the foot point falls (face, edge or vertex).
 #pragma once
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -102,6 +103,11 @@ struct SphereMeshScratch {
 // and stay below the angles of real corners (90 deg between a box's faces), e.g. cos(20 deg).
 // Thread-safe for distinct scratches: mesh and index are only read.
 int sphere_mesh_contacts(const shapes::TriangleMesh& mesh, const shapes::MeshIndex& index, const Vec3& centre,
+                         double reach, double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out);
+// The same over a given set of candidate triangles (e.g. those found near the sphere at the
+// last neighbour-list build): the result is the same as with the index whenever the set holds
+// every triangle within `reach` (the local-minimum rule reads the mesh's adjacency, not the set).
+int sphere_mesh_contacts(const shapes::TriangleMesh& mesh, std::span<const std::uint32_t> triangles, const Vec3& centre,
                          double reach, double cos_merge, SphereMeshScratch& scratch, MeshContact* out, int max_out);
 
 struct MeshClosest {

@@ -23,6 +23,7 @@ struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
   double active;  // 1 or 0 (a double: no padding bytes in the file)
   double radius, radial_velocity;
+  Quat orientation;  // mesh walls
 };
 
 void write_store(BinaryWriter& wr, const ParticleStore& p) {
@@ -71,11 +72,12 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.walls = w.walls;
   const ParticleStore& ps = w.particles;
   for (std::size_t q = 0; q < w.contacts.size(); ++q)
-    if (w.contacts.overlap[q] > 0) c.pair_history.push_back({w.contacts.key[q], w.contacts.history.get(q)});
+    if (w.contacts.overlap[q] > 0) c.pair_history.push_back({w.contacts.key[q], w.contacts.history.get(q), Vec3{}});
   for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)
     if (w.wall_contacts.overlap[q] > 0)
-      c.wall_history.push_back({(std::uint64_t{ps.id[w.wall_contacts.particle[q]]} << 32) | w.wall_contacts.wall[q],
-                                w.wall_contacts.history.get(q)});
+      c.wall_history.push_back({wall_contact_key(ps.id[w.wall_contacts.particle[q]], w.wall_contacts.wall[q],
+                                                 w.wall_contacts.slot[q]),
+                                w.wall_contacts.history.get(q), w.wall_contacts.normal[q]});
   return c;
 }
 
@@ -94,7 +96,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.pod(std::uint64_t(c.walls.size()));
   for (const Wall& w : c.walls)
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque,
-                     w.active ? 1.0 : 0.0, w.radius, w.radial_velocity});
+                     w.active ? 1.0 : 0.0, w.radius, w.radial_velocity, w.orientation});
   wr.vec(c.pair_history);
   wr.vec(c.wall_history);
   wr.pod(c.templates_hash);
@@ -137,7 +139,7 @@ Checkpoint read_checkpoint(const std::string& path) {
     const auto s = rd.pod<WallState>();
     w.point = s.point; w.normal = s.normal; w.velocity = s.velocity; w.angular_velocity = s.angular_velocity;
     w.displacement = s.displacement; w.force = s.force; w.torque = s.torque; w.active = s.active != 0.0;
-    w.radius = s.radius; w.radial_velocity = s.radial_velocity;
+    w.radius = s.radius; w.radial_velocity = s.radial_velocity; w.orientation = s.orientation;
   }
   rd.vec(c.pair_history);
   rd.vec(c.wall_history);
@@ -184,7 +186,7 @@ void restore(World& w, const Checkpoint& c) {
     const Wall& s = c.walls[i];
     d.point = s.point; d.normal = s.normal; d.velocity = s.velocity; d.angular_velocity = s.angular_velocity;
     d.displacement = s.displacement; d.force = s.force; d.torque = s.torque; d.active = s.active;
-    d.radius = s.radius; d.radial_velocity = s.radial_velocity;
+    d.radius = s.radius; d.radial_velocity = s.radial_velocity; d.orientation = s.orientation;
   }
   w.step = c.step;
   w.time = c.time;
@@ -200,7 +202,7 @@ void restore(World& w, const Checkpoint& c) {
   update_derived(w);
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);
 }
 
 }  // namespace grainlab

@@ -19,13 +19,13 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs,
   update_derived(w);
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
   // Initial forces with dt = 0; the history is put back so that no spring (e.g. one set by a
   // Coulomb clamp of an initial sliding dashpot force) changes before the first step.
   const auto pair_history = w.contacts.history;
   const auto wall_history = w.wall_contacts.history;
   contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0);
-  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.wall_contacts, 0.0);
+  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
   w.contacts.history = pair_history;
   w.wall_contacts.history = wall_history;
   contact::scatter(w.contacts, w.wall_contacts, w.particles);
@@ -63,14 +63,15 @@ void step(World& w) {
   }
   const Vec3 centre = 0.5 * (w.domain_hi + w.domain_lo);
   const double size = norm(w.domain_hi - w.domain_lo);
-  for (Wall& wall : w.walls) move_wall(wall, dt, size + norm(wall.point - centre));  // prescribed motion
+  for (Wall& wall : w.walls)  // prescribed motion
+    move_wall(wall, dt, wall.kind == WallKind::Mesh ? w.meshes[wall.mesh].reach : size + norm(wall.point - centre));
   lap(tm.integrate);
   if (w.neighbors.needs_rebuild(w.particles, w.walls))           // skin exceeded
-    w.neighbors.build(w.particles, w.walls, w.contacts, w.wall_contacts);
+    w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts);
   lap(tm.neighbors);
   tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt);
   lap(tm.pair_forces);
-  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.wall_contacts, dt);
+  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, dt);
   lap(tm.wall_forces);
   contact::scatter(w.contacts, w.wall_contacts, w.particles);    // fixed order per particle
   contact::measure_walls(w.wall_contacts, w.walls);

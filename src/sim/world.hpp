@@ -35,6 +35,7 @@ struct World {
   contact::ContactLaw law;
   contact::PairTable pair_table;
   std::vector<Wall> walls;
+  std::vector<WallMesh> meshes;           // geometry of the mesh walls (Wall::mesh indexes it)
   broadphase::NeighborList neighbors;
   PairContacts contacts;
   WallContacts wall_contacts;

@@ -76,8 +76,15 @@ struct PairContacts {
   }
 };
 
+// Wall contacts, one row per (particle, wall) candidate, or kMeshSlots rows (slot 0, 1, ...)
+// per (particle, mesh wall) candidate: the places where the particle touches the mesh, each
+// with its own history. Key: wall_contact_key.
 struct WallContacts {
-  std::vector<std::uint32_t> particle, wall;  // sorted by (particle, wall)
+  std::vector<std::uint32_t> particle, wall;  // sorted by (particle, wall, slot)
+  std::vector<std::uint8_t> slot;             // 0 except for mesh walls
+  // Mesh rows: the candidate triangles of the group (those within r + skin at the last build),
+  // mesh_tris[tri_begin[q] .. tri_end[q]).
+  std::vector<std::uint32_t> tri_begin, tri_end, mesh_tris;
   HistoryColumns history;
   std::vector<Vec3> force;            // on the particle [N]
   std::vector<Vec3> torque;           // on the particle, about its centre [N m]
@@ -89,15 +96,21 @@ struct WallContacts {
 
   std::size_t size() const { return particle.size(); }
   void resize(std::size_t n) {
-    particle.resize(n); wall.resize(n); history.resize(n); force.resize(n);
+    particle.resize(n); wall.resize(n); slot.resize(n); tri_begin.resize(n); tri_end.resize(n);
+    history.resize(n); force.resize(n);
     torque.resize(n); couple.resize(n); point.resize(n); normal.resize(n); overlap.resize(n);
   }
 };
 
+constexpr std::uint64_t wall_contact_key(std::uint32_t particle_id, std::uint32_t wall, std::uint32_t slot) {
+  return (std::uint64_t{particle_id} << 32) | (std::uint64_t{wall} << 8) | slot;
+}
+
 // A contact that touches, with its history, as saved in checkpoints.
 struct SavedHistory {
-  std::uint64_t key;  // pair_key of stable ids, or (particle id << 32 | wall) for walls
+  std::uint64_t key;  // pair_key of stable ids, or wall_contact_key for walls
   ContactHistory history;
+  Vec3 normal;        // wall contacts: the last normal (a mesh contact keeps its slot by it)
 };
 
 }  // namespace grainlab
