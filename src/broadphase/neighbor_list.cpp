@@ -18,16 +18,19 @@ int cell_coord(double x, double lo, double h, int n) {
 }
 
 // Merge history from a key-sorted source into a key-sorted destination (linear, in order):
-// assign(i, s) copies entry s into i. A carried entry gets overlap -1 ("history present, not
-// yet evaluated"), so that the force loop clears it if the pair no longer touches.
-template <class KeyOf, class SrcKeys, class Assign>
+// assign(i, s) copies entry s into i, for the source entries that are contacts (in_contact(s):
+// touching, or carried and not evaluated since; a row that only was a candidate has nothing
+// to carry, and must not look like a contact: mesh slots are matched among contacts). A
+// carried entry gets overlap -1 ("history present, not yet evaluated"), so that the force
+// loop clears it if the pair no longer touches.
+template <class KeyOf, class SrcKeys, class InContact, class Assign>
 void carry(std::size_t n, KeyOf key_of, std::vector<double>& overlap, const SrcKeys& src_key, std::size_t src_n,
-           Assign assign) {
+           InContact in_contact, Assign assign) {
   std::size_t s = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint64_t k = key_of(i);
     while (s < src_n && src_key(s) < k) ++s;
-    if (s < src_n && src_key(s) == k) { assign(i, s); overlap[i] = -1.0; }
+    if (s < src_n && src_key(s) == k && in_contact(s)) { assign(i, s); overlap[i] = -1.0; }
   }
 }
 
@@ -246,20 +249,23 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
   auto wkey_next = [&](std::size_t i) {
     return wall_contact_key(ps.id[next_walls_.particle[i]], next_walls_.wall[i], next_walls_.slot[i]);
   };
+  auto always = [](std::size_t) { return true; };  // checkpoints hold contacts only
   carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return pairs.key[s]; }, pairs.size(),
+        [&](std::size_t s) { return pairs.overlap[s] != 0.0; },
         [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, pairs.history.get(s)); });
   carry(nwc, wkey_next, next_walls_.overlap,
         [&](std::size_t s) { return wall_contact_key(ps.id[wall_contacts.particle[s]], wall_contacts.wall[s], wall_contacts.slot[s]); },
-        wall_contacts.size(), [&](std::size_t i, std::size_t s) {
+        wall_contacts.size(), [&](std::size_t s) { return wall_contacts.overlap[s] != 0.0; },
+        [&](std::size_t i, std::size_t s) {
           next_walls_.history.set(i, wall_contacts.history.get(s));
           next_walls_.normal[i] = wall_contacts.normal[s];
         });
   if (!restored_pairs.empty())
     carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return restored_pairs[s].key; }, restored_pairs.size(),
-          [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[s].history); });
+          always, [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[s].history); });
   if (!restored_walls.empty())
     carry(nwc, wkey_next, next_walls_.overlap, [&](std::size_t s) { return restored_walls[s].key; }, restored_walls.size(),
-          [&](std::size_t i, std::size_t s) {
+          always, [&](std::size_t i, std::size_t s) {
             next_walls_.history.set(i, restored_walls[s].history);
             next_walls_.normal[i] = restored_walls[s].normal;
           });

@@ -176,16 +176,18 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   if (!opt.restart)
     for (const auto& e : fs::directory_iterator(out / "frames")) fs::remove(e.path());
   if (!opt.restart)
-    for (const char* p : {"frames.pvd", "contacts.pvd", "surfaces.pvd", "bodies.pvd"}) fs::remove(out / p);
+    for (const char* p : {"frames.pvd", "contacts.pvd", "surfaces.pvd", "bodies.pvd", "walls.pvd"}) fs::remove(out / p);
   auto frames = existing_frames(out / "frames", "particles", start_step);
   auto contact_frames = existing_frames(out / "frames", "contacts", start_step);
   auto surface_frames = existing_frames(out / "frames", "surfaces", start_step);
   auto body_frames = existing_frames(out / "frames", "bodies", start_step);
+  auto wall_frames = existing_frames(out / "frames", "walls", start_step);
   if (opt.restart) {  // the collections must not list frames removed above
     if (!frames.empty()) write_pvd((out / "frames.pvd").string(), frames);
     if (!contact_frames.empty()) write_pvd((out / "contacts.pvd").string(), contact_frames);
     if (!surface_frames.empty()) write_pvd((out / "surfaces.pvd").string(), surface_frames);
     if (!body_frames.empty()) write_pvd((out / "bodies.pvd").string(), body_frames);
+    if (!wall_frames.empty()) write_pvd((out / "walls.pvd").string(), wall_frames);
   }
 
   nlohmann::json info;
@@ -255,6 +257,10 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     write_particles_vtu(w, (out / "frames" / f).string());
     frames.push_back({w.time, "frames/" + f});
     write_pvd((out / "frames.pvd").string(), frames);
+    if (const std::string m = fmt::format("walls_{:012}.vtu", w.step); write_mesh_walls_vtu(w, (out / "frames" / m).string())) {
+      wall_frames.push_back({w.time, "frames/" + m});
+      write_pvd((out / "walls.pvd").string(), wall_frames);
+    }
     if (const std::string b = fmt::format("bodies_{:012}.vtu", w.step); write_bodies_vtu(w, (out / "frames" / b).string())) {
       body_frames.push_back({w.time, "frames/" + b});
       write_pvd((out / "bodies.pvd").string(), body_frames);

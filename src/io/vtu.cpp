@@ -124,6 +124,30 @@ void write_particles_vtu(const World& w, const std::string& path) {
   write_unstructured(path, n, pts, conn, offs, types, arrays, {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
 }
 
+bool write_mesh_walls_vtu(const World& w, const std::string& path) {
+  std::vector<double> pts;
+  std::vector<std::int64_t> conn, offs, wall;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    const Wall& wl = w.walls[k];
+    if (wl.kind != WallKind::Mesh) continue;
+    const shapes::TriangleMesh& m = w.meshes[wl.mesh].mesh;
+    const std::int64_t base = std::int64_t(pts.size() / 3);
+    for (const Vec3& v : m.vertices) {
+      const Vec3 x = wl.point + rotate(wl.orientation, v);
+      pts.insert(pts.end(), {x.x, x.y, x.z});
+    }
+    for (const auto& t : m.triangles) {
+      for (int c = 0; c < 3; ++c) conn.push_back(base + std::int64_t(t[c]));
+      offs.push_back(std::int64_t(conn.size()));
+      wall.push_back(std::int64_t(k));
+    }
+  }
+  if (wall.empty()) return false;
+  write_unstructured(path, pts.size() / 3, pts, conn, offs, std::vector<std::uint8_t>(wall.size(), 5),  // VTK_TRIANGLE
+                     {}, {make_array("wall", "Int64", 1, wall)}, {{"TIME", w.time}, {"STEP", double(w.step)}});
+  return true;
+}
+
 bool write_bodies_vtu(const World& w, const std::string& path) {
   const ClumpStore& c = w.clumps;
   const std::size_t n = c.size();

@@ -17,6 +17,9 @@ void write_contacts_vtu(const World& w, const std::string& path);
 // data `id`), so ParaView shows the real shapes. Returns false (and writes nothing) if the
 // world has no grains.
 bool write_grain_surfaces_vtu(const World& w, const std::string& path);
+// The triangles of every mesh wall in its current pose (cell data `wall`: the wall index).
+// Returns false (and writes nothing) if there are no mesh walls.
+bool write_mesh_walls_vtu(const World& w, const std::string& path);
 // Clump bodies (centroid, pose, velocities, force and torque summed from the members, mass,
 // volume, clump shape, member count), point data keyed by clump id. Returns false (and writes
 // nothing) if the world has no clumps. Members are in the particle frames, with `body`.

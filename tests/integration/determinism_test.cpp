@@ -198,5 +198,79 @@ TEST(Determinism, ClumpsIdenticalForAnyThreadCountAndAcrossARestart) {
   set_threads(max_threads());
 }
 
+// Spheres thrown against a rotating triangulated drum (and each other): threads and a restart
+// give the same bits, mesh slots and their history included.
+std::string drum() {
+  return R"([simulation]
+steps = 1
+seed = 5
+dt = 2e-6
+gravity = [0, -9.81, 0]
+[contact]
+normal = "hertz"
+tangential = "mindlin"
+[[material]]
+name = "m"
+density = 2500
+youngs_modulus = 5e7
+restitution = 0.4
+friction = 0.5
+[[wall]]
+name = "drum"
+type = "mesh"
+shape = "cylinder"
+radius = 0.012
+length = 0.01
+segments = [120, 6]
+angular_velocity = [0, 0, 6]
+material = "m"
+[[generate]]
+count = 2500
+material = "m"
+radius_range = [3e-4, 4.5e-4]
+region = "cylinder"
+base_center = [0, 0, 0.0005]
+cylinder_radius = 0.0114
+height = 0.009
+velocity = [0.3, -1.2, 0]
+)";
+}
+
+std::uint64_t drum_hash(int threads, int steps, std::size_t* places = nullptr, const std::vector<std::string>& sets = {}) {
+  set_threads(threads);
+  auto sc = scenario(drum(), sets);
+  prepare(sc.world);
+  for (int s = 0; s < steps; ++s) step(sc.world);
+  std::size_t touching = 0;
+  for (double o : sc.world.wall_contacts.overlap) touching += o > 0;
+  EXPECT_GT(touching, 100u);
+  if (places) *places = touching;
+  return state_hash(sc.world);
+}
+
+TEST(Determinism, MeshWallIndependentOfNeighbourRebuildSchedule) {
+  // A rebuild every step or every ~50: the same slots, histories and bits.
+  EXPECT_EQ(drum_hash(2, 3000, nullptr, {"simulation.skin=1e-6"}), drum_hash(2, 3000, nullptr, {"simulation.skin=3e-4"}));
+}
+
+TEST(Determinism, MeshWallIdenticalForAnyThreadCountAndAcrossARestart) {
+  const int n = 2000;
+  const std::uint64_t h1 = drum_hash(1, 2 * n);
+  EXPECT_EQ(drum_hash(2, 2 * n), h1);
+  set_threads(2);
+  auto first = scenario(drum());
+  prepare(first.world);
+  for (int s = 0; s < n; ++s) step(first.world);
+  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_drum_restart_test.ckpt").string();
+  write_checkpoint(capture(first.world, first.text, first.name), path);
+  const Checkpoint c = read_checkpoint(path);
+  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
+  restore(second.world, c);
+  for (int s = 0; s < n; ++s) step(second.world);
+  EXPECT_EQ(state_hash(second.world), h1);
+  std::remove(path.c_str());
+  set_threads(max_threads());
+}
+
 }  // namespace
 }  // namespace grainlab::test
