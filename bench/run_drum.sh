@@ -38,8 +38,21 @@ SCEN=$ROOT/bench/drum/drum_20k.toml
 GLSET=(--set "simulation.steps=$STEPS" --set "output.history_every=$STEPS"
        --set "load.0.file=$DATA/drum_20k.txt" --set "wall.0.file=$DATA/drum.stl")
 LGVAR=(-var datafile "$DATA/drum_20k.data" -var stl "$DATA/drum.stl" -var period 1.0 -var nsteps "$STEPS")
+# LIGGGHTS_PROCESSORS (e.g. "* 1 1"): a "processors" line added before read_data of a copy of the
+# peer's input. The peer's own input lets LIGGGHTS choose its grid; on 2 ranks it cuts the box at
+# y = 0 and every sphere (the bed lies in y < 0) lands on one rank. Results of such a run go to
+# drum-<host>-processors.csv, so the default results file always holds the peer's input as is.
+LGIN=$PEER/in.bench.ligg
+LGNOTE="as in the peer"
 OUTCSV=$ROOT/bench/results/drum-$(hostname).csv
-COMMENT="$(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) ($(nproc) cores); $(g++ --version | head -1); $("$GL" --version); LIGGGHTS $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null || echo '?'); steps=$STEPS repeat=$REPEAT"
+if [ -n "${LIGGGHTS_PROCESSORS:-}" ]; then
+  LGIN=$WORK/in.bench.processors.ligg
+  sed -e "s|^read_data|processors      $LIGGGHTS_PROCESSORS\nread_data|" "$PEER/in.bench.ligg" > "$LGIN"
+  grep -q "^processors" "$LGIN" || { echo "could not add the processors line"; exit 1; }
+  OUTCSV=$ROOT/bench/results/drum-$(hostname)-processors.csv
+  LGNOTE="with processors $LIGGGHTS_PROCESSORS"
+fi
+COMMENT="$(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) ($(nproc) cores); $(g++ --version | head -1); $("$GL" --version); LIGGGHTS $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null || echo '?'); steps=$STEPS repeat=$REPEAT; LIGGGHTS input $LGNOTE"
 echo "# $COMMENT"
 "${REPORT[@]}" start "$DATA/drum_20k.txt" "$DATA/drum_20k.data"
 
@@ -50,7 +63,7 @@ for t in 1 2; do
   for rep in $(seq "$REPEAT"); do
     "$GL" run "$SCEN" -o "$out" -q -j $t "${GLSET[@]}"
     g=$(/usr/bin/python3 -c "import json; print(json.load(open('$out/run.json'))['loop_time'])")
-    (cd "$WORK" && mpirun --allow-run-as-root -np $t liggghts -in "$PEER/in.bench.ligg" "${LGVAR[@]}" \
+    (cd "$WORK" && mpirun --allow-run-as-root -np $t liggghts -in "$LGIN" "${LGVAR[@]}" \
       > "$WORK/liggghts_run.log" 2>&1) || { tail -20 "$WORK/liggghts_run.log"; exit 1; }
     l=$(grep -m1 "Loop time" "$WORK/liggghts_run.log" | awk '{print $4}')
     printf '    %s thread(s), run %s: grainlab %.2f s, LIGGGHTS %.2f s  (load average %s)\n' \
@@ -72,7 +85,7 @@ if [ "$CHECK" = 1 ]; then
   # and a local dump of the wall contacts at 0 and STEPS.
   "$GL" run "$SCEN" -o "$WORK/check_grainlab" -q -j 2 "${GLSET[@]}" --set "output.frame_every=$STEPS" --set output.contacts=true
   sed -e 's|^thermo_style.*|compute erot all erotate/sphere\ncompute cn all contact/atom\ncompute ncn all reduce sum c_cn\ncompute wl all wall/gran/local id\ndump dw all local ${nsteps} check_wall_contacts_*.dump c_wl[1]\nthermo_style    custom step atoms ke c_erot c_ncn cpu|' \
-    "$PEER/in.bench.ligg" > "$WORK/check.ligg"
+    "$LGIN" > "$WORK/check.ligg"
   grep -q "c_erot" "$WORK/check.ligg" || { echo "could not add the check computes to $PEER/in.bench.ligg"; exit 1; }
   (cd "$WORK" && mpirun --allow-run-as-root -np 1 liggghts -in "$WORK/check.ligg" "${LGVAR[@]}" \
     > "$WORK/check_liggghts.log" 2>&1) || { tail -20 "$WORK/check_liggghts.log"; exit 1; }

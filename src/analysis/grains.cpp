@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <fstream>
 #include <numeric>
@@ -98,16 +99,57 @@ GrainSet read_grain_frame(const std::string& path) {
   const auto& ori = need("orientation", 4);
   const auto& req = a.data.count("equivalent_radius") ? need("equivalent_radius", 1) : need("radius", 1);
   const std::vector<double>* group = a.data.count("group") ? &need("group", 1) : nullptr;
+  // Clump members are not grains: their clumps are, from the bodies frame of the same step.
+  const std::vector<double>* body = a.data.count("body") ? &need("body", 1) : nullptr;
+  // Periodic cells: positions unwrapped (Points + image * period), so displacements are real.
+  const std::vector<double>* image = a.data.count("image") ? &need("image", 3) : nullptr;
+  Vec3 period;
+  for (int k = 0; k < 3; ++k)
+    if (const auto it = a.field.find(std::string("PERIOD_") + "XYZ"[k]); it != a.field.end()) period[k] = it->second;
   GrainSet g;
   g.source = path;
   const auto st = a.field.find("STEP");
   if (st != a.field.end()) g.step = st->second;
   for (std::size_t i = 0; i < a.n_points; ++i) {
     if (group && (*group)[i] != 0) continue;
+    if (body && (*body)[i] >= 0) continue;
     g.id.push_back(std::int64_t(id[i]));
-    g.pos.push_back({pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]});
+    Vec3 x{pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]};
+    if (image)
+      for (int k = 0; k < 3; ++k) x[k] += (*image)[3 * i + k] * period[k];
+    g.pos.push_back(x);
     g.orientation.push_back({ori[4 * i], ori[4 * i + 1], ori[4 * i + 2], ori[4 * i + 3]});
     g.volume.push_back(4.0 / 3.0 * kPi * std::pow(req[i], 3));
+  }
+  if (body) {
+    const std::filesystem::path p(path);
+    std::string name = p.filename().string();
+    if (name.rfind("particles_", 0) != 0)
+      throw InputError(path + ": a frame with clump members must be named particles_<step>.vtu, next to bodies_<step>.vtu");
+    const std::string bodies_path = (p.parent_path() / ("bodies_" + name.substr(10))).string();
+    if (!std::filesystem::exists(bodies_path))
+      throw InputError(path + ": its clumps' frame " + bodies_path + " is missing (clump members are not grains)");
+    const io::VtuArrays b = io::read_vtu(bodies_path);
+    auto need_b = [&](const char* n, int comps) -> const std::vector<double>& {
+      const auto it = b.data.find(n);
+      if (it == b.data.end() || b.components.at(n) != comps || it->second.size() != b.n_points * std::size_t(comps))
+        throw InputError(fmt::format("{}: not a clump frame (no array '{}' with {} components)", bodies_path, n, comps));
+      return it->second;
+    };
+    const auto& bp = need_b("Points", 3);
+    const auto& bid = need_b("id", 1);
+    const auto& bq = need_b("orientation", 4);
+    const auto& bv = need_b("volume", 1);
+    const std::vector<double>* bimage = b.data.count("image") ? &need_b("image", 3) : nullptr;
+    for (std::size_t i = 0; i < b.n_points; ++i) {
+      g.id.push_back(std::int64_t(bid[i]));
+      Vec3 x{bp[3 * i], bp[3 * i + 1], bp[3 * i + 2]};
+      if (bimage)
+        for (int k = 0; k < 3; ++k) x[k] += (*bimage)[3 * i + k] * period[k];
+      g.pos.push_back(x);
+      g.orientation.push_back({bq[4 * i], bq[4 * i + 1], bq[4 * i + 2], bq[4 * i + 3]});
+      g.volume.push_back(bv[i]);
+    }
   }
   return g;
 }

@@ -54,13 +54,13 @@ void MembraneFaces::finalize(std::size_t n) {
   force.assign(vertex.size(), Vec3{});
 }
 
-void evaluate_bonds(BondStore& bs, const ParticleStore& ps, double dt) {
+void evaluate_bonds(BondStore& bs, const ParticleStore& ps, double dt, const PeriodicCell& cell) {
   const std::size_t nb = bs.size();
 #pragma omp parallel for schedule(static) if (nb >= kMinParallel)
   for (std::size_t q = 0; q < nb; ++q) {
     if (bs.broken[q]) { bs.force[q] = {}; continue; }
     const std::uint32_t i = bs.a[q], j = bs.b[q];
-    const Vec3 d = ps.pos[i] - ps.pos[j];
+    const Vec3 d = cell.any() ? cell.minimum_image(ps.pos[i] - ps.pos[j]) : ps.pos[i] - ps.pos[j];
     const double len = norm(d);
     const Vec3 n = len > 0 ? d / len : bs.normal[q];
     // The shear spring stays in the plane across the bond: project, keep its length.

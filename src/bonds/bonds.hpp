@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "boundaries/periodic.hpp"
 #include "core/vec3.hpp"
 #include "state/particles.hpp"
 
@@ -60,7 +61,8 @@ struct MembraneFaces {
 };
 
 // Bond forces of this step (dt advances the shear springs; 0 evaluates without advancing).
-void evaluate_bonds(BondStore& bonds, const ParticleStore& ps, double dt);
+// Along the periodic axes of `cell` a bond joins the minimum images.
+void evaluate_bonds(BondStore& bonds, const ParticleStore& ps, double dt, const PeriodicCell& cell = {});
 // Pressure forces of this step on the faces' vertices.
 void evaluate_pressure(MembraneFaces& faces, const ParticleStore& ps);
 // Adds bond and face forces to ps.force in the fixed order described above.

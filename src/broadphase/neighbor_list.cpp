@@ -36,14 +36,15 @@ void carry(std::size_t n, KeyOf key_of, std::vector<double>& overlap, const SrcK
 
 }  // namespace
 
-bool NeighborList::needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls) const {
+bool NeighborList::needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls, const PeriodicCell& pc) const {
   const std::size_t n = ps.size();
   if (ref_pos_.size() != n) return true;
   double max_d2 = 0.0;
   bool finite = true;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) reduction(&& : finite) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i) {
-    const double d2 = norm2(ps.pos[i] - ref_pos_[i]);
+    // (a particle wrapped across a periodic boundary has moved by its minimum image)
+    const double d2 = norm2(pc.any() ? pc.minimum_image(ps.pos[i] - ref_pos_[i]) : ps.pos[i] - ref_pos_[i]);
     finite = finite && (d2 <= std::numeric_limits<double>::max());
     max_d2 = std::max(max_d2, d2);
   }
@@ -53,7 +54,7 @@ bool NeighborList::needs_rebuild(const ParticleStore& ps, const std::vector<Wall
   return std::sqrt(max_d2) + wall_move > 0.5 * skin;
 }
 
-void NeighborList::bin_levels(const ParticleStore& ps) {
+void NeighborList::bin_levels(const ParticleStore& ps, const PeriodicCell& pc) {
   const std::size_t n = ps.size();
   double r_min = std::numeric_limits<double>::max(), r_max = 0.0;
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -90,12 +91,24 @@ void NeighborList::bin_levels(const ParticleStore& ps) {
       l.h *= 1.26;
     }
     l.lo = lo;
+    l.cell = {l.h, l.h, l.h};
+    for (int k = 0; k < 3; ++k) {
+      if (!pc.axis[k]) continue;  // a periodic axis: cells tile the period exactly
+      const double L = pc.length(k);
+      l.n[k] = int(std::floor(L / l.h));
+      if (l.n[k] < 3)
+        throw InputError(std::string("the periodic box is too short along ") + "xyz"[k] + " (" + std::to_string(L) +
+                         " m): it must span at least 3 x (largest diameter + skin) = " + std::to_string(3 * l.h) +
+                         " m so that a pair has one image within reach; enlarge simulation.domain_min / domain_max");
+      l.cell[k] = L / l.n[k];
+      l.lo[k] = pc.lo[k];
+    }
     const std::size_t ncell = std::size_t(l.n[0]) * l.n[1] * l.n[2];
     l.cell_start.assign(ncell + 1, 0);
     for (std::uint32_t i : l.members) {
       const Vec3& x = ps.pos[i];
-      const std::size_t c = (std::size_t(cell_coord(x.z, lo.z, l.h, l.n[2])) * l.n[1] +
-                             cell_coord(x.y, lo.y, l.h, l.n[1])) * l.n[0] + cell_coord(x.x, lo.x, l.h, l.n[0]);
+      const std::size_t c = (std::size_t(cell_coord(x.z, l.lo.z, l.cell.z, l.n[2])) * l.n[1] +
+                             cell_coord(x.y, l.lo.y, l.cell.y, l.n[1])) * l.n[0] + cell_coord(x.x, l.lo.x, l.cell.x, l.n[0]);
       cell_of_[i] = static_cast<std::uint32_t>(c);
       ++l.cell_start[c + 1];
     }
@@ -107,11 +120,12 @@ void NeighborList::bin_levels(const ParticleStore& ps) {
 }
 
 void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes,
-                         PairContacts& pairs,
+                         const PeriodicCell& pc, PairContacts& pairs,
                          WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs,
                          std::span<const SavedHistory> restored_walls) {
   const std::size_t n = ps.size();
-  bin_levels(ps);
+  bin_levels(ps, pc);
+  const bool periodic = pc.any();
   const int nt = max_threads();
   pair_a_.resize(nt); pair_b_.resize(nt); wall_p_.resize(nt); wall_w_.resize(nt); cand_.resize(nt);
   wall_s_.resize(nt); wall_tb_.resize(nt); wall_te_.resize(nt); tris_.resize(nt); mesh_scratch_.resize(nt);
@@ -141,37 +155,53 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       const double ri = ps.radius[i];
       const std::uint32_t gi = ps.group[i], bi = ps.body[i];
       cand.clear();
-      // Same contact group or members of the same clump: never in contact.
+      // Same contact group or members of the same clump: never in contact. Along periodic
+      // axes the distance is the minimum image's.
       auto test = [&](std::uint32_t j) {
         if (j <= i || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
         const double reach = ri + ps.radius[j] + skin;
-        if (norm2(xi - ps.pos[j]) < reach * reach) cand.push_back(j);
+        const Vec3 d = periodic ? pc.minimum_image(xi - ps.pos[j]) : xi - ps.pos[j];
+        if (norm2(d) < reach * reach) cand.push_back(j);
       };
+      // The 27-cell stencil in i's own level, a box query in the others; along a periodic axis
+      // the cell range is wrapped (c0..c1 are then unwrapped indices, at most one period).
       for (std::size_t lv = 0; lv < levels_.size(); ++lv) {
         const GridLevel& l = levels_[lv];
         if (l.members.empty()) continue;
         int c0[3], c1[3];
-        if (lv == level_of_[i]) {
-          for (int k = 0; k < 3; ++k) {
-            const int c = cell_coord(xi[k], l.lo[k], l.h, l.n[k]);
+        const double reach = lv == level_of_[i] ? 0.0 : ri + l.r_max + skin;
+        for (int k = 0; k < 3; ++k) {
+          if (pc.axis[k]) {
+            const auto raw = [&](double x) { return int(std::floor((x - l.lo[k]) / l.cell[k])); };
+            c0[k] = lv == level_of_[i] ? raw(xi[k]) - 1 : raw(xi[k] - reach);
+            c1[k] = lv == level_of_[i] ? raw(xi[k]) + 1 : raw(xi[k] + reach);
+            if (c1[k] - c0[k] + 1 >= l.n[k]) { c0[k] = 0; c1[k] = l.n[k] - 1; }
+          } else if (lv == level_of_[i]) {
+            const int c = cell_coord(xi[k], l.lo[k], l.cell[k], l.n[k]);
             c0[k] = std::max(0, c - 1); c1[k] = std::min(l.n[k] - 1, c + 1);
-          }
-        } else {
-          const double reach = ri + l.r_max + skin;
-          for (int k = 0; k < 3; ++k) {
-            c0[k] = cell_coord(xi[k] - reach, l.lo[k], l.h, l.n[k]);
-            c1[k] = cell_coord(xi[k] + reach, l.lo[k], l.h, l.n[k]);
+          } else {
+            c0[k] = cell_coord(xi[k] - reach, l.lo[k], l.cell[k], l.n[k]);
+            c1[k] = cell_coord(xi[k] + reach, l.lo[k], l.cell[k], l.n[k]);
           }
         }
-        for (int cz = c0[2]; cz <= c1[2]; ++cz)
-          for (int cy = c0[1]; cy <= c1[1]; ++cy) {
-            const std::size_t row = (std::size_t(cz) * l.n[1] + cy) * l.n[0];
-            const std::uint32_t s = l.cell_start[row + c0[0]], e = l.cell_start[row + c1[0] + 1];
-            for (std::uint32_t q = s; q < e; ++q) test(l.items[q]);
+        auto wrap = [&](int c, int k) { return pc.axis[k] ? ((c % l.n[k]) + l.n[k]) % l.n[k] : c; };
+        for (int rz = c0[2]; rz <= c1[2]; ++rz)
+          for (int ry = c0[1]; ry <= c1[1]; ++ry) {
+            const std::size_t row = (std::size_t(wrap(rz, 2)) * l.n[1] + wrap(ry, 1)) * l.n[0];
+            if (pc.axis[0]) {
+              for (int rx = c0[0]; rx <= c1[0]; ++rx) {
+                const std::size_t cell = row + wrap(rx, 0);
+                for (std::uint32_t q = l.cell_start[cell]; q < l.cell_start[cell + 1]; ++q) test(l.items[q]);
+              }
+            } else {
+              const std::uint32_t s = l.cell_start[row + c0[0]], e = l.cell_start[row + c1[0] + 1];
+              for (std::uint32_t q = s; q < e; ++q) test(l.items[q]);
+            }
           }
       }
       std::sort(cand.begin(), cand.end());
       for (std::uint32_t j : cand) { pa.push_back(i); pb.push_back(j); }
+
       for (std::size_t w = 0; w < nw; ++w) {
         if (!walls[w].active) continue;
         if (walls[w].kind == WallKind::Mesh) {

@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "boundaries/periodic.hpp"
 #include "boundaries/walls.hpp"
 #include "state/contacts.hpp"
 #include "state/particles.hpp"
@@ -17,6 +18,7 @@ namespace grainlab::broadphase {
 
 struct GridLevel {
   double h = 0;                 // cell size [m]
+  Vec3 cell;                    // cell size per axis: h, or L / n along a periodic axis [m]
   double r_max = 0;             // largest radius in the level [m]
   Vec3 lo;                      // grid origin [m]
   int n[3] = {1, 1, 1};
@@ -32,19 +34,22 @@ class NeighborList {
 
   // True when the list may miss a contact after the moves since the last build.
   // Throws BlowUpError on a non-finite position.
-  bool needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls) const;
+  bool needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls, const PeriodicCell& cell = {}) const;
 
   // Rebuild pair and wall candidate lists, carrying history from the previous lists (and
   // from `restored`, used once after loading a checkpoint).
-  // Mesh walls (kind Mesh) refer to `meshes` by index.
-  void build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, PairContacts& pairs,
+  // Mesh walls (kind Mesh) refer to `meshes` by index. Along the periodic axes of `cell` the
+  // grid wraps and distances are the minimum image's (particles lie in the box, within the
+  // motion since the last wrap).
+  void build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes,
+             const PeriodicCell& cell, PairContacts& pairs,
              WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs = {},
              std::span<const SavedHistory> restored_walls = {});
 
   const std::vector<GridLevel>& levels() const { return levels_; }
 
  private:
-  void bin_levels(const ParticleStore& ps);
+  void bin_levels(const ParticleStore& ps, const PeriodicCell& cell);
   std::vector<Vec3> ref_pos_;
   std::vector<GridLevel> levels_;
   std::vector<std::uint8_t> level_of_;

@@ -44,8 +44,10 @@ inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t
 template <class N, class T, class R, class W, class C, bool kGrains>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
-                                     Vec3& ta, std::uint64_t& node_checks) {
-  const Vec3 d = a.x - ps.pos[j];
+                                     Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell) {
+  // Periodic axes: b's minimum image, at x_a - d.
+  const Vec3 d = cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
+  const Vec3 xj = cell ? a.x - d : ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
   const double rsum = ri + rj;
   const double dist2 = norm2(d);
@@ -69,7 +71,7 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
                                   shapes[a.shape].reach, shapes[ps.shape[j]].reach) < c.clearance[q].gap)
       return separated();
     g = narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
-                                   {kind_of(ps.shape[j]), {ps.pos[j], ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
+                                   {kind_of(ps.shape[j]), {xj, ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
     node_checks += g.nodes_checked;
     if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
     if (!g.touching) return separated();
@@ -102,7 +104,8 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
 // ascending partner id) and sums their force and torque on i on the fly; the b side is
 // stored per contact for the scatter.
 template <class N, class T, class R, class W, class C, bool kGrains>
-std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, double dt) {
+std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, double dt,
+                        const PeriodicCell* cell) {
   const std::size_t n = ps.size();
   auto one = [&](std::size_t i) -> std::uint64_t {
     Vec3 fa{}, ta{};
@@ -112,7 +115,7 @@ std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const Part
     const BodyA a{ps.pos[i],       ps.vel[i],   ps.omega[i],    ps.radius[i], ps.contact_inv_mass[i],
                   ps.mass[i],      ps.material[i], ps.shape[i], ps.ori[i]};
     for (std::uint32_t q = q0; q < q1; ++q)
-      fa += pair_contact<N, T, R, W, C, kGrains>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks).force;
+      fa += pair_contact<N, T, R, W, C, kGrains>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell).force;
     c.a_force[i] = fa;
     c.a_torque[i] = ta;
     return checks;
@@ -230,13 +233,14 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
 }  // namespace
 
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
-                             const ParticleStore& ps, PairContacts& c, double dt) {
+                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic) {
   std::uint64_t checks = 0;
+  const PeriodicCell* cell = periodic.any() ? &periodic : nullptr;
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
-    if (shapes.empty()) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt);
-    else checks = pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt);
+    if (shapes.empty()) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt, cell);
+    else checks = pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt, cell);
   });
   return checks;
 }

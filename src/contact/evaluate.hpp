@@ -3,6 +3,7 @@
 #pragma once
 #include <vector>
 
+#include "boundaries/periodic.hpp"
 #include "boundaries/walls.hpp"
 #include "state/contacts.hpp"
 #include "contact/law.hpp"
@@ -18,8 +19,9 @@ using Shapes = std::vector<shapes::LevelSetShape>;
 
 // dt = 0 evaluates forces without advancing the history springs (initial forces). Returns
 // the number of level-set nodes looked up in another grain's grid (0 for spheres).
+// Along the periodic axes of `periodic` each pair is taken at its minimum image.
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
-                             const ParticleStore& ps, PairContacts& c, double dt);
+                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic = {});
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                     const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt);
 // Sets ps.force and ps.torque to the sum of contact forces (gravity is added by the integrator).

@@ -47,6 +47,10 @@ std::string history_header(const World& w, bool triaxial) {
   if (!w.walls.empty()) units += ", wall forces <name>_fx.. [N], wall torques about the wall point <name>_tx.. [N m]";
   for (const Wall& wall : w.walls)
     for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) h += "," + wall.name + "_" + c;
+  if (w.periodic.any()) {
+    units += "; periodic cell: cell_volume [m^3], cell_stress_xx.. [Pa] (Love-Weber over the cell, compression positive)";
+    h += ",cell_volume,cell_stress_xx,cell_stress_yy,cell_stress_zz,cell_stress_xy,cell_stress_yz,cell_stress_zx";
+  }
   if (triaxial) {
     units += "; triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
              "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
@@ -68,6 +72,10 @@ std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow*
   for (const Wall& wall : w.walls)
     r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", wall.force.x, wall.force.y, wall.force.z,
                      wall.torque.x, wall.torque.y, wall.torque.z);
+  if (w.periodic.any()) {
+    const CellStress c = cell_stress(w);
+    r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", c.volume, c.xx, c.yy, c.zz, c.xy, c.yz, c.zx);
+  }
   if (tri) {
     const scenarios::TriaxialState& st = *tri->state;
     const Wall& top = w.walls[tri->def->top_platen];

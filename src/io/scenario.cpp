@@ -265,6 +265,21 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     if (r.has("domain_min") != r.has("domain_max")) r.fail("domain_min", "give both domain_min and domain_max");
     if (r.has("domain_min")) { domain_min = r.vec3("domain_min", std::nullopt); domain_max = r.vec3("domain_max", std::nullopt); }
     r.known({"domain_min", "domain_max"});
+    // periodic = ["x", "y"]: the domain box repeats along these axes.
+    if (r.has("periodic")) {
+      for (const std::string& a : r.strings("periodic")) {
+        if (a != "x" && a != "y" && a != "z") r.fail("periodic", "unknown axis \"" + a + "\"; accepted: \"x\", \"y\", \"z\"");
+        w.periodic.axis[a[0] - 'x'] = true;
+      }
+      if (!domain_min)
+        r.fail("periodic", "needs domain_min and domain_max: along a periodic axis they are the period's box [m]");
+      for (int k = 0; k < 3; ++k)
+        if (w.periodic.axis[k] && !((*domain_max)[k] > (*domain_min)[k]))
+          r.fail("domain_max", "must exceed domain_min along the periodic axes");
+      w.periodic.lo = *domain_min;
+      w.periodic.hi = *domain_max;
+    }
+    r.known({"periodic"});
     r.finish();
   }
 
@@ -411,6 +426,10 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         extend(wall.point + wall.length * wall.normal, wall.radius);
       }
       r.finish();
+      for (int k = 0; k < 3; ++k)
+        if (w.periodic.axis[k] && wall.kind == WallKind::Plane && std::fabs(wall.normal[k]) > 1e-9)
+          r.fail("normal", std::string("a plane wall must lie along the periodic axis ") + "xyz"[k] +
+                               " (its normal must have no " + "xyz"[k] + " component): the cell repeats across it");
       w.walls.push_back(wall);
     }
   }
@@ -790,6 +809,20 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     std::vector<double> r(ps.radius);
     std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
     w.neighbors.skin = 0.4 * r[r.size() / 2];
+  }
+
+  // A periodic axis must hold 3 neighbour cells: then a pair has one image within reach.
+  if (w.periodic.any()) {
+    if (sc.triaxial) top.fail("triaxial", "a triaxial test cannot run in a periodic cell (simulation.periodic)");
+    double r_max = 0;
+    for (double r : ps.radius) r_max = std::max(r_max, r);
+    const double need = 3 * (2 * r_max + w.neighbors.skin);
+    TableReader r(*root["simulation"].as_table(), "simulation", name);
+    for (int k = 0; k < 3; ++k)
+      if (w.periodic.axis[k] && w.periodic.length(k) < need)
+        r.fail("periodic", std::string("the periodic box is ") + std::to_string(w.periodic.length(k)) + " m long along " +
+                               "xyz"[k] + "; it must be at least 3 x (largest diameter + skin) = " + std::to_string(need) +
+                               " m (widen domain_min / domain_max, or a smaller simulation.skin)");
   }
 
   // Time step.

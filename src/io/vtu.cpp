@@ -121,7 +121,16 @@ void write_particles_vtu(const World& w, const std::string& path) {
     for (std::size_t i = 0; i < n; ++i) body[i] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
     arrays.push_back(make_array("body", "Int64", 1, body));
   }
-  write_unstructured(path, n, pts, conn, offs, types, arrays, {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
+  std::map<std::string, double> field{{"TIME", w.time}, {"STEP", double(w.step)}};
+  if (w.periodic.any()) {  // unwrapped position = Points + image * PERIOD (per axis; 0: not periodic)
+    std::vector<std::int64_t> image(3 * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) image[3 * i + k] = ps.image[i][k];
+    arrays.push_back(make_array("image", "Int64", 3, image));
+    for (int k = 0; k < 3; ++k)
+      field[std::string("PERIOD_") + "XYZ"[k]] = w.periodic.axis[k] ? w.periodic.length(k) : 0.0;
+  }
+  write_unstructured(path, n, pts, conn, offs, types, arrays, {}, field);
 }
 
 bool write_mesh_walls_vtu(const World& w, const std::string& path) {
@@ -173,14 +182,20 @@ bool write_bodies_vtu(const World& w, const std::string& path) {
     conn[b] = std::int64_t(b);
     offs[b] = std::int64_t(b + 1);
   }
-  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1),
-                     {make_array("id", "Int64", 1, id), make_array("velocity", "Float64", 3, vel),
-                      make_array("angular_velocity", "Float64", 3, omg), make_array("orientation", "Float64", 4, ori),
-                      make_array("force", "Float64", 3, frc), make_array("torque", "Float64", 3, trq),
-                      make_array("mass", "Float64", 1, mass), make_array("volume", "Float64", 1, vol),
-                      make_array("equivalent_radius", "Float64", 1, r_eq), make_array("shape", "Int64", 1, shape),
-                      make_array("members", "Int64", 1, members)},
-                     {}, {{"TIME", w.time}, {"STEP", double(w.step)}});
+  std::vector<Array> arrays{make_array("id", "Int64", 1, id), make_array("velocity", "Float64", 3, vel),
+                            make_array("angular_velocity", "Float64", 3, omg), make_array("orientation", "Float64", 4, ori),
+                            make_array("force", "Float64", 3, frc), make_array("torque", "Float64", 3, trq),
+                            make_array("mass", "Float64", 1, mass), make_array("volume", "Float64", 1, vol),
+                            make_array("equivalent_radius", "Float64", 1, r_eq), make_array("shape", "Int64", 1, shape),
+                            make_array("members", "Int64", 1, members)};
+  if (w.periodic.any()) {  // unwrapped centroid = Points + image * period (the particle frame's PERIOD_*)
+    std::vector<std::int64_t> image(3 * n);
+    for (std::size_t b = 0; b < n; ++b)
+      for (int k = 0; k < 3; ++k) image[3 * b + k] = c.body.image[b][k];
+    arrays.push_back(make_array("image", "Int64", 3, image));
+  }
+  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1), arrays, {},
+                     {{"TIME", w.time}, {"STEP", double(w.step)}});
   return true;
 }
 
@@ -261,7 +276,9 @@ void write_contacts_vtu(const World& w, const std::string& path) {
   const bool stored = !c.normal.empty();
   for (std::size_t q = 0; q < c.size(); ++q) {
     if (c.overlap[q] <= 0) continue;
-    const Vec3 xa = ps.pos[c.a[q]], xb = ps.pos[c.b[q]];
+    // (periodic cells: b at its minimum image, so the line is the contact's, not across the box)
+    const Vec3 xa = ps.pos[c.a[q]];
+    const Vec3 xb = w.periodic.any() ? xa - w.periodic.minimum_image(xa - ps.pos[c.b[q]]) : ps.pos[c.b[q]];
     const bool grain = stored && norm2(c.normal[q]) > 0;
     const Vec3 n = grain ? c.normal[q] : normalized(xa - xb);
     const Vec3 xc = grain ? c.point[q] : xa - (ps.radius[c.a[q]] - 0.5 * c.overlap[q]) * n;

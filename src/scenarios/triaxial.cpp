@@ -205,7 +205,7 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   w.membrane.pressure = def.cell_pressure;
   mould.active = false;
   update_derived(w);
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts);  // history carried by key
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts);  // history carried by key
   st.stage = TriaxialStage::Isotropic;
   st.settled_checks = 0;
   if (def.platen_rotation) {

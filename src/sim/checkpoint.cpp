@@ -32,6 +32,7 @@ void write_store(BinaryWriter& wr, const ParticleStore& p) {
   wr.vec(p.shape);
   wr.vec(p.group);
   wr.vec(p.body);
+  wr.vec(p.image);
 }
 
 void read_store(BinaryReader& rd, ParticleStore& p, const std::string& path, const char* what) {
@@ -40,10 +41,11 @@ void read_store(BinaryReader& rd, ParticleStore& p, const std::string& path, con
   rd.vec(p.shape);
   rd.vec(p.group);
   rd.vec(p.body);
+  rd.vec(p.image);
   const std::size_t n = p.pos.size();
   for (auto sz : {p.vel.size(), p.ori.size(), p.omega.size(), p.force.size(), p.torque.size(), p.radius.size(),
                   p.mass.size(), p.inertia.size(), p.material.size(), p.fixed.size(), p.id.size(), p.shape.size(),
-                  p.group.size(), p.body.size()})
+                  p.group.size(), p.body.size(), p.image.size()})
     if (sz != n) throw InputError(path + ": checkpoint is corrupt (" + what + " columns differ in length)");
 }
 
@@ -131,6 +133,9 @@ Checkpoint read_checkpoint(const std::string& path) {
               k.member_start.back() == k.member_id.size() && k.member_offset.size() == k.member_id.size();
     for (std::size_t b = 0; ok && b < k.size(); ++b) ok = k.member_start[b] <= k.member_start[b + 1];
     if (!ok) throw InputError(path + ": checkpoint is corrupt (clump members)");
+    // The next id follows the largest of particles and clumps.
+    for (const ParticleStore* s : {&c.particles, &k.body})
+      for (std::uint32_t id : s->id) c.particles.next_id = std::max(c.particles.next_id, id + 1);
   }
   const auto nw = rd.pod<std::uint64_t>();
   if (nw > 1'000'000) throw InputError(path + ": checkpoint is corrupt (wall count)");
@@ -202,7 +207,7 @@ void restore(World& w, const Checkpoint& c) {
   update_derived(w);
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);
 }
 
 }  // namespace grainlab

@@ -17,23 +17,56 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs,
              std::span<const SavedHistory> restored_walls) {
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
   update_derived(w);
+  wrap_into_cell(w);  // bodies placed outside the periodic box are brought in
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
   // Initial forces with dt = 0; the history is put back so that no spring (e.g. one set by a
   // Coulomb clamp of an initial sliding dashpot force) changes before the first step.
   const auto pair_history = w.contacts.history;
   const auto wall_history = w.wall_contacts.history;
-  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0);
+  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
   w.contacts.history = pair_history;
   w.wall_contacts.history = wall_history;
   contact::scatter(w.contacts, w.wall_contacts, w.particles);
   contact::measure_walls(w.wall_contacts, w.walls);
-  bonds::evaluate_bonds(w.bonds, w.particles, 0.0);
+  bonds::evaluate_bonds(w.bonds, w.particles, 0.0, w.periodic);
   bonds::evaluate_pressure(w.membrane, w.particles);
   bonds::add_forces(w.bonds, w.membrane, w.particles);
   if (w.clumps.size() > 0) integrate::gather_members(w.clumps, w.particles);
+}
+
+void wrap_into_cell(World& w) {
+  const PeriodicCell& pc = w.periodic;
+  if (!pc.any()) return;
+  // Only bodies that crossed move (rare), each by whole periods: the loop is a compare per axis.
+  auto wrap = [&](ParticleStore& s, std::size_t i) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t n = pc.periods(s.pos[i], k);
+      if (n == 0) continue;
+      s.pos[i][k] -= n * pc.length(k);
+      s.image[i][k] += n;
+    }
+  };
+  ParticleStore& ps = w.particles;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody) wrap(ps, i);
+  if (w.clumps.size() == 0) return;
+  // A clump moves as a whole: its centroid is wrapped, its members follow (they may stick out
+  // of the box by up to its bounding radius: the neighbour grid takes any position).
+  ClumpStore& c = w.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    const auto before = c.body.image[b];
+    wrap(c.body, b);
+    if (c.body.image[b] == before) continue;
+    const Vec3 x = c.body.pos[b];
+    const Quat q = c.body.ori[b];
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
+      ps.image[c.member_slot[k]] = c.body.image[b];
+      ps.pos[c.member_slot[k]] = x + rotate(q, c.member_offset[k]);
+    }
+  }
 }
 
 void update_derived(World& w) {
@@ -61,15 +94,16 @@ void step(World& w) {
     integrate::drift(w.clumps.body, dt);
     integrate::sync_members(w.clumps, w.particles);
   }
+  wrap_into_cell(w);                                             // periodic axes: back into the box
   const Vec3 centre = 0.5 * (w.domain_hi + w.domain_lo);
   const double size = norm(w.domain_hi - w.domain_lo);
   for (Wall& wall : w.walls)  // prescribed motion
     move_wall(wall, dt, wall.kind == WallKind::Mesh ? w.meshes[wall.mesh].reach : size + norm(wall.point - centre));
   lap(tm.integrate);
-  if (w.neighbors.needs_rebuild(w.particles, w.walls))           // skin exceeded
-    w.neighbors.build(w.particles, w.walls, w.meshes, w.contacts, w.wall_contacts);
+  if (w.neighbors.needs_rebuild(w.particles, w.walls, w.periodic))  // skin exceeded
+    w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts);
   lap(tm.neighbors);
-  tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt);
+  tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt, w.periodic);
   lap(tm.pair_forces);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, dt);
   lap(tm.wall_forces);
@@ -77,7 +111,7 @@ void step(World& w) {
   contact::measure_walls(w.wall_contacts, w.walls);
   lap(tm.scatter);
   if (w.bonds.size() + w.membrane.size() > 0) {                  // bonds and cell pressure
-    bonds::evaluate_bonds(w.bonds, w.particles, dt);
+    bonds::evaluate_bonds(w.bonds, w.particles, dt, w.periodic);
     bonds::evaluate_pressure(w.membrane, w.particles);
     bonds::add_forces(w.bonds, w.membrane, w.particles);         // fixed order per particle
     lap(tm.bonds);
@@ -161,6 +195,39 @@ Diagnostics diagnose(const World& w) {
   return d;
 }
 
+CellStress cell_stress(const World& w) {
+  const PeriodicCell& pc = w.periodic;
+  const ParticleStore& ps = w.particles;
+  double s[3][3] = {};
+  auto add = [&](const Vec3& f, const Vec3& l, double sign) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) s[i][j] += sign * 0.5 * (f[i] * l[j] + f[j] * l[i]);
+  };
+  const PairContacts& c = w.contacts;
+  for (std::size_t q = 0; q < c.size(); ++q)
+    if (c.overlap[q] > 0) add(c.force[q], pc.minimum_image(ps.pos[c.a[q]] - ps.pos[c.b[q]]), 1.0);
+  const WallContacts& wc = w.wall_contacts;
+  for (std::size_t q = 0; q < wc.size(); ++q)
+    if (wc.overlap[q] > 0) add(wc.force[q], wc.point[q] - ps.pos[wc.particle[q]], -1.0);
+  CellStress r;
+  r.volume = 1;
+  for (int k = 0; k < 3; ++k) {
+    double extent = w.domain_hi[k] - w.domain_lo[k];
+    if (pc.axis[k]) {
+      extent = pc.length(k);
+    } else {
+      std::vector<double> at;
+      for (const Wall& wl : w.walls)
+        if (wl.active && wl.kind == WallKind::Plane && std::fabs(std::fabs(wl.normal[k]) - 1.0) < 1e-12) at.push_back(wl.point[k]);
+      if (at.size() == 2) extent = std::fabs(at[1] - at[0]);
+    }
+    r.volume *= extent;
+  }
+  r.xx = s[0][0] / r.volume; r.yy = s[1][1] / r.volume; r.zz = s[2][2] / r.volume;
+  r.xy = s[0][1] / r.volume; r.yz = s[1][2] / r.volume; r.zx = s[2][0] / r.volume;
+  return r;
+}
+
 void check_sanity(const World& w, const Diagnostics& d) {
   if (!std::isfinite(d.kinetic_energy) || !std::isfinite(d.rotational_energy))
     throw BlowUpError("kinetic energy became NaN or infinite at step " + std::to_string(w.step) +
@@ -172,8 +239,9 @@ void check_sanity(const World& w, const Diagnostics& d) {
   const ParticleStore& ps = w.particles;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const Vec3& x = ps.pos[i];
-    if (x.x < w.domain_lo.x || x.y < w.domain_lo.y || x.z < w.domain_lo.z || x.x > w.domain_hi.x ||
-        x.y > w.domain_hi.y || x.z > w.domain_hi.z)
+    bool outside = false;  // (periodic axes wrap instead)
+    for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (x[k] < w.domain_lo[k] || x[k] > w.domain_hi[k]);
+    if (outside || !isfinite(x))
       throw BlowUpError("particle " + std::to_string(ps.id[i]) + " left the domain at step " + std::to_string(w.step) +
                         " (position " + std::to_string(x.x) + ", " + std::to_string(x.y) + ", " +
                         std::to_string(x.z) + " m); enlarge simulation.domain_min / domain_max or check walls and time step");

@@ -15,6 +15,10 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs = {},
 // stores were filled or restored.
 void update_derived(World& w);
 
+// Along the periodic axes, every body back into the periodic box (counting the periods in its
+// image column); called before each neighbour build.
+void wrap_into_cell(World& w);
+
 // One velocity-Verlet step of length w.dt.
 void step(World& w);
 
@@ -29,6 +33,17 @@ struct Diagnostics {
   double max_speed = 0;           // [m/s]
 };
 Diagnostics diagnose(const World& w);
+
+// Stress of a periodic cell by Love-Weber over its volume, compression positive:
+//   sigma = (1 / V) [ sum_pairs sym(f_a (x) d) - sum_wall_contacts sym(f (x) (x_c - x_p)) ],
+// d = x_a - x_b at its minimum image, f_a the force on a; V the product of the periodic
+// lengths and, along each other axis, the gap between the two active plane walls normal to
+// it if there are exactly two, else the domain's extent.
+struct CellStress {
+  double volume = 0;                   // [m^3]
+  double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;  // [Pa]
+};
+CellStress cell_stress(const World& w);
 
 // Throws BlowUpError if the state is non-physical (non-finite values, overlap beyond
 // w.max_overlap_ratio, particles outside the domain).

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "bonds/bonds.hpp"
+#include "boundaries/periodic.hpp"
 #include "boundaries/walls.hpp"
 #include "broadphase/neighbor_list.hpp"
 #include "state/contacts.hpp"
@@ -36,6 +37,7 @@ struct World {
   contact::PairTable pair_table;
   std::vector<Wall> walls;
   std::vector<WallMesh> meshes;           // geometry of the mesh walls (Wall::mesh indexes it)
+  PeriodicCell periodic;                  // periodic axes and their box
   broadphase::NeighborList neighbors;
   PairContacts contacts;
   WallContacts wall_contacts;

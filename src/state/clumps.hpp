@@ -35,7 +35,8 @@ struct ClumpShape {
 
 struct ClumpStore {
   // One rigid body per clump: pose (centroid + principal frame), velocities, force and torque
-  // (summed from the members), mass, principal inertia, fixed DOFs, stable clump id.
+  // (summed from the members), mass, principal inertia, fixed DOFs, stable id (taken from the
+  // particles' id sequence, ascending in clump order).
   // body.radius is the bounding radius, body.shape the ClumpShape index, body.material the
   // members' material.
   ParticleStore body;
@@ -55,6 +56,7 @@ struct ClumpStore {
   std::uint32_t add(ParticleStore& ps, const ClumpShape& s, std::uint32_t shape, const Vec3& x, const Quat& q,
                     double density, std::uint32_t mat) {
     const std::uint32_t c = body.add_sphere(x, s.bounding_radius, density, mat);
+    body.id[c] = ps.next_id++;  // from the particles' sequence: unique among all grains
     body.ori[c] = q;
     body.mass[c] = density * s.volume;
     body.inertia[c] = density * s.inertia_per_density;

@@ -8,6 +8,7 @@
 // come out sorted by pair key, and per-particle force sums run in partner-id order
 // (the basis of thread-count-independent, rebuild-independent results).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -48,8 +49,15 @@ struct ParticleStore {
   // Members of one clump never touch each other; their forces sum on the clump. A member's
   // mass is its clump's (for contact laws); it is held (fixed = kFixAll) by the integrator.
   std::vector<std::uint32_t> body;
+  // Periodic cells: how many periods the particle was wrapped back by along x, y, z (its
+  // unwrapped position is pos + image * L). Zero without periodic axes.
+  std::vector<std::array<std::int32_t, 3>> image;
   // Derived (not checkpointed): 1/m for contacts, 0 where translation is fixed [1/kg].
   std::vector<double> contact_inv_mass;
+
+  // The id the next particle (or clump: clumps take their ids from the same sequence, so a
+  // grain's id is unique whether it is a particle or a clump) gets.
+  std::uint32_t next_id = 0;
 
   static constexpr std::uint32_t kSphere = ~0u;
   static constexpr std::uint32_t kNoBody = ~0u;
@@ -73,13 +81,14 @@ struct ParticleStore {
   std::uint32_t add_sphere(const Vec3& x, double r, double density, std::uint32_t mat) {
     const double pi = 3.14159265358979323846;
     const double m = density * 4.0 / 3.0 * pi * r * r * r;
-    const std::uint32_t new_id = id.empty() ? 0u : id.back() + 1u;
+    const std::uint32_t new_id = next_id++;
     pos.push_back(x); vel.push_back({}); ori.push_back({}); omega.push_back({});
     force.push_back({}); torque.push_back({});
     const double I = 0.4 * m * r * r;
     radius.push_back(r); mass.push_back(m); inertia.push_back({I, I, I});
     material.push_back(mat); fixed.push_back(0); id.push_back(new_id); shape.push_back(kSphere); group.push_back(0);
     body.push_back(kNoBody);
+    image.push_back({0, 0, 0});
     return static_cast<std::uint32_t>(pos.size() - 1);
   }
 

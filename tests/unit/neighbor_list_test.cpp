@@ -38,7 +38,7 @@ TEST(NeighborList, MatchesBruteForceForSizeRatios) {
     std::vector<Wall> walls;
     PairContacts pairs;
     WallContacts wc;
-    nl.build(ps, walls, {}, pairs, wc);
+    nl.build(ps, walls, {}, {}, pairs, wc);
     std::set<std::pair<std::uint32_t, std::uint32_t>> got;
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       EXPECT_LT(pairs.a[q], pairs.b[q]);
@@ -85,7 +85,7 @@ TEST(NeighborList, WallCandidatesAndRebuildCriterion) {
   std::vector<Wall> walls{floor, drum};
   PairContacts pairs;
   WallContacts wc;
-  nl.build(ps, walls, {}, pairs, wc);
+  nl.build(ps, walls, {}, {}, pairs, wc);
   std::size_t expected = 0;
   for (std::size_t i = 0; i < ps.size(); ++i)
     for (const Wall& w : walls) expected += wall_gap(w, ps.pos[i], ps.radius[i]).gap < nl.skin;
