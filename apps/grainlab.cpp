@@ -71,6 +71,7 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
   const World& w = sc.world;
   std::printf("%s: valid\n", sc.name.c_str());
   std::printf("  particles              %zu\n", w.particles.size());
+  if (w.dimension == 2) std::printf("  dimension              2 (discs of thickness %g m, motion in x-y)\n", w.thickness);
   if (w.clumps.size() > 0)
     std::printf("  clumps                 %zu (%zu member spheres, %zu shapes)\n", w.clumps.size(), w.clumps.members(),
                 w.clump_shapes.size());

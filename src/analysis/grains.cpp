@@ -94,6 +94,9 @@ GrainSet read_grain_frame(const std::string& path) {
       throw InputError(fmt::format("{}: not a particle frame (no array '{}' with {} components)", path, n, comps));
     return it->second;
   };
+  if (const auto dim = a.field.find("DIMENSION"); dim != a.field.end() && dim->second == 2)
+    throw InputError(path + ": a frame of a 2D run; grainlab analyze measures 3D packings (2D analysis comes with the "
+                            "biaxial study)");
   const auto& pts = need("Points", 3);
   const auto& id = need("id", 1);
   const auto& ori = need("orientation", 4);

@@ -28,6 +28,12 @@ PairParams mix(const Material& a, const Material& b) {
   const double kta = a.tangential_stiffness > 0 ? a.tangential_stiffness : 2.0 / 7.0 * a.normal_stiffness;
   const double ktb = b.tangential_stiffness > 0 ? b.tangential_stiffness : 2.0 / 7.0 * b.normal_stiffness;
   p.kt = harmonic(kta, ktb);
+  p.kn_r = harmonic(a.normal_stiffness_per_radius, b.normal_stiffness_per_radius);
+  const double ktra = a.tangential_stiffness_per_radius > 0 ? a.tangential_stiffness_per_radius
+                                                            : 2.0 / 7.0 * a.normal_stiffness_per_radius;
+  const double ktrb = b.tangential_stiffness_per_radius > 0 ? b.tangential_stiffness_per_radius
+                                                            : 2.0 / 7.0 * b.normal_stiffness_per_radius;
+  p.kt_r = harmonic(ktra, ktrb);
   p.friction = std::min(a.friction, b.friction);
   p.rolling_friction = std::min(a.rolling_friction, b.rolling_friction);
   p.twisting_friction = std::min(a.twisting_friction, b.twisting_friction);
@@ -55,6 +61,8 @@ PairTable build_pair_table(const std::vector<Material>& materials,
       if (o.surface_energy) p.surface_energy = *o.surface_energy;
       if (o.normal_stiffness) p.kn = *o.normal_stiffness;
       if (o.tangential_stiffness) p.kt = *o.tangential_stiffness;
+      if (o.normal_stiffness_per_radius) p.kn_r = *o.normal_stiffness_per_radius;
+      if (o.tangential_stiffness_per_radius) p.kt_r = *o.tangential_stiffness_per_radius;
     }
   }
   const NormalShape shape =
@@ -62,7 +70,7 @@ PairTable build_pair_table(const std::vector<Material>& materials,
   for (auto& p : t.params) {
     p.beta = law.damping == DampingModel::None ? 0.0 : beta_for_restitution(shape, p.restitution);
     p.sqrt_kt_kn_mindlin = p.e_star > 0 ? std::sqrt(4.0 * p.g_star / p.e_star) : 0.0;
-    p.sqrt_kt_kn_linear = p.kn > 0 ? std::sqrt(p.kt / p.kn) : 0.0;
+    p.sqrt_kt_kn_linear = p.kn > 0 ? std::sqrt(p.kt / p.kn) : p.kn_r > 0 ? std::sqrt(p.kt_r / p.kn_r) : 0.0;
   }
   return t;
 }

@@ -9,6 +9,9 @@ struct PairParams {
   double g_star = 0;             // effective shear modulus G* [Pa]
   double kn = 0;                 // linear normal stiffness [N/m]
   double kt = 0;                 // linear tangential stiffness [N/m]
+  // Linear stiffness proportional to size: k = kn + 2 kn_r R* (one of kn, kn_r is zero), and
+  // likewise kt [N/m^2].
+  double kn_r = 0, kt_r = 0;
   double beta = 0;               // dashpot ratio: gamma = beta sqrt(m* k_tangent) [-]
   double friction = 0;           // mu [-]
   double rolling_friction = 0;   // mu_r [-]

@@ -8,27 +8,48 @@
 
 namespace grainlab::io {
 
-ClumpShape read_clump_table(TableReader& r) {
+ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
   ClumpShape s;
   s.name = r.string("name", std::nullopt);
-  const auto rows = r.number_rows("members", 4);
+  const bool planar = dimension == 2;
+  const auto rows = r.number_rows("members", planar ? 3 : 4);
   std::vector<Vec3> centres;
   std::vector<double> radii;
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    if (!(rows[k][3] > 0))
-      r.fail("members", "row " + std::to_string(k + 1) + ": the radius (4th number) must be > 0 [m]; rows are [x, y, z, r]");
-    centres.push_back({rows[k][0], rows[k][1], rows[k][2]});
-    radii.push_back(rows[k][3]);
+    const double radius = rows[k].back();
+    if (!(radius > 0))
+      r.fail("members", "row " + std::to_string(k + 1) + ": the radius (last number) must be > 0 [m]; rows are " +
+                            (planar ? "[x, y, r] (2D)" : "[x, y, z, r]"));
+    centres.push_back({rows[k][0], rows[k][1], planar ? 0.0 : rows[k][2]});
+    radii.push_back(radius);
   }
-  const std::string how = r.choice("mass_properties", "union", {"union", "given"});
+  const std::string how = r.choice("mass_properties", "union", {"union", "given", "polygon"});
   shapes::MassProperties mp;
-  if (how == "union") {
+  if (how != "polygon") {
+    if (r.has("polygon")) r.fail("polygon", "only with mass_properties = \"polygon\"");
+    r.known({"polygon"});
+  }
+  if (how == "polygon") {
+    // The polygon the disc clump stands for (the crushable-polygon study): its exact area,
+    // centroid and polar moment, as a plate of the run's thickness.
+    if (!planar) r.fail("mass_properties", "\"polygon\" is for 2D runs (simulation.dimension = 2)");
+    for (const char* k : {"volume", "centroid", "inertia"})
+      if (r.has(k)) r.fail(k, "not with mass_properties = \"polygon\" (the polygon gives them)");
+    r.known({"volume", "centroid", "inertia"});
+    std::vector<Vec3> vertices;
+    for (const auto& v : r.number_rows("polygon", 2)) vertices.push_back({v[0], v[1], 0});
+    try {
+      mp = shapes::polygon_mass(vertices, thickness);
+    } catch (const InputError& e) {
+      r.fail("polygon", e.what());
+    }
+  } else if (how == "union") {
     for (const char* k : {"volume", "centroid", "inertia"})
       if (r.has(k)) r.fail(k, "only with mass_properties = \"given\" (the union of the members is used now)");
     r.known({"volume", "centroid", "inertia"});
-    mp = shapes::sphere_union_mass(centres, radii);
+    mp = planar ? shapes::disc_union_mass(centres, radii, thickness) : shapes::sphere_union_mass(centres, radii);
   } else {
-    mp.volume = r.number("volume", std::nullopt, 1e-300, 1e300, "[m^3], > 0");
+    mp.volume = r.number("volume", std::nullopt, 1e-300, 1e300, planar ? "[m^3] (area x thickness), > 0" : "[m^3], > 0");
     mp.centroid = r.vec3("centroid", std::nullopt);
     const auto t = r.numbers("inertia", 6);
     for (int k = 0; k < 6; ++k) mp.inertia[k] = t[k];

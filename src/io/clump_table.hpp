@@ -6,6 +6,8 @@
 
 namespace grainlab::io {
 
-ClumpShape read_clump_table(TableReader& r);
+// In 2D (dimension 2) members are rows [x, y, r] (discs) and the mass properties those of a
+// plate of the given thickness.
+ClumpShape read_clump_table(TableReader& r, int dimension = 3, double thickness = 1.0);
 
 }  // namespace grainlab::io

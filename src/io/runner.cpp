@@ -47,7 +47,11 @@ std::string history_header(const World& w, bool triaxial) {
   if (!w.walls.empty()) units += ", wall forces <name>_fx.. [N], wall torques about the wall point <name>_tx.. [N m]";
   for (const Wall& wall : w.walls)
     for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) h += "," + wall.name + "_" + c;
-  if (w.periodic.any()) {
+  if (w.dimension == 2) {
+    units += "; 2D cell: cell_area [m^2], porosity [-], cell_stress_xx.. [Pa] (Love-Weber over area x thickness, "
+             "compression positive)";
+    h += ",cell_area,porosity,cell_stress_xx,cell_stress_yy,cell_stress_xy";
+  } else if (w.periodic.any()) {
     units += "; periodic cell: cell_volume [m^3], cell_stress_xx.. [Pa] (Love-Weber over the cell, compression positive)";
     h += ",cell_volume,cell_stress_xx,cell_stress_yy,cell_stress_zz,cell_stress_xy,cell_stress_yz,cell_stress_zx";
   }
@@ -72,7 +76,10 @@ std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow*
   for (const Wall& wall : w.walls)
     r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", wall.force.x, wall.force.y, wall.force.z,
                      wall.torque.x, wall.torque.y, wall.torque.z);
-  if (w.periodic.any()) {
+  if (w.dimension == 2) {
+    const CellStress c = cell_stress(w);
+    r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", c.area, c.porosity, c.xx, c.yy, c.xy);
+  } else if (w.periodic.any()) {
     const CellStress c = cell_stress(w);
     r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", c.volume, c.xx, c.yy, c.zz, c.xy, c.yz, c.zx);
   }
@@ -184,18 +191,20 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   if (!opt.restart)
     for (const auto& e : fs::directory_iterator(out / "frames")) fs::remove(e.path());
   if (!opt.restart)
-    for (const char* p : {"frames.pvd", "contacts.pvd", "surfaces.pvd", "bodies.pvd", "walls.pvd"}) fs::remove(out / p);
+    for (const char* p : {"frames.pvd", "contacts.pvd", "surfaces.pvd", "bodies.pvd", "walls.pvd", "discs.pvd"}) fs::remove(out / p);
   auto frames = existing_frames(out / "frames", "particles", start_step);
   auto contact_frames = existing_frames(out / "frames", "contacts", start_step);
   auto surface_frames = existing_frames(out / "frames", "surfaces", start_step);
   auto body_frames = existing_frames(out / "frames", "bodies", start_step);
   auto wall_frames = existing_frames(out / "frames", "walls", start_step);
+  auto disc_frames = existing_frames(out / "frames", "discs", start_step);
   if (opt.restart) {  // the collections must not list frames removed above
     if (!frames.empty()) write_pvd((out / "frames.pvd").string(), frames);
     if (!contact_frames.empty()) write_pvd((out / "contacts.pvd").string(), contact_frames);
     if (!surface_frames.empty()) write_pvd((out / "surfaces.pvd").string(), surface_frames);
     if (!body_frames.empty()) write_pvd((out / "bodies.pvd").string(), body_frames);
     if (!wall_frames.empty()) write_pvd((out / "walls.pvd").string(), wall_frames);
+    if (!disc_frames.empty()) write_pvd((out / "discs.pvd").string(), disc_frames);
   }
 
   nlohmann::json info;
@@ -265,6 +274,10 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     write_particles_vtu(w, (out / "frames" / f).string());
     frames.push_back({w.time, "frames/" + f});
     write_pvd((out / "frames.pvd").string(), frames);
+    if (const std::string d = fmt::format("discs_{:012}.vtu", w.step); write_discs_vtu(w, (out / "frames" / d).string())) {
+      disc_frames.push_back({w.time, "frames/" + d});
+      write_pvd((out / "discs.pvd").string(), disc_frames);
+    }
     if (const std::string m = fmt::format("walls_{:012}.vtu", w.step); write_mesh_walls_vtu(w, (out / "frames" / m).string())) {
       wall_frames.push_back({w.time, "frames/" + m});
       write_pvd((out / "walls.pvd").string(), wall_frames);

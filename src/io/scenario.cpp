@@ -15,6 +15,7 @@
 #include "io/triaxial_table.hpp"
 #include "io/toml_reader.hpp"
 #include "scenarios/generate.hpp"
+#include "scenarios/planar.hpp"
 #include "scenarios/spatial_order.hpp"
 #include "shapes/level_set.hpp"
 #include "sim/step.hpp"
@@ -280,6 +281,15 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       w.periodic.hi = *domain_max;
     }
     r.known({"periodic"});
+    w.dimension = int(r.integer("dimension", 3, 2, 3));
+    if (w.dimension == 2) {
+      w.thickness = r.number("thickness", 1.0, 1e-300, kBig, "[m] of the discs (mass and inertia per this thickness), > 0");
+      if (w.integration.gravity.z != 0) r.fail("gravity", "must lie in the x-y plane in a 2D run (z component 0)");
+      if (w.periodic.axis[2]) r.fail("periodic", "a 2D run has no z axis to repeat");
+    } else if (r.has("thickness")) {
+      r.fail("thickness", "only for 2D runs (simulation.dimension = 2)");
+    }
+    r.known({"thickness"});
     r.finish();
   }
 
@@ -296,6 +306,15 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       chosen.push_back(&choice);
     }
     if (auto bad = contact::incompatibility(w.law)) rc.fail(bad->first, bad->second);
+    if (w.dimension == 2) {  // laws whose equations are those of spheres
+      if (std::holds_alternative<contact::normal::Hertz>(w.law.normal))
+        rc.fail("normal", "Hertz is the law of two spheres; a 2D run of discs takes normal = \"linear\" (normal_stiffness, "
+                          "or normal_stiffness_per_radius for k = k0 r)");
+      if (std::holds_alternative<contact::tangential::Mindlin>(w.law.tangential))
+        rc.fail("tangential", "Mindlin follows the Hertz contact of spheres; a 2D run takes tangential = \"linear\" or \"none\"");
+      if (!std::holds_alternative<contact::twisting::None>(w.law.twisting))
+        rc.fail("twisting", "discs in a plane cannot twist about an in-plane normal; use twisting = \"none\" in 2D");
+    }
     rc.finish();
   }
 
@@ -317,6 +336,14 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       m.poisson_ratio = r.number("poisson_ratio", 0.25, -0.99, 0.4999, "[-]");
       m.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0, kBig, "[N/m]");
       m.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0, kBig, "[N/m]");
+      m.normal_stiffness_per_radius = r.number("normal_stiffness_per_radius", 0.0, 0.0, kBig, "k0 [N/m^2]");
+      m.tangential_stiffness_per_radius = r.number("tangential_stiffness_per_radius", 0.0, 0.0, kBig, "[N/m^2]");
+      if (m.normal_stiffness > 0 && m.normal_stiffness_per_radius > 0)
+        r.fail("normal_stiffness_per_radius", "give normal_stiffness (a constant) or normal_stiffness_per_radius (k = k0 r), not both");
+      if (m.tangential_stiffness > 0 && m.normal_stiffness_per_radius > 0)
+        r.fail("tangential_stiffness", "with normal_stiffness_per_radius give tangential_stiffness_per_radius instead");
+      if (m.tangential_stiffness_per_radius > 0 && m.normal_stiffness_per_radius == 0)
+        r.fail("tangential_stiffness_per_radius", "needs normal_stiffness_per_radius");
       m.restitution = r.number("restitution", 0.5, 1e-4, 1.0, "(0, 1]");
       m.friction = r.number("friction", 0.5, 0.0, kBig, "[-], >= 0");
       m.rolling_friction = r.number("rolling_friction", 0.0, 0.0, kBig, "[-], >= 0");
@@ -326,6 +353,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       for (std::size_t k = 0; k < chosen.size(); ++k) {
         const contact::SlotChoice& c = *chosen[k];
         if (!c.needs || m.*c.needs > 0) continue;
+        if (c.needs == &Material::normal_stiffness && m.normal_stiffness_per_radius > 0) continue;  // k = k0 r
         if (c.needs == &Material::normal_stiffness && m.tangential_stiffness > 0 &&
             std::string(contact::registry()[k].key) == "tangential")
           continue;  // the linear tangential spring may be given directly
@@ -338,6 +366,13 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       w.materials.push_back(m);
     }
   }
+  // A pair of a constant-stiffness material and a size-proportional one has no mixed stiffness.
+  for (const Material& m : w.materials)
+    if ((m.normal_stiffness_per_radius > 0) != (w.materials.front().normal_stiffness_per_radius > 0) &&
+        std::holds_alternative<contact::normal::Linear>(w.law.normal))
+      top.fail("material", "materials \"" + w.materials.front().name + "\" and \"" + m.name +
+                               "\" mix a constant normal_stiffness with normal_stiffness_per_radius; give every "
+                               "material the same kind");
   auto material_of = [&](TableReader& r, const char* key = "material") -> std::uint32_t {
     const std::string s = r.string(key, std::nullopt);
     auto it = material_index.find(s);
@@ -369,6 +404,8 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       o.surface_energy = r.optional_number("surface_energy", 0.0, kBig);
       o.normal_stiffness = r.optional_number("normal_stiffness", 1e-300, kBig);
       o.tangential_stiffness = r.optional_number("tangential_stiffness", 1e-300, kBig);
+      o.normal_stiffness_per_radius = r.optional_number("normal_stiffness_per_radius", 1e-300, kBig);
+      o.tangential_stiffness_per_radius = r.optional_number("tangential_stiffness_per_radius", 1e-300, kBig);
       r.finish();
       w.material_pairs.push_back(o);
     }
@@ -426,6 +463,15 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         extend(wall.point + wall.length * wall.normal, wall.radius);
       }
       r.finish();
+      if (w.dimension == 2) {  // lines and circles of the plane
+        if (wall.kind == WallKind::Mesh) r.fail("type", "mesh walls are 3D; a 2D run takes planes (lines) and cylinders about z (circles)");
+        if (wall.kind == WallKind::Plane && std::fabs(wall.normal.z) > 1e-12)
+          r.fail("normal", "must lie in the x-y plane in a 2D run (z component 0)");
+        if (wall.kind == WallKind::Cylinder && std::fabs(std::fabs(wall.normal.z) - 1) > 1e-12)
+          r.fail("axis", "a cylinder in a 2D run is a circle: its axis must be z");
+        if (wall.velocity.z != 0 || wall.angular_velocity.x != 0 || wall.angular_velocity.y != 0)
+          r.fail("velocity", "a wall in a 2D run moves in the x-y plane and turns about z");
+      }
       for (int k = 0; k < 3; ++k)
         if (w.periodic.axis[k] && wall.kind == WallKind::Plane && std::fabs(wall.normal[k]) > 1e-9)
           r.fail("normal", std::string("a plane wall must lie along the periodic axis ") + "xyz"[k] +
@@ -435,6 +481,9 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   }
 
   // [triaxial] (after walls and materials, which it names)
+  if (w.dimension == 2 && top.has("triaxial")) top.fail("triaxial", "the triaxial test is 3D (simulation.dimension = 3)");
+  if (w.dimension == 2 && top.has("template"))
+    top.fail("template", "level-set grains are 3D shapes; a 2D run takes discs and [[clump]]s of discs");
   if (const toml::table* t = top.table("triaxial")) {
     TableReader r(*t, "triaxial", name);
     sc.triaxial = read_triaxial_table(r, w);
@@ -466,7 +515,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       const toml::table* t = a->get(i)->as_table();
       if (!t) top.fail("clump", "must be an array of tables: write [[clump]]");
       TableReader r(*t, ordinal_path("clump", i), name);
-      ClumpShape cs = read_clump_table(r);
+      ClumpShape cs = read_clump_table(r, w.dimension, w.thickness);
       if (clump_index.count(cs.name)) r.fail("name", "clump \"" + cs.name + "\" is defined twice");
       r.finish();
       clump_index[cs.name] = std::uint32_t(w.clump_shapes.size());
@@ -647,11 +696,12 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
         g.region = scenarios::Region::Box;
         g.box_min = r.vec3("min", std::nullopt);
         g.box_max = r.vec3("max", std::nullopt);
-        for (int k = 0; k < 3; ++k)
+        for (int k = 0; k < (w.dimension == 2 ? 2 : 3); ++k)  // (2D: a rectangle; z is not used)
           if (!(g.box_max[k] - g.box_min[k] > 2 * r_place))
             r.fail("max", "box must be wider than the largest particle (bounding sphere) on every axis");
         extend(g.box_min, 0); extend(g.box_max, 0);
       } else {
+        if (w.dimension == 2) r.fail("region", "a 2D run fills rectangles: region = \"box\" (min, max in x-y)");
         g.region = scenarios::Region::Cylinder;
         g.cylinder_base = r.vec3("base_center", std::nullopt);
         g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
@@ -665,6 +715,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       }
       g.velocity = r.vec3("velocity", Vec3{});
       g.max_attempts = std::size_t(r.integer("max_attempts", 0, 0, std::int64_t(1) << 40));
+      g.planar = w.dimension == 2;
       g.seed = sc.seed * 1000003ULL + i;
       r.finish();
       generates.push_back(g);
@@ -785,6 +836,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   }
   if (ps.size() == 0)
     throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
+  if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
 
   // Domain: the extent of everything, grown by its size on each side (a particle leaving
   // it means the run went wrong).

@@ -122,6 +122,7 @@ void write_particles_vtu(const World& w, const std::string& path) {
     arrays.push_back(make_array("body", "Int64", 1, body));
   }
   std::map<std::string, double> field{{"TIME", w.time}, {"STEP", double(w.step)}};
+  if (w.dimension == 2) field["DIMENSION"] = 2;
   if (w.periodic.any()) {  // unwrapped position = Points + image * PERIOD (per axis; 0: not periodic)
     std::vector<std::int64_t> image(3 * n);
     for (std::size_t i = 0; i < n; ++i)
@@ -131,6 +132,44 @@ void write_particles_vtu(const World& w, const std::string& path) {
       field[std::string("PERIOD_") + "XYZ"[k]] = w.periodic.axis[k] ? w.periodic.length(k) : 0.0;
   }
   write_unstructured(path, n, pts, conn, offs, types, arrays, {}, field);
+}
+
+bool write_discs_vtu(const World& w, const std::string& path) {
+  if (w.dimension != 2) return false;
+  constexpr int kSides = 24;  // a 24-gon per disc: its area is 98.9 % of the disc's
+  const ParticleStore& ps = w.particles;
+  const std::size_t n = ps.size();
+  std::vector<double> pts;
+  pts.reserve(3 * n * (kSides + 1));
+  std::vector<std::int64_t> conn, offs(n), id(n), body(n);
+  std::vector<double> rad(n), vel(3 * n), omg(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x = ps.pos[i];
+    // A mark from the centre to the rim shows the disc's rotation.
+    const Vec3 e = rotate(ps.ori[i], Vec3{1, 0, 0});
+    const double a0 = std::atan2(e.y, e.x);
+    const std::int64_t base = std::int64_t(pts.size() / 3);
+    for (int k = 0; k < kSides; ++k) {
+      const double a = a0 + 2 * 3.14159265358979323846 * k / kSides;
+      pts.insert(pts.end(), {x.x + ps.radius[i] * std::cos(a), x.y + ps.radius[i] * std::sin(a), 0.0});
+      conn.push_back(base + k);
+    }
+    pts.insert(pts.end(), {x.x, x.y, 0.0});  // the centre closes the polygon through the mark
+    conn.push_back(base + kSides);
+    offs[i] = std::int64_t(conn.size());
+    id[i] = ps.id[i];
+    body[i] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
+    rad[i] = ps.radius[i];
+    vel[3 * i] = ps.vel[i].x; vel[3 * i + 1] = ps.vel[i].y; vel[3 * i + 2] = 0;
+    omg[i] = ps.omega[i].z;
+  }
+  write_unstructured(path, pts.size() / 3, pts, conn, offs, std::vector<std::uint8_t>(n, 7),  // VTK_POLYGON
+                     {},
+                     {make_array("id", "Int64", 1, id), make_array("body", "Int64", 1, body),
+                      make_array("radius", "Float64", 1, rad), make_array("velocity", "Float64", 3, vel),
+                      make_array("angular_velocity_z", "Float64", 1, omg)},
+                     {{"TIME", w.time}, {"STEP", double(w.step)}});
+  return true;
 }
 
 bool write_mesh_walls_vtu(const World& w, const std::string& path) {

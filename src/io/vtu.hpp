@@ -17,6 +17,10 @@ void write_contacts_vtu(const World& w, const std::string& path);
 // data `id`), so ParaView shows the real shapes. Returns false (and writes nothing) if the
 // world has no grains.
 bool write_grain_surfaces_vtu(const World& w, const std::string& path);
+// 2D runs: every disc as a filled 24-gon (plus its centre, so the outline shows its turn),
+// cell data id, body, radius, velocity, angular_velocity_z: what ParaView shows as discs.
+// Returns false (and writes nothing) in 3D.
+bool write_discs_vtu(const World& w, const std::string& path);
 // The triangles of every mesh wall in its current pose (cell data `wall`: the wall index).
 // Returns false (and writes nothing) if there are no mesh walls.
 bool write_mesh_walls_vtu(const World& w, const std::string& path);

@@ -92,7 +92,7 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
                          " particles without overlap; enlarge the region, reduce count, or raise max_attempts");
       Vec3 x;
       if (def.region == Region::Box) {
-        for (int k = 0; k < 3; ++k) x[k] = rng.uniform(def.box_min[k] + r, def.box_max[k] - r);
+        for (int k = 0; k < (def.planar ? 2 : 3); ++k) x[k] = rng.uniform(def.box_min[k] + r, def.box_max[k] - r);
       } else {
         const double rr = def.cylinder_radius - r;
         double u, v;
@@ -124,6 +124,10 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
   // stored in spatial order like spheres.
   std::vector<Quat> q(new_x.size());
   for (Quat& o : q) {
+    if (def.planar) {  // 2D: a uniform turn about z
+      o = quat_from_rotation_vector({0, 0, 6.283185307179586 * rng.uniform()});
+      continue;
+    }
     const double u1 = rng.uniform(), u2 = 6.283185307179586 * rng.uniform(), u3 = 6.283185307179586 * rng.uniform();
     const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
     o = normalized(Quat{b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3)});

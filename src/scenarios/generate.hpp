@@ -45,6 +45,7 @@ struct GenerateDef {
   double cylinder_radius = 0, cylinder_height = 0;  // [m]
   Vec3 velocity;                               // initial velocity [m/s]
   std::size_t max_attempts = 0;                // 0 -> 200 per particle
+  bool planar = false;                         // 2D: centres at z = 0, orientations about z
   std::uint64_t seed = 1;
   std::string where;                           // "file:line" for error messages
 };

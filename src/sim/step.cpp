@@ -211,7 +211,7 @@ CellStress cell_stress(const World& w) {
     if (wc.overlap[q] > 0) add(wc.force[q], wc.point[q] - ps.pos[wc.particle[q]], -1.0);
   CellStress r;
   r.volume = 1;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < w.dimension; ++k) {
     double extent = w.domain_hi[k] - w.domain_lo[k];
     if (pc.axis[k]) {
       extent = pc.length(k);
@@ -222,6 +222,15 @@ CellStress cell_stress(const World& w) {
       if (at.size() == 2) extent = std::fabs(at[1] - at[0]);
     }
     r.volume *= extent;
+  }
+  if (w.dimension == 2) {
+    r.area = r.volume;
+    r.volume *= w.thickness;
+    double solid = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.body[i] == ParticleStore::kNoBody) solid += 3.14159265358979323846 * ps.radius[i] * ps.radius[i];
+    for (double v : w.clumps.volume) solid += v / w.thickness;
+    r.porosity = 1.0 - solid / r.area;
   }
   r.xx = s[0][0] / r.volume; r.yy = s[1][1] / r.volume; r.zz = s[2][2] / r.volume;
   r.xy = s[0][1] / r.volume; r.yz = s[1][2] / r.volume; r.zx = s[2][0] / r.volume;

@@ -39,8 +39,12 @@ Diagnostics diagnose(const World& w);
 // d = x_a - x_b at its minimum image, f_a the force on a; V the product of the periodic
 // lengths and, along each other axis, the gap between the two active plane walls normal to
 // it if there are exactly two, else the domain's extent.
+// In 2D the cell is the rectangle of the x and y extents (area A, V = A x thickness) and the
+// porosity 1 - (area of the discs and clumps) / A is given too.
 struct CellStress {
   double volume = 0;                   // [m^3]
+  double area = 0;                     // 2D: [m^2]
+  double porosity = 0;                 // 2D: [-]
   double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;  // [Pa]
 };
 CellStress cell_stress(const World& w);

@@ -68,10 +68,11 @@ TimeStepReport time_step_report(const World& w, double v_ref) {
         crit = 2.0 * std::sqrt(m_eff / k_max);
         tc = 2.868 * std::pow(m_eff * m_eff / (r_eff * p.e_star * p.e_star * v_ref), 0.2);
       } else {
-        if (!(p.kn > 0)) continue;
-        crit = 2.0 * std::sqrt(m_eff / p.kn);
-        const double gamma = p.beta * std::sqrt(m_eff * p.kn);
-        const double w2 = p.kn / m_eff - std::pow(gamma / (2.0 * m_eff), 2);
+        const double kn = p.kn + 2.0 * p.kn_r * r_eff;  // (proportional to size: of the smallest particles)
+        if (!(kn > 0)) continue;
+        crit = 2.0 * std::sqrt(m_eff / kn);
+        const double gamma = p.beta * std::sqrt(m_eff * kn);
+        const double w2 = kn / m_eff - std::pow(gamma / (2.0 * m_eff), 2);
         tc = w2 > 0 ? M_PI / std::sqrt(w2) : crit;
       }
       if (crit < r.critical) {

@@ -38,6 +38,10 @@ struct World {
   std::vector<Wall> walls;
   std::vector<WallMesh> meshes;           // geometry of the mesh walls (Wall::mesh indexes it)
   PeriodicCell periodic;                  // periodic axes and their box
+  // 2D mode (simulation.dimension = 2): motion in the x-y plane, rotation about z only; discs
+  // carry mass and inertia per `thickness` (docs/models/two_d.md).
+  int dimension = 3;
+  double thickness = 1.0;                 // [m]
   broadphase::NeighborList neighbors;
   PairContacts contacts;
   WallContacts wall_contacts;

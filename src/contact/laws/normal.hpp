@@ -16,12 +16,14 @@ struct NormalResult {
   double sqrt_mk = 0;     // sqrt(m* stiffness), set with the dashpot [kg/s]
 };
 
-// Linear spring: F = kn d. History: none. Contact radius a = sqrt(R* d) (geometric), used
-// only by the twisting and Mindlin slots.
+// Linear spring: F = k d with k = kn, or k = 2 kn_r R* for a stiffness proportional to size
+// (kn_r = k0 of the crushable-polygon study). History: none. Contact radius a = sqrt(R* d)
+// (geometric), used only by the twisting and Mindlin slots.
 struct Linear {
   static constexpr const char* kName = "linear";
   GL_KERNEL static NormalResult eval(const PairParams& p, double overlap, double r_eff) {
-    return {p.kn * overlap, p.kn, std::sqrt(r_eff * overlap)};
+    const double k = p.kn + 2.0 * p.kn_r * r_eff;  // (one term is zero: kn exactly when kn_r = 0)
+    return {k * overlap, k, std::sqrt(r_eff * overlap)};
   }
 };
 

@@ -36,14 +36,14 @@ struct None {
   }
 };
 
-// Constant stiffness kt [N/m] (material tangential_stiffness).
+// Constant stiffness kt [N/m] (material tangential_stiffness), or 2 kt_r R* in proportion to size.
 struct Linear {
   static constexpr const char* kName = "linear";
   static constexpr bool kHasHistory = true;
   template <class N>
   GL_KERNEL static Vec3 eval(const PairParams& p, const ContactKinematics& k, const normal::NormalResult& nr,
                              const Vec3& v_t, double f_repulsive, ContactHistory& h, double& kt) {
-    kt = p.kt;
+    kt = p.kt + 2.0 * p.kt_r * k.r_eff;
     double sqrt_mkt;  // sqrt(m* kt)
     if constexpr (std::is_same_v<N, normal::Linear>) sqrt_mkt = nr.sqrt_mk * p.sqrt_kt_kn_linear;
     else sqrt_mkt = std::sqrt(k.m_eff * kt);
