@@ -10,7 +10,8 @@
 # run's time, particle-steps/s, the LIGGGHTS/grainlab ratio, grainlab's stage times, rebuilds and
 # contacts, the kinetic energies and the 1 -> 2 thread speed-up; then (CHECK=1) one more run of
 # each code that counts pair and wall contacts and the rotational energy at the end. Writes
-# bench/results/drum-<host>.csv.
+# bench/results/drum-<host>.csv. Environment: REPEAT, CHECK, WAIT_IDLE, LIGGGHTS_PROCESSORS,
+# GRAINLAB_BIN, GRAINLAB_SHARED, GRAINLAB_BENCH_DIR (see bench/README.md).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${GRAINLAB_SHARED:-$ROOT/../shared}
@@ -22,6 +23,7 @@ CHECK=${CHECK:-1}
 WORK=${GRAINLAB_BENCH_DIR:-/tmp/grainlab_bench_drum}
 [[ $STEPS =~ ^[1-9][0-9]*$ ]] || { echo "STEPS must be a positive integer, not '$STEPS'"; exit 2; }
 [[ $REPEAT =~ ^[1-9][0-9]*$ ]] || { echo "REPEAT must be a positive integer, not '$REPEAT'"; exit 2; }
+[[ ${WAIT_IDLE:-0} =~ ^[0-9]+$ ]] || { echo "WAIT_IDLE must be a number of seconds, not '$WAIT_IDLE'"; exit 2; }
 for f in "$DATA/drum_20k.txt" "$DATA/drum_20k.data" "$DATA/drum.stl" "$PEER/in.bench.ligg"; do
   [ -f "$f" ] || { echo "missing peer file $f (set GRAINLAB_SHARED)"; exit 2; }
 done
@@ -57,12 +59,32 @@ echo "# $COMMENT"
 "${REPORT[@]}" start "$DATA/drum_20k.txt" "$DATA/drum_20k.data"
 
 faster() { /usr/bin/python3 -c "import sys; sys.exit(0 if $1 < $2 else 1)"; }
+# WAIT_IDLE=S: before each timed run, wait up to S seconds until the CPUs have been >= 95 % idle
+# for 2 s (a shared machine: another job's burst makes a 2-thread run several times slower).
+wait_idle() {
+  [ "${WAIT_IDLE:-0}" -gt 0 ] || return 0
+  /usr/bin/python3 - "$WAIT_IDLE" <<'PY'
+import sys, time
+def sample():
+    f = list(map(int, open("/proc/stat").readline().split()[1:]))
+    return f[3] + f[4], sum(f)
+end = time.time() + float(sys.argv[1])
+while time.time() < end:
+    i0, t0 = sample(); time.sleep(2); i1, t1 = sample()
+    if (i1 - i0) >= 0.95 * (t1 - t0):
+        break
+else:
+    print("    (the machine did not become idle within WAIT_IDLE; running anyway)")
+PY
+}
 for t in 1 2; do
   out=$WORK/out_$t
   best_gl=1e30; best_lg=1e30; gl_runs=(); lg_runs=()
   for rep in $(seq "$REPEAT"); do
+    wait_idle
     "$GL" run "$SCEN" -o "$out" -q -j $t "${GLSET[@]}"
     g=$(/usr/bin/python3 -c "import json; print(json.load(open('$out/run.json'))['loop_time'])")
+    wait_idle
     (cd "$WORK" && mpirun --allow-run-as-root -np $t liggghts -in "$LGIN" "${LGVAR[@]}" \
       > "$WORK/liggghts_run.log" 2>&1) || { tail -20 "$WORK/liggghts_run.log"; exit 1; }
     l=$(grep -m1 "Loop time" "$WORK/liggghts_run.log" | awk '{print $4}')
