@@ -18,6 +18,7 @@
 
 #include "core/error.hpp"
 #include "shapes/sources.hpp"
+#include "shapes/triangle_mesh.hpp"
 
 namespace grainlab::shapes {
 
@@ -28,52 +29,6 @@ using Point = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-
-using Triangle = std::array<Vec3, 3>;
-
-std::vector<Triangle> read_stl(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the STL file");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::vector<Triangle> tris;
-  // Binary: an 80-byte header, a 32-bit count, 50 bytes per facet (normal, 3 vertices, attribute).
-  if (bytes.size() >= 84) {
-    std::uint32_t count;
-    std::memcpy(&count, bytes.data() + 80, 4);
-    if (bytes.size() == 84 + 50ull * count) {
-      tris.resize(count);
-      for (std::uint32_t f = 0; f < count; ++f)
-        for (int v = 0; v < 3; ++v) {
-          float xyz[3];
-          std::memcpy(xyz, bytes.data() + 84 + 50ull * f + 12 + 12 * v, 12);
-          tris[f][v] = {xyz[0], xyz[1], xyz[2]};
-        }
-      return tris;
-    }
-  }
-  // ASCII: solid ... facet normal ... outer loop vertex x y z (x3) endloop endfacet ... endsolid
-  std::istringstream s(bytes);
-  std::string word;
-  if (!(s >> word) || word != "solid")
-    throw InputError(path + ": neither a binary STL (size does not match its facet count) nor an ASCII one (no 'solid')");
-  Triangle t;
-  int v = 0, line_facets = 0;
-  while (s >> word) {
-    if (word == "vertex") {
-      double x, y, z;
-      if (!(s >> x >> y >> z) || !std::isfinite(x + y + z))
-        throw InputError(path + ": facet " + std::to_string(line_facets + 1) + ": a vertex needs three numbers");
-      if (v == 3) throw InputError(path + ": facet " + std::to_string(line_facets + 1) + " has more than 3 vertices");
-      t[v++] = {x, y, z};
-    } else if (word == "endfacet") {
-      if (v != 3) throw InputError(path + ": facet " + std::to_string(line_facets + 1) + " has " + std::to_string(v) + " vertices, not 3");
-      tris.push_back(t);
-      v = 0;
-      ++line_facets;
-    }
-  }
-  return tris;
-}
 
 // Distance queries with the sign from angle-weighted pseudo-normals (Baerentzen & Aanaes
 // 2005): the pseudo-normal of the closest feature (face, edge or vertex) points to the side
@@ -128,33 +83,21 @@ struct MeshDistance {
 }  // namespace
 
 ShapeSource mesh_source(const std::string& path, double scale) {
-  const std::vector<Triangle> tris = read_stl(path);
-  if (tris.size() < 4) throw InputError(path + ": " + std::to_string(tris.size()) + " facets; a closed mesh needs at least 4");
+  // One STL reader for walls and templates (shapes/triangle_mesh.hpp): welded vertices, and a
+  // closed, consistently oriented surface required, with the offending facet named.
+  const TriangleMesh stl = read_stl(path, scale);
+  if (stl.size() < 4) throw InputError(path + ": " + std::to_string(stl.size()) + " facets; a closed mesh needs at least 4");
+  if (const auto problem = closed_mesh_problem(stl)) throw InputError(path + ": the mesh is not closed (a level-set template needs an inside): " + *problem);
   auto md = std::make_shared<MeshDistance>();
   Mesh& mesh = md->mesh;
-  // STL repeats vertices per facet: merge equal coordinates.
-  std::map<std::array<double, 3>, Mesh::Vertex_index> index;
-  auto vertex = [&](const Vec3& v) {
-    const Vec3 s = scale * v;
-    const std::array<double, 3> key{s.x, s.y, s.z};
-    auto it = index.find(key);
-    if (it != index.end()) return it->second;
-    const auto vi = mesh.add_vertex(Point(s.x, s.y, s.z));
-    index.emplace(key, vi);
-    return vi;
-  };
-  for (std::size_t f = 0; f < tris.size(); ++f) {
-    const auto a = vertex(tris[f][0]), b = vertex(tris[f][1]), c = vertex(tris[f][2]);
-    if (a == b || b == c || a == c) continue;  // degenerate facet
-    if (mesh.add_face(a, b, c) == Mesh::null_face())
+  std::vector<Mesh::Vertex_index> vertex;
+  for (const Vec3& v : stl.vertices) vertex.push_back(mesh.add_vertex(Point(v.x, v.y, v.z)));
+  for (std::size_t f = 0; f < stl.size(); ++f) {
+    const auto& t = stl.triangles[f];
+    if (mesh.add_face(vertex[t[0]], vertex[t[1]], vertex[t[2]]) == Mesh::null_face())
       throw InputError(path + ": facet " + std::to_string(f + 1) +
                        " makes the mesh non-manifold or is wound against its neighbours; repair the mesh (e.g. MeshLab)");
   }
-  std::size_t border = 0;
-  for (auto h : mesh.halfedges())
-    if (mesh.is_border(h)) ++border;
-  if (border > 0)
-    throw InputError(path + ": the mesh is not closed (" + std::to_string(border) + " border edges); close its holes first");
   md->face_normal.resize(mesh.num_faces());
   md->vertex_normal.assign(mesh.num_vertices(), Vec3{});
   double volume6 = 0;
