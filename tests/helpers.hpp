@@ -1,11 +1,18 @@
 // Test helpers: worlds from inline TOML, stepping, state hashes.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <functional>
 #include <string>
 
 #include "imaging/label_volume.hpp"
+#include "core/parallel.hpp"
 #include "io/scenario.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/step.hpp"
 
 namespace grainlab::test {
@@ -33,6 +40,47 @@ inline std::uint64_t state_hash(const World& w) {
   mix(cb.ori.data(), cb.ori.size() * sizeof(Quat));
   mix(cb.omega.data(), cb.omega.size() * sizeof(Vec3));
   return h;
+}
+
+// The scenario run for 2 n steps on 1 thread, on 2 threads, and for n steps, a checkpoint
+// written and read back, a restart and n more steps on 2 threads: all three end in the same
+// bits. `check` runs on the first run's world after every 100 steps (e.g. that it is dense).
+inline void expect_same_bits_on_threads_and_restart(const std::string& text, int n, const std::string& name,
+                                                    const std::function<void(const World&, int)>& check = {}) {
+  auto run = [&](int threads, bool checked) {
+    set_threads(threads);
+    auto sc = scenario(text);
+    prepare(sc.world);
+    for (int s = 0; s < 2 * n; ++s) {
+      step(sc.world);
+      if (checked && check && s % 100 == 99) check(sc.world, s + 1);
+    }
+    return state_hash(sc.world);
+  };
+  const std::uint64_t h1 = run(1, true);
+  EXPECT_EQ(run(2, false), h1) << name << ": 2 threads";
+  set_threads(2);
+  auto first = scenario(text);
+  prepare(first.world);
+  for (int s = 0; s < n; ++s) step(first.world);
+  const std::string path = (std::filesystem::temp_directory_path() / ("grainlab_" + name + "_restart.ckpt")).string();
+  write_checkpoint(capture(first.world, first.text, first.name), path);
+  const Checkpoint c = read_checkpoint(path);
+  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
+  restore(second.world, c);
+  EXPECT_EQ(state_hash(second.world), state_hash(first.world)) << name << ": restored";
+  for (int s = 0; s < n; ++s) step(second.world);
+  EXPECT_EQ(state_hash(second.world), h1) << name << ": across a restart";
+  std::remove(path.c_str());
+  set_threads(max_threads());
+}
+
+// The number of touching pair and wall contacts.
+inline std::size_t touching(const World& w) {
+  std::size_t n = 0;
+  for (double o : w.contacts.overlap) n += o > 0;
+  for (double o : w.wall_contacts.overlap) n += o > 0;
+  return n;
 }
 
 // Materials used by the Chung & Ooi benchmarks. "rigid" is a wall with E -> infinity.

@@ -166,36 +166,13 @@ max = [0.014, 0.014, 0.03]
 )";
 }
 
-std::uint64_t clump_hash(int threads, int steps) {
-  set_threads(threads);
-  auto sc = scenario(clump_pour());
-  EXPECT_GE(sc.world.particles.size(), kMinParallel);
-  prepare(sc.world);
-  for (int s = 0; s < steps; ++s) step(sc.world);
-  std::size_t touching = 0;
-  for (double o : sc.world.contacts.overlap) touching += o > 0;
-  EXPECT_GT(touching, 300u);
-  return state_hash(sc.world);
-}
-
 TEST(Determinism, ClumpsIdenticalForAnyThreadCountAndAcrossARestart) {
-  const int n = 1500;
-  const std::uint64_t h1 = clump_hash(1, 2 * n);
-  EXPECT_EQ(clump_hash(2, 2 * n), h1);
-  set_threads(2);
-  auto first = scenario(clump_pour());
-  prepare(first.world);
-  for (int s = 0; s < n; ++s) step(first.world);
-  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_clump_restart_test.ckpt").string();
-  write_checkpoint(capture(first.world, first.text, first.name), path);
-  const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
-  restore(second.world, c);
-  EXPECT_EQ(state_hash(second.world), state_hash(first.world));
-  for (int s = 0; s < n; ++s) step(second.world);
-  EXPECT_EQ(state_hash(second.world), h1);
-  std::remove(path.c_str());
-  set_threads(max_threads());
+  std::size_t most = 0;
+  expect_same_bits_on_threads_and_restart(clump_pour(), 1500, "clumps", [&](const World& w, int) {
+    EXPECT_GE(w.particles.size(), kMinParallel);
+    most = std::max(most, touching(w));
+  });
+  EXPECT_GT(most, 300u) << "the test needs many contacts";
 }
 
 // Spheres thrown against a rotating triangulated drum (and each other): threads and a restart
@@ -236,40 +213,24 @@ velocity = [0.3, -1.2, 0]
 )";
 }
 
-std::uint64_t drum_hash(int threads, int steps, std::size_t* places = nullptr, const std::vector<std::string>& sets = {}) {
-  set_threads(threads);
-  auto sc = scenario(drum(), sets);
+std::uint64_t drum_hash(int steps, const std::string& skin) {
+  set_threads(2);
+  auto sc = scenario(drum(), {skin});
   prepare(sc.world);
   for (int s = 0; s < steps; ++s) step(sc.world);
-  std::size_t touching = 0;
-  for (double o : sc.world.wall_contacts.overlap) touching += o > 0;
-  EXPECT_GT(touching, 100u);
-  if (places) *places = touching;
+  EXPECT_GT(touching(sc.world), 100u);
   return state_hash(sc.world);
 }
 
 TEST(Determinism, MeshWallIndependentOfNeighbourRebuildSchedule) {
   // A rebuild every step or every ~50: the same slots, histories and bits.
-  EXPECT_EQ(drum_hash(2, 3000, nullptr, {"simulation.skin=1e-6"}), drum_hash(2, 3000, nullptr, {"simulation.skin=3e-4"}));
+  EXPECT_EQ(drum_hash(3000, "simulation.skin=1e-6"), drum_hash(3000, "simulation.skin=3e-4"));
 }
 
 TEST(Determinism, MeshWallIdenticalForAnyThreadCountAndAcrossARestart) {
-  const int n = 2000;
-  const std::uint64_t h1 = drum_hash(1, 2 * n);
-  EXPECT_EQ(drum_hash(2, 2 * n), h1);
-  set_threads(2);
-  auto first = scenario(drum());
-  prepare(first.world);
-  for (int s = 0; s < n; ++s) step(first.world);
-  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_drum_restart_test.ckpt").string();
-  write_checkpoint(capture(first.world, first.text, first.name), path);
-  const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
-  restore(second.world, c);
-  for (int s = 0; s < n; ++s) step(second.world);
-  EXPECT_EQ(state_hash(second.world), h1);
-  std::remove(path.c_str());
-  set_threads(max_threads());
+  std::size_t most = 0;
+  expect_same_bits_on_threads_and_restart(drum(), 2000, "drum", [&](const World& w, int) { most = std::max(most, touching(w)); });
+  EXPECT_GT(most, 100u) << "the spheres should pile against the drum";
 }
 
 }  // namespace

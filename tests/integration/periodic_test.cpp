@@ -189,29 +189,9 @@ TEST(Periodic, ShearedPlaneCellConservesMomentum) {
 }
 
 TEST(Periodic, ShearedCellIdenticalForAnyThreadCountAndAcrossARestart) {
-  const int n = 1500;
-  auto run = [&](int threads) {
-    set_threads(threads);
-    auto sc = scenario(shear_cell());
-    prepare(sc.world);
-    for (int s = 0; s < 2 * n; ++s) step(sc.world);
-    return state_hash(sc.world);
-  };
-  const std::uint64_t h1 = run(1);
-  EXPECT_EQ(run(2), h1);
-  set_threads(2);
-  auto first = scenario(shear_cell());
-  prepare(first.world);
-  for (int s = 0; s < n; ++s) step(first.world);
-  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_periodic_restart_test.ckpt").string();
-  write_checkpoint(capture(first.world, first.text, first.name), path);
-  const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
-  restore(second.world, c);
-  for (int s = 0; s < n; ++s) step(second.world);
-  EXPECT_EQ(state_hash(second.world), h1);
-  std::remove(path.c_str());
-  set_threads(max_threads());
+  std::size_t most = 0;
+  expect_same_bits_on_threads_and_restart(shear_cell(), 1500, "periodic", [&](const World& w, int) { most = std::max(most, touching(w)); });
+  EXPECT_GT(most, 300u);
 }
 
 TEST(Periodic, BadCellsAreRefusedWithTheRule) {

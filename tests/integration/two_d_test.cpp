@@ -206,35 +206,12 @@ velocity = [-2, 0, 0]
 }
 
 TEST(TwoD, BiaxialSpecimenIdenticalForAnyThreadCountAndAcrossARestart) {
-  const int n = 2000;
-  auto run = [&](int threads) {
-    set_threads(threads);
-    auto sc = scenario(biaxial());
-    prepare(sc.world);
-    std::size_t most = 0;
-    for (int s = 0; s < 2 * n; ++s) {
-      step(sc.world);
-      if (s % 100 == 0) most = std::max(most, diagnose(sc.world).n_contacts);
-    }
-    EXPECT_GT(most, 1000u) << "the halves should collide";
-    return state_hash(sc.world);
-  };
-  const std::uint64_t h1 = run(1);
-  EXPECT_EQ(run(2), h1);
-  set_threads(2);
-  auto first = scenario(biaxial());
-  prepare(first.world);
-  for (int s = 0; s < n; ++s) step(first.world);
-  const std::string path = (std::filesystem::temp_directory_path() / "grainlab_2d_restart_test.ckpt").string();
-  write_checkpoint(capture(first.world, first.text, first.name), path);
-  const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
-  restore(second.world, c);
-  for (int s = 0; s < n; ++s) step(second.world);
-  EXPECT_EQ(state_hash(second.world), h1);
-  for (const Vec3& x : second.world.particles.pos) EXPECT_EQ(x.z, 0.0);
-  std::remove(path.c_str());
-  set_threads(max_threads());
+  std::size_t most = 0;
+  expect_same_bits_on_threads_and_restart(biaxial(), 2000, "biaxial_2d", [&](const World& w, int) {
+    most = std::max(most, touching(w));
+    for (const Vec3& x : w.particles.pos) ASSERT_EQ(x.z, 0.0);
+  });
+  EXPECT_GT(most, 1000u) << "the halves should collide";
 }
 
 TEST(TwoD, ThreeDimensionalAssumptionsAreRefused) {
