@@ -539,5 +539,93 @@ class AnalyzeTables(unittest.TestCase):
         self.assertIn("spheres.csv:2: radius must be > 0", r.stderr)
 
 
+EXAMPLES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples")
+
+
+def read_vtu(path):
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    return r.GetOutput()
+
+
+class Geometry(unittest.TestCase):
+    """The examples of clumps, mesh walls, periodic cells and 2D run through the command (a
+    few hundred steps), their frames read by VTK, and the analysis takes clumps as grains."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="grainlab_geometry_")
+
+    def example(self, name, duration):
+        """Runs examples/<name>.toml for `duration` [s] with a frame every 300 steps."""
+        out = os.path.join(self.tmp, name)
+        r = run("run", os.path.join(EXAMPLES, name + ".toml"), "-o", out, "-j", "2", "-q",
+                "--set", f"simulation.duration={duration}", "--set", "output.frame_every=300")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return out
+
+    def frames(self, out, prefix):
+        return sorted(f for f in os.listdir(os.path.join(out, "frames")) if f.startswith(prefix))
+
+    def test_clump_pour_and_its_analysis(self):
+        toml = os.path.join(EXAMPLES, "clump_pour.toml")
+        out = os.path.join(self.tmp, "clumps")
+        r = run("run", toml, "-o", out, "-j", "2", "-q", "--set", "simulation.duration=0.003",
+                "--set", "output.frame_every=1000")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        info = read_json(os.path.join(out, "run.json"))
+        self.assertEqual(info["clumps"], 1500)
+        parts, bodies = self.frames(out, "particles_"), self.frames(out, "bodies_")
+        self.assertEqual(len(parts), len(bodies))
+        p = read_vtu(os.path.join(out, "frames", parts[-1]))
+        b = read_vtu(os.path.join(out, "frames", bodies[-1]))
+        self.assertEqual(p.GetNumberOfPoints(), info["particles"])
+        self.assertEqual(b.GetNumberOfPoints(), 1500)
+        member_of = vtk_to_numpy(p.GetPointData().GetArray("body"))
+        ids = set(vtk_to_numpy(b.GetPointData().GetArray("id")).tolist())
+        self.assertTrue(set(member_of.tolist()) <= ids, "every member names its clump")
+        self.assertTrue(ids.isdisjoint(vtk_to_numpy(p.GetPointData().GetArray("id")).tolist()), "clump ids are their own")
+        steps = [int(f[10:22]) for f in parts]
+        r = run("analyze", out, "--frames", str(steps[0]), str(steps[-1]))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("1500 grains", r.stdout + r.stderr)
+
+    def test_rotating_drum_with_an_stl(self):
+        out = self.example("rotating_drum", 8e-4)
+        walls = self.frames(out, "walls_")
+        self.assertGreaterEqual(len(walls), 2)
+        m = read_vtu(os.path.join(out, "frames", walls[-1]))
+        self.assertEqual(m.GetNumberOfCells(), 1728)
+        rows = read_csv(os.path.join(out, "history.csv"))
+        self.assertIn("drum_tz", rows[0])
+
+    def test_periodic_shear_cell(self):
+        out = self.example("periodic_shear", 1e-3)
+        rows = read_csv(os.path.join(out, "history.csv"))
+        for c in ("cell_volume", "cell_stress_zz", "cell_stress_zx"):
+            self.assertIn(c, rows[0])
+        self.assertAlmostEqual(float(rows[0]["cell_volume"]), 0.012 * 0.012 * 0.010, places=15)
+        p = read_vtu(os.path.join(out, "frames", self.frames(out, "particles_")[-1]))
+        self.assertIsNotNone(p.GetPointData().GetArray("image"))
+        self.assertEqual(p.GetFieldData().GetArray("PERIOD_X").GetValue(0), 0.012)
+
+    def test_biaxial_2d(self):
+        out = self.example("biaxial_2d", 0.01)
+        rows = read_csv(os.path.join(out, "history.csv"))
+        self.assertAlmostEqual(float(rows[0]["cell_area"]), 0.06 * 0.12, places=12)
+        self.assertGreater(float(rows[0]["porosity"]), 0.4)
+        discs = self.frames(out, "discs_")
+        d = read_vtu(os.path.join(out, "frames", discs[-1]))
+        info = read_json(os.path.join(out, "run.json"))
+        self.assertEqual(d.GetNumberOfCells(), info["particles"])
+        pts = vtk_to_numpy(d.GetPoints().GetData())
+        self.assertEqual(abs(pts[:, 2]).max(), 0.0)
+        steps = [int(f[6:18]) for f in discs]
+        r = run("analyze", out, "--frames", str(steps[0]), str(steps[-1]))
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("2D run", r.stderr)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
