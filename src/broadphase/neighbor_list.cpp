@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -155,50 +156,56 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       const double ri = ps.radius[i];
       const std::uint32_t gi = ps.group[i], bi = ps.body[i];
       cand.clear();
-      // Same contact group or members of the same clump: never in contact. Along periodic
-      // axes the distance is the minimum image's.
-      auto test = [&](std::uint32_t j) {
-        if (j <= i || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
-        const double reach = ri + ps.radius[j] + skin;
-        const Vec3 d = periodic ? pc.minimum_image(xi - ps.pos[j]) : xi - ps.pos[j];
-        if (norm2(d) < reach * reach) cand.push_back(j);
-      };
-      // The 27-cell stencil in i's own level, a box query in the others; along a periodic axis
-      // the cell range is wrapped (c0..c1 are then unwrapped indices, at most one period).
-      for (std::size_t lv = 0; lv < levels_.size(); ++lv) {
-        const GridLevel& l = levels_[lv];
-        if (l.members.empty()) continue;
-        int c0[3], c1[3];
-        const double reach = lv == level_of_[i] ? 0.0 : ri + l.r_max + skin;
-        for (int k = 0; k < 3; ++k) {
-          if (pc.axis[k]) {
-            const auto raw = [&](double x) { return int(std::floor((x - l.lo[k]) / l.cell[k])); };
-            c0[k] = lv == level_of_[i] ? raw(xi[k]) - 1 : raw(xi[k] - reach);
-            c1[k] = lv == level_of_[i] ? raw(xi[k]) + 1 : raw(xi[k] + reach);
-            if (c1[k] - c0[k] + 1 >= l.n[k]) { c0[k] = 0; c1[k] = l.n[k] - 1; }
-          } else if (lv == level_of_[i]) {
-            const int c = cell_coord(xi[k], l.lo[k], l.cell[k], l.n[k]);
-            c0[k] = std::max(0, c - 1); c1[k] = std::min(l.n[k] - 1, c + 1);
-          } else {
-            c0[k] = cell_coord(xi[k] - reach, l.lo[k], l.cell[k], l.n[k]);
-            c1[k] = cell_coord(xi[k] + reach, l.lo[k], l.cell[k], l.n[k]);
-          }
-        }
-        auto wrap = [&](int c, int k) { return pc.axis[k] ? ((c % l.n[k]) + l.n[k]) % l.n[k] : c; };
-        for (int rz = c0[2]; rz <= c1[2]; ++rz)
-          for (int ry = c0[1]; ry <= c1[1]; ++ry) {
-            const std::size_t row = (std::size_t(wrap(rz, 2)) * l.n[1] + wrap(ry, 1)) * l.n[0];
-            if (pc.axis[0]) {
-              for (int rx = c0[0]; rx <= c1[0]; ++rx) {
-                const std::size_t cell = row + wrap(rx, 0);
-                for (std::uint32_t q = l.cell_start[cell]; q < l.cell_start[cell + 1]; ++q) test(l.items[q]);
-              }
+      // (the periodic search is a separate instantiation: the plain one has no wrap tests)
+      auto search = [&](auto periodic_tag) {
+        constexpr bool kPeriodic = decltype(periodic_tag)::value;
+        // Same contact group or members of the same clump: never in contact. Along periodic
+        // axes the distance is the minimum image's.
+        auto test = [&](std::uint32_t j) {
+          if (j <= i || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
+          const double reach = ri + ps.radius[j] + skin;
+          const Vec3 d = kPeriodic ? pc.minimum_image(xi - ps.pos[j]) : xi - ps.pos[j];
+          if (norm2(d) < reach * reach) cand.push_back(j);
+        };
+        // The 27-cell stencil in i's own level, a box query in the others; along a periodic axis
+        // the cell range is wrapped (c0..c1 are then unwrapped indices, at most one period).
+        for (std::size_t lv = 0; lv < levels_.size(); ++lv) {
+          const GridLevel& l = levels_[lv];
+          if (l.members.empty()) continue;
+          int c0[3], c1[3];
+          const double reach = lv == level_of_[i] ? 0.0 : ri + l.r_max + skin;
+          for (int k = 0; k < 3; ++k) {
+            if (kPeriodic && pc.axis[k]) {
+              const auto raw = [&](double x) { return int(std::floor((x - l.lo[k]) / l.cell[k])); };
+              c0[k] = lv == level_of_[i] ? raw(xi[k]) - 1 : raw(xi[k] - reach);
+              c1[k] = lv == level_of_[i] ? raw(xi[k]) + 1 : raw(xi[k] + reach);
+              if (c1[k] - c0[k] + 1 >= l.n[k]) { c0[k] = 0; c1[k] = l.n[k] - 1; }
+            } else if (lv == level_of_[i]) {
+              const int c = cell_coord(xi[k], l.lo[k], l.cell[k], l.n[k]);
+              c0[k] = std::max(0, c - 1); c1[k] = std::min(l.n[k] - 1, c + 1);
             } else {
-              const std::uint32_t s = l.cell_start[row + c0[0]], e = l.cell_start[row + c1[0] + 1];
-              for (std::uint32_t q = s; q < e; ++q) test(l.items[q]);
+              c0[k] = cell_coord(xi[k] - reach, l.lo[k], l.cell[k], l.n[k]);
+              c1[k] = cell_coord(xi[k] + reach, l.lo[k], l.cell[k], l.n[k]);
             }
           }
-      }
+          auto wrap = [&](int c, int k) { return kPeriodic && pc.axis[k] ? ((c % l.n[k]) + l.n[k]) % l.n[k] : c; };
+          for (int rz = c0[2]; rz <= c1[2]; ++rz)
+            for (int ry = c0[1]; ry <= c1[1]; ++ry) {
+              const std::size_t row = (std::size_t(wrap(rz, 2)) * l.n[1] + wrap(ry, 1)) * l.n[0];
+              if (kPeriodic && pc.axis[0]) {
+                for (int rx = c0[0]; rx <= c1[0]; ++rx) {
+                  const std::size_t cell = row + wrap(rx, 0);
+                  for (std::uint32_t q = l.cell_start[cell]; q < l.cell_start[cell + 1]; ++q) test(l.items[q]);
+                }
+              } else {
+                const std::uint32_t s = l.cell_start[row + c0[0]], e = l.cell_start[row + c1[0] + 1];
+                for (std::uint32_t q = s; q < e; ++q) test(l.items[q]);
+              }
+            }
+        }
+      };
+      if (periodic) search(std::true_type{});
+      else search(std::false_type{});
       std::sort(cand.begin(), cand.end());
       for (std::uint32_t j : cand) { pa.push_back(i); pb.push_back(j); }
 

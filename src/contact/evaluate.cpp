@@ -39,15 +39,15 @@ inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t
 
 // One candidate pair (a, j = b): returns the force on a, adds a's torque to ta, and stores
 // the force and b's torque for the scatter.
-// kGrains = false compiles the sphere-only loop (no shape tests), used when a world has no
-// level-set grains: the sphere benchmark loses nothing to the grain code.
+// kGrains = false compiles the sphere-only loop (no shape tests, no periodic images), used
+// when a world has neither level-set grains nor periodic axes: the sphere benchmark loses
+// nothing to them.
 template <class N, class T, class R, class W, class C, bool kGrains>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
                                      Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell) {
-  // Periodic axes: b's minimum image, at x_a - d.
-  const Vec3 d = cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
-  const Vec3 xj = cell ? a.x - d : ps.pos[j];
+  // Periodic axes (the general loop only): b's minimum image, at x_a - d.
+  const Vec3 d = kGrains && cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
   const double rsum = ri + rj;
   const double dist2 = norm2(d);
@@ -59,9 +59,15 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     return {};
   };
   if (dist2 >= rsum * rsum) return separated();
-  narrowphase::ContactGeometry g;
+  ContactKinematics k;
+  Vec3 la, lb;  // centre of a / of b -> contact point
   if (!kGrains || (a.shape == ParticleStore::kSphere && ps.shape[j] == ParticleStore::kSphere)) {
-    g = narrowphase::sphere_sphere(d, dist2, ri, rj);
+    const narrowphase::ContactGeometry g = narrowphase::sphere_sphere(d, dist2, ri, rj);
+    k.n = g.normal;
+    k.overlap = g.overlap;
+    k.r_eff = g.r_eff;
+    la = g.arm_a;
+    lb = g.arm_b;
   } else {
     // Two grains found apart are skipped until they could have closed the gap (this gives
     // the same result as evaluating: the bound is conservative).
@@ -70,19 +76,21 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
         narrowphase::motion_bound(c.clearance[q].d, c.clearance[q].qa, c.clearance[q].qb, d, a.q, ps.ori[j],
                                   shapes[a.shape].reach, shapes[ps.shape[j]].reach) < c.clearance[q].gap)
       return separated();
-    g = narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
+    const Vec3 xj = cell ? a.x - d : ps.pos[j];
+    const narrowphase::ContactGeometry g =
+        narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
                                    {kind_of(ps.shape[j]), {xj, ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
     node_checks += g.nodes_checked;
     if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
     if (!g.touching) return separated();
     c.normal[q] = g.normal;
     c.point[q] = g.point;
+    k.n = g.normal;
+    k.overlap = g.overlap;
+    k.r_eff = g.r_eff;
+    la = g.arm_a;
+    lb = g.arm_b;
   }
-  ContactKinematics k;
-  k.n = g.normal;
-  k.overlap = g.overlap;
-  k.r_eff = g.r_eff;
-  const Vec3 la = g.arm_a, lb = g.arm_b;
   const double inv_m = a.inv_m + ps.contact_inv_mass[j];
   k.m_eff = inv_m > 0 ? 1.0 / inv_m : a.m * ps.mass[j] / (a.m + ps.mass[j]);
   const Vec3 wj = ps.omega[j];
@@ -219,12 +227,20 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
   for (std::size_t q = 0; q < nc; ++q) {
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];
+    narrowphase::ContactGeometry g;
+    if (ps.shape[i] == ParticleStore::kSphere && w.kind != WallKind::Mesh) {
+      // A sphere against a plane or a cylinder, the common case: its row directly (it reads
+      // neither the orientation nor a template).
+      narrowphase::rows::sphere_wall_row({narrowphase::ShapeKind::Sphere, {ps.pos[i], Quat{}}, ps.radius[i], nullptr},
+                                         {&w}, &g, 1);
+      wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
+      continue;
+    }
     const narrowphase::ShapeRef a{kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, ps.radius[i], grain_of(shapes, ps.shape[i])};
     if (w.kind == WallKind::Mesh) {  // the group's first row evaluates the whole group
       if (c.slot[q] == 0) mesh_group<N, T, R, W, C>(table, ps, a, w, meshes[w.mesh], c, q, dt);
       continue;
     }
-    narrowphase::ContactGeometry g;
     narrowphase::wall_geometry(a, {&w}, &g, 1);
     wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
   }
@@ -239,7 +255,7 @@ std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, cons
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
-    if (shapes.empty()) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt, cell);
+    if (shapes.empty() && !cell) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt, cell);
     else checks = pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt, cell);
   });
   return checks;

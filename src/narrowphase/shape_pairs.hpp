@@ -116,8 +116,7 @@ inline ContactGeometry swapped(const ShapeRef& a, const ShapeRef& b) {
 // cylinder always writes one (touching or not).
 inline int sphere_wall_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
   const WallGap wg = wall_gap(*w.wall, a.pose.x, a.radius);
-  ContactGeometry& g = out[0];
-  g = {};
+  ContactGeometry& g = out[0];  // (the fields the caller reads for a sphere: no point, no cost)
   g.touching = wg.gap < 0.0 && wg.in_range;
   g.normal = wg.normal;
   g.overlap = -wg.gap;
