@@ -34,7 +34,7 @@ command -v liggghts >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=nonint
 SRC_GL=${GRAINLAB_BIN:-$ROOT/build/apps/grainlab}
 [ -x "$SRC_GL" ] || [ -n "${GRAINLAB_BIN:-}" ] || bash "$ROOT/scripts/build.sh"
 GL=$WORK/grainlab
-cp "$SRC_GL" "$GL"          # a private copy: a rebuild during the benchmark does not change the binary
+cp -p "$SRC_GL" "$GL"         # a private copy: a rebuild during the benchmark does not change the binary
 REPORT=(/usr/bin/python3 "$ROOT/bench/drum/report.py")
 SCEN=$ROOT/bench/drum/drum_20k.toml
 GLSET=(--set "simulation.steps=$STEPS" --set "output.history_every=$STEPS"
@@ -54,7 +54,7 @@ if [ -n "${LIGGGHTS_PROCESSORS:-}" ]; then
   OUTCSV=$ROOT/bench/results/drum-$(hostname)-processors.csv
   LGNOTE="with processors $LIGGGHTS_PROCESSORS"
 fi
-COMMENT="$(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) ($(nproc) cores); $(g++ --version | head -1); $("$GL" --version); LIGGGHTS $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null || echo '?'); steps=$STEPS repeat=$REPEAT; LIGGGHTS input $LGNOTE"
+COMMENT="$(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs) ($(nproc) cores); $(g++ --version | head -1); $("$GL" --version) (binary md5 $(md5sum "$GL" | cut -c1-12), built $(date -u -r "$SRC_GL" +%FT%TZ), HEAD $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo ?)); LIGGGHTS $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null || echo '?'); steps=$STEPS repeat=$REPEAT; LIGGGHTS input $LGNOTE"
 echo "# $COMMENT"
 "${REPORT[@]}" start "$DATA/drum_20k.txt" "$DATA/drum_20k.data"
 

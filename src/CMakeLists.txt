@@ -16,7 +16,7 @@ find_package(CGAL REQUIRED)
 add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp shapes/clump.cpp shapes/triangle_mesh.cpp)
 target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eigen3::Eigen PRIVATE CGAL::CGAL)
 
-add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp narrowphase/sphere_mesh.cpp)
+add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp narrowphase/levelset_mesh.cpp narrowphase/sphere_mesh.cpp)
 target_link_libraries(grainlab_narrowphase PUBLIC grainlab_shapes)
 
 add_library(grainlab_contact STATIC contact/registry.cpp contact/restitution.cpp contact/mixing.cpp contact/evaluate.cpp)

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "narrowphase/sphere_mesh.hpp"
-
 namespace grainlab::narrowphase {
 
 namespace {
@@ -256,50 +254,6 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   c.nodes_checked = a.nodes.size();
   c.nodes_inside = inside;
   return c;
-}
-
-LevelSetContact levelset_mesh(const shapes::LevelSetShape& a, const Pose& pa, const shapes::TriangleMesh& mesh,
-                              const Pose& pm, std::span<const std::uint32_t> triangles) {
-  if (triangles.empty()) return {};
-  // Work in the mesh's frame: grain centre c, nodes p; the candidate triangles' box culls nodes.
-  const Quat to_mesh = conj(pm.q);
-  const Vec3 c = rotate(to_mesh, pa.x - pm.x);
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (std::uint32_t t : triangles)
-    for (int k = 0; k < 3; ++k) {
-      const Vec3& v = mesh.vertex(t, k);
-      for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], v[d]); hi[d] = std::max(hi[d], v[d]); }
-    }
-  const Rotation to_local(to_mesh * pa.q);
-  double volume = 0;
-  Vec3 nsum, psum;
-  std::size_t inside = 0;
-  for (const shapes::SurfaceNode& n : a.nodes) {
-    const Vec3 p = c + to_local(n.position());
-    // A node can only be behind the surface of a triangle whose box holds it (up to its depth,
-    // at most the grain's reach).
-    if (box_distance2(p, lo, hi) >= a.reach * a.reach) continue;
-    double best = 1e300;
-    Vec3 q, face;
-    for (std::uint32_t t : triangles) {
-      const TrianglePoint cp = closest_point_on_triangle(p, mesh.vertex(t, 0), mesh.vertex(t, 1), mesh.vertex(t, 2));
-      if (cp.dist2 < best) { best = cp.dist2; q = cp.point; face = mesh.normals[t]; }
-    }
-    // Penetrating: the node lies on the other side of the surface than the grain's centre.
-    const double s_node = dot(p - q, face), s_centre = dot(c - q, face);
-    if (!(s_node * s_centre < 0)) continue;
-    ++inside;
-    const double depth = std::sqrt(best);
-    const double w = double(n.area) * depth;
-    volume += w;
-    nsum += w * (s_centre > 0 ? face : -1.0 * face);
-    psum += w * p;
-  }
-  LevelSetContact r = reduce(volume, rotate(pm.q, nsum), psum, volume, a.equivalent_radius);
-  if (r.touching) r.point = pm.x + rotate(pm.q, r.point);
-  r.nodes_checked = a.nodes.size();
-  r.nodes_inside = inside;
-  return r;
 }
 
 LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& centre, double r) {
