@@ -42,6 +42,14 @@ inline std::uint64_t state_hash(const World& w) {
   return h;
 }
 
+// Bitwise-equality tests run for minutes under the address sanitizer and reach no code that the
+// physics tests do not; the Release run covers them.
+#if defined(__SANITIZE_ADDRESS__)
+#define GRAINLAB_SKIP_UNDER_SANITIZER() GTEST_SKIP() << "bitwise equality: the Release run covers it"
+#else
+#define GRAINLAB_SKIP_UNDER_SANITIZER() (void)0
+#endif
+
 // The scenario run for 2 n steps on 1 thread, on 2 threads, and for n steps, a checkpoint
 // written and read back, a restart and n more steps on 2 threads: all three end in the same
 // bits. `check` runs on the first run's world after every 100 steps (e.g. that it is dense).

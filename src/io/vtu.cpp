@@ -370,7 +370,10 @@ VtuArrays read_vtu(const std::string& path) {
     if (off + 8 + nbytes > buf.size()) throw InputError(path + ": frame is truncated");
     std::vector<double> v;
     const char* p = buf.data() + off + 8;
-    if (type == "Float64") { v.resize(nbytes / 8); std::memcpy(v.data(), p, nbytes); }
+    if (type == "Float64") {
+      v.resize(nbytes / 8);
+      if (nbytes > 0) std::memcpy(v.data(), p, nbytes);  // (an empty array: no data pointer)
+    }
     else if (type == "Int64") {
       for (std::size_t i = 0; i < nbytes / 8; ++i) { std::int64_t x; std::memcpy(&x, p + 8 * i, 8); v.push_back(double(x)); }
     } else if (type == "UInt8") {

@@ -167,6 +167,7 @@ max = [0.014, 0.014, 0.03]
 }
 
 TEST(Determinism, ClumpsIdenticalForAnyThreadCountAndAcrossARestart) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   std::size_t most = 0;
   expect_same_bits_on_threads_and_restart(clump_pour(), 1500, "clumps", [&](const World& w, int) {
     EXPECT_GE(w.particles.size(), kMinParallel);
@@ -223,11 +224,13 @@ std::uint64_t drum_hash(int steps, const std::string& skin) {
 }
 
 TEST(Determinism, MeshWallIndependentOfNeighbourRebuildSchedule) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   // A rebuild every step or every ~50: the same slots, histories and bits.
   EXPECT_EQ(drum_hash(3000, "simulation.skin=1e-6"), drum_hash(3000, "simulation.skin=3e-4"));
 }
 
 TEST(Determinism, MeshWallIdenticalForAnyThreadCountAndAcrossARestart) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   std::size_t most = 0;
   expect_same_bits_on_threads_and_restart(drum(), 2000, "drum", [&](const World& w, int) { most = std::max(most, touching(w)); });
   EXPECT_GT(most, 100u) << "the spheres should pile against the drum";

@@ -189,6 +189,7 @@ TEST(Periodic, ShearedPlaneCellConservesMomentum) {
 }
 
 TEST(Periodic, ShearedCellIdenticalForAnyThreadCountAndAcrossARestart) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   std::size_t most = 0;
   expect_same_bits_on_threads_and_restart(shear_cell(), 1500, "periodic", [&](const World& w, int) { most = std::max(most, touching(w)); });
   EXPECT_GT(most, 300u);

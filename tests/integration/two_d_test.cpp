@@ -52,7 +52,9 @@ TEST(TwoD, DiscImpactOnALineHasTheLinearContactTimeAndRestitution) {
           if (!touching && first >= 0 && last < 0) last = s;
         }
         ASSERT_GT(last, first);
-        if (e == 1.0) EXPECT_NEAR((last - first) * w.dt, M_PI * std::sqrt(m / k), 2 * w.dt) << stiffness << " t " << t;
+        if (e == 1.0) {
+          EXPECT_NEAR((last - first) * w.dt, M_PI * std::sqrt(m / k), 2 * w.dt) << stiffness << " t " << t;
+        }
         EXPECT_NEAR(w.particles.vel[0].y / 0.5, e, 2e-3) << stiffness << " t " << t;
         EXPECT_EQ(w.particles.pos[0].z, 0.0);
         EXPECT_EQ(w.particles.vel[0].z, 0.0);
@@ -206,6 +208,7 @@ velocity = [-2, 0, 0]
 }
 
 TEST(TwoD, BiaxialSpecimenIdenticalForAnyThreadCountAndAcrossARestart) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   std::size_t most = 0;
   expect_same_bits_on_threads_and_restart(biaxial(), 2000, "biaxial_2d", [&](const World& w, int) {
     most = std::max(most, touching(w));
