@@ -125,17 +125,9 @@ inline int sphere_wall_row(const ShapeRef& a, const WallRef& w, ContactGeometry*
   return 1;
 }
 
-// A grain's nodes against a plane or a cylinder (arm_b is not used for walls).
+// A grain's nodes against a plane or a cylinder (a wall has no centre: arm_b is not used).
 inline int levelset_wall_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
-  const LevelSetContact c = levelset_wall(*a.grain, a.pose, *w.wall);
-  ContactGeometry& g = out[0];
-  g = {};
-  g.touching = c.touching;
-  g.normal = c.normal;
-  g.overlap = c.overlap;
-  g.r_eff = c.r_eff;
-  g.arm_a = c.point - a.pose.x;
-  g.nodes_checked = c.nodes_checked;
+  out[0] = from_level_set(levelset_wall(*a.grain, a.pose, *w.wall), a.pose.x, a.pose.x);
   return 1;
 }
 
@@ -165,14 +157,7 @@ inline int sphere_mesh_row(const ShapeRef& a, const WallRef& w, ContactGeometry*
 inline int levelset_mesh_row(const ShapeRef& a, const WallRef& w, ContactGeometry* out, int) {
   const LevelSetContact c = levelset_mesh(*a.grain, a.pose, w.mesh->mesh, {w.wall->point, w.wall->orientation}, w.triangles);
   if (!c.touching) return 0;
-  ContactGeometry& g = out[0];
-  g = {};
-  g.touching = true;
-  g.normal = c.normal;
-  g.overlap = c.overlap;
-  g.r_eff = c.r_eff;
-  g.arm_a = c.point - a.pose.x;
-  g.nodes_checked = c.nodes_checked;
+  out[0] = from_level_set(c, a.pose.x, a.pose.x);
   return 1;
 }
 
