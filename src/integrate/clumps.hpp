@@ -8,6 +8,8 @@ namespace grainlab::integrate {
 // Members take their clump's pose (x = X + R p, q = Q) and velocities (v = V + w x R p, w).
 // With positions = false only the velocities (after the closing kick).
 void sync_members(const ClumpStore& c, ParticleStore& ps, bool positions = true);
+// The same for clump slot b alone (e.g. after it was wrapped across a periodic boundary).
+void sync_clump(const ClumpStore& c, std::size_t b, ParticleStore& ps, bool positions = true);
 
 // Each clump's force and torque about its centroid from its members' (F = sum f,
 // T = sum t + (x - X) x f), in member order.

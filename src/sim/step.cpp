@@ -60,12 +60,8 @@ void wrap_into_cell(World& w) {
     const auto before = c.body.image[b];
     wrap(c.body, b);
     if (c.body.image[b] == before) continue;
-    const Vec3 x = c.body.pos[b];
-    const Quat q = c.body.ori[b];
-    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) {
-      ps.image[c.member_slot[k]] = c.body.image[b];
-      ps.pos[c.member_slot[k]] = x + rotate(q, c.member_offset[k]);
-    }
+    for (std::uint32_t k = c.member_start[b]; k < c.member_start[b + 1]; ++k) ps.image[c.member_slot[k]] = c.body.image[b];
+    integrate::sync_clump(c, b, ps);
   }
 }
 
