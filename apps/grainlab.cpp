@@ -209,6 +209,40 @@ int cmd_export(const std::string& out, const std::string& frame, const std::stri
   return 0;
 }
 
+// Words on the command line that name no command or option: reported by name with exit 2, like
+// other bad input (returns 0 if there are none). Left to CLI11, an unknown command is a missing
+// one (106), an unknown option an extra argument (109), and --help or --version win over both,
+// so `grainlab nonsense --help` would print help and succeed. CLI11 files away every word it
+// cannot place before it acts on help, so the leftovers are checked whatever it threw: at the
+// top level (no positionals) a plain word is a mistyped command; a command's surplus positional
+// arguments stay CLI11's extras error (109).
+int report_unknown(const CLI::App& app) {
+  const auto all = app.get_subcommands(std::function<bool(const CLI::App*)>{});
+  auto is_option = [](const std::string& w) { return w.size() > 1 && w[0] == '-'; };
+  auto name = [](const std::string& w) { return w.substr(0, w.find('=')); };  // --opt=value
+  const auto top = app.remaining();
+  for (const std::string& w : top)
+    if (!is_option(w)) {
+      std::string commands;
+      for (const CLI::App* sub : all) commands += (commands.empty() ? "" : ", ") + sub->get_name();
+      std::fprintf(stderr, "grainlab: unknown command '%s' (commands: %s; see grainlab --help)\n", w.c_str(),
+                   commands.c_str());
+      return 2;
+    }
+  if (!top.empty()) {
+    std::fprintf(stderr, "grainlab: unknown option '%s' (see grainlab --help)\n", name(top.front()).c_str());
+    return 2;
+  }
+  for (const CLI::App* sub : all)
+    for (const std::string& w : sub->remaining())
+      if (is_option(w)) {
+        const std::string cmd = "grainlab " + sub->get_name();
+        std::fprintf(stderr, "%s: unknown option '%s' (see %s --help)\n", cmd.c_str(), name(w).c_str(), cmd.c_str());
+        return 2;
+      }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -272,6 +306,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const int rc = report_unknown(app)) return rc;
     return app.exit(e);
   }
   try {

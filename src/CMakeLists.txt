@@ -1,6 +1,6 @@
 # One library target per folder; dependencies point one way:
 # core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/bonds/integrate <- sim <- io/scenarios <- apps
-add_library(grainlab_core STATIC core/binary_io.cpp)
+add_library(grainlab_core STATIC core/binary_io.cpp core/spatial_order.cpp)
 target_include_directories(grainlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
 
@@ -31,7 +31,7 @@ target_link_libraries(grainlab_bonds PUBLIC grainlab_state)
 add_library(grainlab_integrate STATIC integrate/verlet.cpp integrate/clumps.cpp)
 target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 
-add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp)
+add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp sim/topology.cpp)
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds)
 
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp

@@ -117,7 +117,7 @@ void write_macroscopic(const fs::path& p, const Macroscopic& m) {
 // The CSV tables that grow by one block per increment.
 struct Tables {
   std::string bands = "from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,"
-                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50\n";
+                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished\n";
   std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
                        "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
                        "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z\n";
@@ -167,7 +167,8 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   const GrainSet B = inc.to.table ? read_grain_table(inc.to.path) : read_grain_frame(inc.to.path);
   const Pairing pr = pair_by_id(A, B);
   if (pr.a.size() < 4)
-    throw InputError(fmt::format("{} and {}: only {} grains in common (by id)", A.source, B.source, pr.a.size()));
+    throw InputError(fmt::format("{} and {}: only {} grains in common by id ({} appeared, {} vanished)",
+                                 A.source, B.source, pr.a.size(), pr.appeared.size(), pr.vanished.size()));
   const std::size_t n = pr.a.size();
   std::vector<Vec3> x0(n), x1(n);
   std::vector<std::int64_t> ids(n);
@@ -359,6 +360,15 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
 
   // Per-grain outputs.
   {
+    // Grains in one frame only (split or removed during a run, lost or found by a scan's
+    // segmentation) take no part in the measures above; the list tells a real change of the
+    // packing from a bad pairing.
+    std::string c = "id,change\n";
+    for (std::int64_t id : pr.appeared) c += fmt::format("{},appeared\n", id);
+    for (std::int64_t id : pr.vanished) c += fmt::format("{},vanished\n", id);
+    write_text(dest / ("ids_changed_" + tag + ".csv"), c);
+  }
+  {
     std::string g = "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d\n";
     g.reserve(n * 150);
     for (std::size_t i = 0; i < n; ++i)
@@ -402,13 +412,14 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   }
   const std::string kind = band_kind_name(band.kind);
   auto row = [&](const BandSurface* s) {
-    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
+    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
                                 s ? num(s->inclination_deg) : "", s ? num(s->orientation_deg) : "",
                                 s ? num(s->thickness / d50) : "", s ? s->n_grains : band.n_band_grains,
                                 s ? num(s->normal.x) : "", s ? num(s->normal.y) : "", s ? num(s->normal.z) : "",
                                 s ? num(s->point.x) : "", s ? num(s->point.y) : "", s ? num(s->point.z) : "",
                                 num(inc.from.axial_strain), num(inc.to.axial_strain), num(band.threshold),
-                                s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "", num(d50));
+                                s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "", num(d50), n,
+                                pr.appeared.size(), pr.vanished.size());
   };
   if (band.surfaces.empty()) row(nullptr);
   for (const auto& s : band.surfaces) row(&s);
@@ -417,9 +428,11 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     for (const auto& s : band.surfaces)
       what += fmt::format("; inclination {:.1f} deg, orientation {}, thickness {:.1f} D50", s.inclination_deg,
                           std::isfinite(s.orientation_deg) ? fmt::format("{:.1f} deg", s.orientation_deg) : "-", s.thickness / d50);
-    log << fmt::format("{} -> {}: {} grains ({} boundary), {} contacts, band: {}  [read {:.3f} s, triangulation {:.3f} s, "
-                       "strain {:.3f} s, band {:.3f} s, cells {:.3f} s, stress {:.3f} s, total {:.3f} s]\n",
-                       inc.from.name, inc.to.name, n, std::count(nb.boundary.begin(), nb.boundary.end(), 1), n_contacts_read, what,
+    log << fmt::format("{} -> {}: {} grains matched by id, {} appeared, {} vanished ({} boundary), {} contacts, band: {}  "
+                       "[read {:.3f} s, triangulation {:.3f} s, strain {:.3f} s, band {:.3f} s, cells {:.3f} s, stress {:.3f} s, "
+                       "total {:.3f} s]\n",
+                       inc.from.name, inc.to.name, n, pr.appeared.size(), pr.vanished.size(),
+                       std::count(nb.boundary.begin(), nb.boundary.end(), 1), n_contacts_read, what,
                        t_read, t_tri, t_strain, t_band, t_cells, t_stress, seconds_since(t0));
   }
 }

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -166,7 +167,14 @@ Pairing pair_by_id(const GrainSet& a, const GrainSet& b) {
     if (const auto it = where.find(a.id[i]); it != where.end()) {
       p.a.push_back(std::uint32_t(i));
       p.b.push_back(it->second);
+    } else {
+      p.vanished.push_back(a.id[i]);
     }
+  const std::unordered_set<std::int64_t> in_a(a.id.begin(), a.id.end());
+  for (std::int64_t id : b.id)
+    if (!in_a.count(id)) p.appeared.push_back(id);
+  std::sort(p.appeared.begin(), p.appeared.end());
+  std::sort(p.vanished.begin(), p.vanished.end());
   return p;
 }
 

@@ -32,9 +32,12 @@ GrainSet read_grain_table(const std::string& path);
 // spheres are left out), volume from the equivalent radius.
 GrainSet read_grain_frame(const std::string& path);
 
-// Indices of the grains present in both frames, paired by id, in the order of `a`.
+// Indices of the grains present in both frames, paired by id, in the order of `a`; and the ids
+// in only one of them (grains split, merged, lost or found between scans), ascending.
 struct Pairing {
   std::vector<std::uint32_t> a, b;
+  std::vector<std::int64_t> appeared;  // in `b` only
+  std::vector<std::int64_t> vanished;  // in `a` only
 };
 Pairing pair_by_id(const GrainSet& a, const GrainSet& b);
 

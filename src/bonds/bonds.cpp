@@ -3,55 +3,126 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
+#include "core/error.hpp"
 #include "core/parallel.hpp"
 
 namespace grainlab::bonds {
 
-void BondStore::add(std::uint32_t i, std::uint32_t j, double length, double k_normal, double k_shear, double tensile,
-                    double shear_limit) {
-  if (i > j) std::swap(i, j);
-  a.push_back(i); b.push_back(j);
+void BondStore::add(const ParticleStore& ps, std::uint32_t i, std::uint32_t j, double length, double k_normal,
+                    double k_shear, double tensile, double shear_limit) {
+  std::uint32_t x = ps.id[i], y = ps.id[j];
+  if (x > y) std::swap(x, y);
+  a_id.push_back(x); b_id.push_back(y);
   rest_length.push_back(length);
   kn.push_back(k_normal); ks.push_back(k_shear);
   tensile_strength.push_back(tensile); shear_strength.push_back(shear_limit);
   shear.push_back({}); normal.push_back({}); broken.push_back(0); force.push_back({});
 }
 
-void BondStore::finalize(std::size_t n) {
-  std::vector<std::size_t> order(size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-    return a[x] != a[y] ? a[x] < a[y] : b[x] < b[y];
-  });
-  order.erase(std::unique(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return a[x] == a[y] && b[x] == b[y]; }),
-              order.end());
+namespace {
+
+// Keeps the bonds listed in `order`, in that order.
+void keep(BondStore& bs, const std::vector<std::size_t>& order) {
   auto permute = [&](auto& v) {
     std::remove_reference_t<decltype(v)> w(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) w[k] = v[order[k]];
     v.swap(w);
   };
-  permute(a); permute(b); permute(rest_length); permute(kn); permute(ks); permute(tensile_strength);
-  permute(shear_strength); permute(shear); permute(normal); permute(broken); permute(force);
-  a_start.assign(n + 1, 0);
-  b_start.assign(n + 1, 0);
-  for (std::size_t q = 0; q < size(); ++q) { ++a_start[a[q] + 1]; ++b_start[b[q] + 1]; }
-  for (std::size_t i = 0; i < n; ++i) { a_start[i + 1] += a_start[i]; b_start[i + 1] += b_start[i]; }
-  b_adj.assign(size(), 0);
-  std::vector<std::uint32_t> fill(b_start.begin(), b_start.end() - 1);
-  for (std::size_t q = 0; q < size(); ++q) b_adj[fill[b[q]]++] = std::uint32_t(q);
+  permute(bs.a_id); permute(bs.b_id); permute(bs.rest_length); permute(bs.kn); permute(bs.ks);
+  permute(bs.tensile_strength); permute(bs.shear_strength); permute(bs.shear); permute(bs.normal);
+  permute(bs.broken); permute(bs.force);
 }
 
-void MembraneFaces::finalize(std::size_t n) {
+// CSR over n slots of the items whose slot is at(q), in ascending q.
+void ranges(std::size_t n, std::size_t items, auto at, std::vector<std::uint32_t>& start, std::vector<std::uint32_t>& adj) {
   start.assign(n + 1, 0);
-  for (const auto& f : vertex)
-    for (std::uint32_t v : f) ++start[v + 1];
+  for (std::size_t q = 0; q < items; ++q) ++start[at(q) + 1];
   for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  faces_of.assign(start.back(), 0);
+  adj.assign(start.back(), 0);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t f = 0; f < vertex.size(); ++f)
-    for (std::uint32_t v : vertex[f]) faces_of[fill[v]++] = std::uint32_t(f);
-  force.assign(vertex.size(), Vec3{});
+  for (std::size_t q = 0; q < items; ++q) adj[fill[at(q)]++] = std::uint32_t(q);
+}
+
+std::uint32_t slot_or_throw(const ParticleStore& ps, std::uint32_t id, const char* what) {
+  const std::uint32_t s = ps.find(id);
+  if (s == ParticleStore::kNoSlot)
+    throw InputError(std::string(what) + " refers to particle " + std::to_string(id) + ", which does not exist (corrupt state)");
+  return s;
+}
+
+}  // namespace
+
+void BondStore::finalize(const ParticleStore& ps) {
+  std::vector<std::size_t> order(size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return a_id[x] != a_id[y] ? a_id[x] < a_id[y] : b_id[x] < b_id[y];
+  });
+  order.erase(std::unique(order.begin(), order.end(),
+                          [&](std::size_t x, std::size_t y) { return a_id[x] == a_id[y] && b_id[x] == b_id[y]; }),
+              order.end());
+  keep(*this, order);
+  resolve(ps);
+}
+
+void BondStore::resolve(const ParticleStore& ps) {
+  const std::size_t nb = size();
+  if (nb == 0) {  // no per-particle ranges: add_forces skips the bonds
+    a.clear(); b.clear(); a_start.clear(); a_adj.clear(); b_start.clear(); b_adj.clear();
+    return;
+  }
+  a.resize(nb); b.resize(nb);
+  for (std::size_t q = 0; q < nb; ++q) {
+    a[q] = slot_or_throw(ps, a_id[q], "a bond");
+    b[q] = slot_or_throw(ps, b_id[q], "a bond");
+  }
+  ranges(ps.size(), nb, [&](std::size_t q) { return a[q]; }, a_start, a_adj);
+  ranges(ps.size(), nb, [&](std::size_t q) { return b[q]; }, b_start, b_adj);
+}
+
+void BondStore::drop_missing(const ParticleStore& ps) {
+  std::vector<std::size_t> order;
+  for (std::size_t q = 0; q < size(); ++q)
+    if (ps.find(a_id[q]) != ParticleStore::kNoSlot && ps.find(b_id[q]) != ParticleStore::kNoSlot) order.push_back(q);
+  if (order.size() != size()) keep(*this, order);
+  resolve(ps);
+}
+
+void MembraneFaces::resolve(const ParticleStore& ps) {
+  if (vertex_id.empty()) {  // no per-particle ranges: add_forces skips the faces
+    vertex.clear(); start.clear(); faces_of.clear(); force.clear();
+  }
+  vertex.resize(vertex_id.size());
+  for (std::size_t f = 0; f < vertex_id.size(); ++f)
+    for (int k = 0; k < 3; ++k) vertex[f][k] = slot_or_throw(ps, vertex_id[f][k], "a membrane face");
+  auto rings = [&](const std::vector<std::uint32_t>& ids, std::vector<std::uint32_t>& slots) {
+    slots.resize(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) slots[k] = slot_or_throw(ps, ids[k], "a membrane ring");
+  };
+  rings(bottom_ring_id, bottom_ring);
+  rings(top_ring_id, top_ring);
+  // Faces per vertex: face f has items 3f .. 3f+2.
+  if (vertex.empty()) return;
+  ranges(ps.size(), 3 * vertex.size(), [&](std::size_t e) { return vertex[e / 3][e % 3]; }, start, faces_of);
+  for (std::uint32_t& e : faces_of) e /= 3;
+  force.resize(vertex.size());
+}
+
+void MembraneFaces::drop_missing(const ParticleStore& ps) {
+  auto present = [&](std::uint32_t id) { return ps.find(id) != ParticleStore::kNoSlot; };
+  std::vector<std::array<std::uint32_t, 3>> kept_id;
+  std::vector<Vec3> kept_force;
+  for (std::size_t f = 0; f < vertex_id.size(); ++f)
+    if (present(vertex_id[f][0]) && present(vertex_id[f][1]) && present(vertex_id[f][2])) {
+      kept_id.push_back(vertex_id[f]);
+      kept_force.push_back(f < force.size() ? force[f] : Vec3{});
+    }
+  vertex_id.swap(kept_id);
+  force.swap(kept_force);
+  for (auto* ring : {&bottom_ring_id, &top_ring_id}) std::erase_if(*ring, [&](std::uint32_t id) { return !present(id); });
+  resolve(ps);
 }
 
 void evaluate_bonds(BondStore& bs, const ParticleStore& ps, double dt, const PeriodicCell& cell) {
@@ -106,7 +177,7 @@ void add_forces(const BondStore& bs, const MembraneFaces& mf, ParticleStore& ps)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f{};
     if (bonds) {
-      for (std::uint32_t q = bs.a_start[i]; q < bs.a_start[i + 1]; ++q) f += bs.force[q];
+      for (std::uint32_t e = bs.a_start[i]; e < bs.a_start[i + 1]; ++e) f += bs.force[bs.a_adj[e]];
       for (std::uint32_t e = bs.b_start[i]; e < bs.b_start[i + 1]; ++e) f -= bs.force[bs.b_adj[e]];
     }
     if (faces)

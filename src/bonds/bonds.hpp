@@ -24,8 +24,10 @@
 
 namespace grainlab::bonds {
 
+// Bonds and faces refer to particles by stable id; the slots they use in the loops are
+// derived (resolve) after any change of the particle store's order or content.
 struct BondStore {
-  std::vector<std::uint32_t> a, b;          // dense indices, id[a] < id[b], sorted by (a, b)
+  std::vector<std::uint32_t> a_id, b_id;    // stable ids, a_id < b_id, sorted by (a_id, b_id)
   std::vector<double> rest_length;          // [m]
   std::vector<double> kn, ks;               // normal and shear stiffness [N/m]
   std::vector<double> tensile_strength;     // [N]; 0: unbreakable
@@ -34,30 +36,44 @@ struct BondStore {
   std::vector<Vec3> normal;                 // unit bond direction (b -> a) of the last step
   std::vector<std::uint8_t> broken;
   std::vector<Vec3> force;                  // on a this step [N] (on b: the opposite)
-  // Per particle: the bonds where it is b, [b_start[i], b_start[i+1]) of b_adj (ascending a);
-  // those where it is a are the contiguous range [a_start[i], a_start[i+1]).
-  std::vector<std::uint32_t> a_start, b_start, b_adj;
+  // Derived by resolve(): the slots of a and b, and per slot the bonds where it is a,
+  // [a_start[i], a_start[i+1]) of a_adj, and where it is b, likewise of b_adj, each in
+  // ascending bond order (ascending partner id).
+  std::vector<std::uint32_t> a, b;
+  std::vector<std::uint32_t> a_start, a_adj, b_start, b_adj;
 
-  std::size_t size() const { return a.size(); }
-  // Appends a bond at its current length (order is restored by finalize()).
-  void add(std::uint32_t i, std::uint32_t j, double length, double k_normal, double k_shear, double tensile = 0,
-           double shear_limit = 0);
-  // Sorts by (a, b), removes duplicates and builds the per-particle ranges; call after adding.
-  void finalize(std::size_t particles);
+  std::size_t size() const { return a_id.size(); }
+  // Appends a bond between the particles in slots i and j (order is restored by finalize()).
+  void add(const ParticleStore& ps, std::uint32_t i, std::uint32_t j, double length, double k_normal, double k_shear,
+           double tensile = 0, double shear_limit = 0);
+  // Sorts by ids, removes duplicates and resolves; call after adding.
+  void finalize(const ParticleStore& ps);
+  // Slots and per-slot ranges from the ids (ps indexed). Throws InputError naming the id if
+  // a bond refers to a particle that is not in the store.
+  void resolve(const ParticleStore& ps);
+  // Drops the bonds to particles that are not in the store (they were removed), then resolves.
+  void drop_missing(const ParticleStore& ps);
 };
 
 struct MembraneFaces {
-  std::vector<std::array<std::uint32_t, 3>> vertex;  // dense indices, counter-clockwise seen from outside
+  std::vector<std::array<std::uint32_t, 3>> vertex_id;  // stable ids, counter-clockwise seen from outside
   std::vector<Vec3> force;                           // pressure force on each vertex this step [N]
   double pressure = 0;                               // cell pressure [Pa]
-  // Per particle: its faces, [start[i], start[i+1]) of faces_of (ascending face index).
-  std::vector<std::uint32_t> start, faces_of;
-  // The rings closing the membrane at the bottom and top (dense indices, in order around),
-  // for the enclosed volume.
+  // The rings closing the membrane at the bottom and top (stable ids, in order around), for
+  // the enclosed volume.
+  std::vector<std::uint32_t> bottom_ring_id, top_ring_id;
+  // Derived by resolve(): the slots of the vertices and rings, and per slot its faces,
+  // [start[i], start[i+1]) of faces_of (ascending face index).
+  std::vector<std::array<std::uint32_t, 3>> vertex;
   std::vector<std::uint32_t> bottom_ring, top_ring;
+  std::vector<std::uint32_t> start, faces_of;
 
-  std::size_t size() const { return vertex.size(); }
-  void finalize(std::size_t particles);
+  std::size_t size() const { return vertex_id.size(); }
+  // Slots and ranges from the ids (ps indexed); force is sized to the faces (kept if it is).
+  void resolve(const ParticleStore& ps);
+  // Drops the faces with a vertex that is not in the store, and such vertices from the
+  // rings, then resolves.
+  void drop_missing(const ParticleStore& ps);
 };
 
 // Bond forces of this step (dt advances the shear springs; 0 evaluates without advancing).

@@ -154,7 +154,7 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       const auto i = static_cast<std::uint32_t>(ii);
       const Vec3 xi = ps.pos[i];
       const double ri = ps.radius[i];
-      const std::uint32_t gi = ps.group[i], bi = ps.body[i];
+      const std::uint32_t gi = ps.group[i], bi = ps.body[i], idi = ps.id[i];
       cand.clear();
       // (the periodic search is a separate instantiation: the plain one has no wrap tests)
       auto search = [&](auto periodic_tag) {
@@ -162,10 +162,12 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
         // Same contact group or members of the same clump: never in contact. Along periodic
         // axes the distance is the minimum image's.
         auto test = [&](std::uint32_t j) {
-          if (j <= i || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
+          // (i is a, the smaller id: each pair once, with roles independent of the storage)
+          const std::uint32_t idj = ps.id[j];
+          if (idj <= idi || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
           const double reach = ri + ps.radius[j] + skin;
           const Vec3 d = kPeriodic ? pc.minimum_image(xi - ps.pos[j]) : xi - ps.pos[j];
-          if (norm2(d) < reach * reach) cand.push_back(j);
+          if (norm2(d) < reach * reach) cand.push_back((std::uint64_t{idj} << 32) | j);
         };
         // The 27-cell stencil in i's own level, a box query in the others; along a periodic axis
         // the cell range is wrapped (c0..c1 are then unwrapped indices, at most one period).
@@ -206,8 +208,8 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       };
       if (periodic) search(std::true_type{});
       else search(std::false_type{});
-      std::sort(cand.begin(), cand.end());
-      for (std::uint32_t j : cand) { pa.push_back(i); pb.push_back(j); }
+      std::sort(cand.begin(), cand.end());  // by b's id
+      for (std::uint64_t c : cand) { pa.push_back(i); pb.push_back(static_cast<std::uint32_t>(c)); }
 
       for (std::size_t w = 0; w < nw; ++w) {
         if (!walls[w].active) continue;
@@ -267,6 +269,26 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       otri += tris_[t].size();
     }
   }
+  // Wall rows come in slot order; sums over them (wall loads, servos) and the history merge
+  // want id order. Already so unless the storage was re-sorted or changed.
+  {
+    wall_keys_.resize(nwc);
+    for (std::size_t q = 0; q < nwc; ++q)
+      wall_keys_[q] = {wall_contact_key(ps.id[next_walls_.particle[q]], next_walls_.wall[q], next_walls_.slot[q]),
+                       std::uint32_t(q)};
+    if (!std::is_sorted(wall_keys_.begin(), wall_keys_.end())) {
+      std::sort(wall_keys_.begin(), wall_keys_.end());
+      auto permute = [&](std::vector<std::uint32_t>& v) {
+        scratch_.resize(nwc);
+        for (std::size_t q = 0; q < nwc; ++q) scratch_[q] = v[wall_keys_[q].second];
+        v.swap(scratch_);
+      };
+      permute(next_walls_.particle); permute(next_walls_.wall); permute(next_walls_.tri_begin); permute(next_walls_.tri_end);
+      std::vector<std::uint8_t> slots(nwc);
+      for (std::size_t q = 0; q < nwc; ++q) slots[q] = next_walls_.slot[wall_keys_[q].second];
+      next_walls_.slot.swap(slots);
+    }
+  }
   next_pairs_.history.clear_all();
   next_walls_.history.clear_all();
   // Clearances are dropped (each pair is evaluated once again): cheap, as rebuilds are rare.
@@ -280,14 +302,18 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
   for (auto* v : {&next_walls_.force, &next_walls_.torque, &next_walls_.couple, &next_walls_.point, &next_walls_.normal})
     std::fill(v->begin(), v->end(), Vec3{});
 
-  // Carry history by key from the previous lists, then from checkpoint data if given. Wall
-  // contacts carry their normal too: a mesh contact finds its slot by it (evaluate.cpp).
-  auto pkey_next = [&](std::size_t i) { return next_pairs_.key[i]; };
+  // Carry history from the previous lists, then from saved data (a checkpoint, or the
+  // contacts of a storage that was since re-sorted or changed) if given. Pair rows merge on
+  // (a's slot, b's id), their order; the old list is in the same storage (a change of it
+  // comes with saved data and cleared lists). Wall contacts carry their normal too: a mesh
+  // contact finds its slot by it (evaluate.cpp).
+  auto row_key = [](std::uint32_t a_slot, std::uint64_t key) { return (std::uint64_t{a_slot} << 32) | (key & 0xffffffffu); };
+  auto pkey_next = [&](std::size_t i) { return row_key(next_pairs_.a[i], next_pairs_.key[i]); };
   auto wkey_next = [&](std::size_t i) {
     return wall_contact_key(ps.id[next_walls_.particle[i]], next_walls_.wall[i], next_walls_.slot[i]);
   };
   auto always = [](std::size_t) { return true; };  // checkpoints hold contacts only
-  carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return pairs.key[s]; }, pairs.size(),
+  carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return row_key(pairs.a[s], pairs.key[s]); }, pairs.size(),
         [&](std::size_t s) { return pairs.overlap[s] != 0.0; },
         [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, pairs.history.get(s)); });
   carry(nwc, wkey_next, next_walls_.overlap,
@@ -297,9 +323,17 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
           next_walls_.history.set(i, wall_contacts.history.get(s));
           next_walls_.normal[i] = wall_contacts.normal[s];
         });
-  if (!restored_pairs.empty())
-    carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return restored_pairs[s].key; }, restored_pairs.size(),
-          always, [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[s].history); });
+  if (!restored_pairs.empty()) {
+    // Saved pairs are keyed by ids: into row order (pairs of particles no longer there drop out).
+    saved_keys_.clear();
+    for (std::size_t s = 0; s < restored_pairs.size(); ++s) {
+      const std::uint32_t a = ps.find(std::uint32_t(restored_pairs[s].key >> 32));
+      if (a != ParticleStore::kNoSlot) saved_keys_.push_back({row_key(a, restored_pairs[s].key), std::uint32_t(s)});
+    }
+    std::sort(saved_keys_.begin(), saved_keys_.end());
+    carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return saved_keys_[s].first; }, saved_keys_.size(),
+          always, [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[saved_keys_[s].second].history); });
+  }
   if (!restored_walls.empty())
     carry(nwc, wkey_next, next_walls_.overlap, [&](std::size_t s) { return restored_walls[s].key; }, restored_walls.size(),
           always, [&](std::size_t i, std::size_t s) {
@@ -307,8 +341,9 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
             next_walls_.normal[i] = restored_walls[s].normal;
           });
 
-  // Scatter adjacency. Contacts are in key order, so each particle's a-side contacts form one
-  // range and its b-side ones, collected in that order, ascend in partner id too.
+  // Scatter adjacency. Rows are grouped by a, so each particle's a-side contacts form one
+  // range; its b-side ones are collected in row order, then put in ascending id of a (they
+  // already are unless the storage is out of id order).
   auto& as = next_pairs_.a_start;
   auto& bs = next_pairs_.b_start;
   as.assign(n + 1, 0);
@@ -319,13 +354,23 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
   {
     fill_.assign(bs.begin(), bs.end() - 1);
     for (std::size_t c = 0; c < np; ++c) next_pairs_.b_adj[fill_[next_pairs_.b[c]]++] = static_cast<std::uint32_t>(c);
+    for (std::size_t i = 0; i < n; ++i) {  // insertion sort: a few entries, usually in order
+      std::uint32_t* r = next_pairs_.b_adj.data();
+      for (std::uint32_t e = bs[i] + 1; e < bs[i + 1]; ++e) {
+        const std::uint32_t q = r[e];
+        const std::uint32_t idq = ps.id[next_pairs_.a[q]];
+        std::uint32_t k = e;
+        for (; k > bs[i] && ps.id[next_pairs_.a[r[k - 1]]] > idq; --k) r[k] = r[k - 1];
+        r[k] = q;
+      }
+    }
   }
   next_pairs_.a_force.assign(n, Vec3{});
   next_pairs_.a_torque.assign(n, Vec3{});
-  auto& ws = next_walls_.start;
-  ws.assign(n + 1, 0);
-  for (std::size_t c = 0; c < nwc; ++c) ++ws[next_walls_.particle[c] + 1];
-  for (std::size_t i = 0; i < n; ++i) ws[i + 1] += ws[i];
+  next_walls_.row_begin.assign(n, 0);
+  next_walls_.row_end.assign(n, 0);
+  for (std::size_t c = nwc; c-- > 0;) next_walls_.row_begin[next_walls_.particle[c]] = std::uint32_t(c);
+  for (std::size_t c = 0; c < nwc; ++c) next_walls_.row_end[next_walls_.particle[c]] = std::uint32_t(c + 1);
 
   std::swap(pairs, next_pairs_);
   std::swap(wall_contacts, next_walls_);

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "boundaries/periodic.hpp"
@@ -32,6 +33,9 @@ class NeighborList {
   double skin = 0;              // [m]
   std::uint64_t rebuilds = 0;
 
+  // The next needs_rebuild() says yes (the storage was re-sorted or changed).
+  void invalidate() { ref_pos_.clear(); }
+
   // True when the list may miss a contact after the moves since the last build.
   // Throws BlowUpError on a non-finite position.
   bool needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls, const PeriodicCell& cell = {}) const;
@@ -56,7 +60,10 @@ class NeighborList {
   std::vector<std::uint32_t> cell_of_;
   // Per-thread output buffers and scratch, reused across builds: once the lists have reached
   // their size, a rebuild allocates nothing.
-  std::vector<std::vector<std::uint32_t>> pair_a_, pair_b_, wall_p_, wall_w_, cand_;
+  std::vector<std::vector<std::uint32_t>> pair_a_, pair_b_, wall_p_, wall_w_;
+  std::vector<std::vector<std::uint64_t>> cand_;  // (b's id << 32) | b's slot
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> wall_keys_, saved_keys_;  // (merge key, row)
+  std::vector<std::uint32_t> scratch_;
   std::vector<std::vector<std::uint32_t>> wall_tb_, wall_te_, tris_;  // mesh rows: candidate triangles
   std::vector<std::vector<std::uint8_t>> wall_s_;
   std::vector<shapes::MeshQueryScratch> mesh_scratch_;

@@ -282,7 +282,7 @@ void scatter(const PairContacts& pairs, const WallContacts& walls, ParticleStore
     }
     f += pairs.a_force[i];
     t += pairs.a_torque[i];
-    for (std::uint32_t q = walls.start[i]; q < walls.start[i + 1]; ++q) { f += walls.force[q]; t += walls.torque[q]; }
+    for (std::uint32_t q = walls.row_begin[i]; q < walls.row_end[i]; ++q) { f += walls.force[q]; t += walls.torque[q]; }
     ps.force[i] = f;
     ps.torque[i] = t;
   }

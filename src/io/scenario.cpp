@@ -263,6 +263,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     w.integration.local_damping = r.number("local_damping", 0.0, 0.0, 0.99, "Cundall's alpha, 0 to 0.99");
     w.integration.viscous_damping = r.number("viscous_damping", 0.0, 0.0, kBig, "rate c [1/s]");
     w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 1.0);
+    w.sort_every = std::uint64_t(r.integer("sort_every", 20000, 0, std::int64_t(1) << 50));
     if (r.has("domain_min") != r.has("domain_max")) r.fail("domain_min", "give both domain_min and domain_max");
     if (r.has("domain_min")) { domain_min = r.vec3("domain_min", std::nullopt); domain_max = r.vec3("domain_max", std::nullopt); }
     r.known({"domain_min", "domain_max"});

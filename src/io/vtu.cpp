@@ -93,23 +93,26 @@ void write_particles_vtu(const World& w, const std::string& path) {
   std::vector<std::int64_t> id(n), mat(n), conn(n), offs(n), shape(n), group(n);
   std::vector<double> r_eq(n);
   std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
-  for (std::size_t i = 0; i < n; ++i) {
+  // Points in id order: a frame is the same whatever the storage order (ADR 0003).
+  const std::vector<std::uint32_t>& order = ps.by_id;
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t i = order[r];
     for (int k = 0; k < 3; ++k) {
-      pts[3 * i + k] = ps.pos[i][k];
-      vel[3 * i + k] = ps.vel[i][k];
-      omg[3 * i + k] = ps.omega[i][k];
-      frc[3 * i + k] = ps.force[i][k];
+      pts[3 * r + k] = ps.pos[i][k];
+      vel[3 * r + k] = ps.vel[i][k];
+      omg[3 * r + k] = ps.omega[i][k];
+      frc[3 * r + k] = ps.force[i][k];
     }
-    ori[4 * i] = ps.ori[i].w; ori[4 * i + 1] = ps.ori[i].x; ori[4 * i + 2] = ps.ori[i].y; ori[4 * i + 3] = ps.ori[i].z;
-    rad[i] = ps.radius[i];
-    id[i] = ps.id[i];
-    mat[i] = ps.material[i];
-    group[i] = ps.group[i];
+    ori[4 * r] = ps.ori[i].w; ori[4 * r + 1] = ps.ori[i].x; ori[4 * r + 2] = ps.ori[i].y; ori[4 * r + 3] = ps.ori[i].z;
+    rad[r] = ps.radius[i];
+    id[r] = ps.id[i];
+    mat[r] = ps.material[i];
+    group[r] = ps.group[i];
     const bool sphere = ps.shape[i] == ParticleStore::kSphere;
-    shape[i] = sphere ? -1 : std::int64_t(ps.shape[i]);
-    r_eq[i] = sphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
-    conn[i] = std::int64_t(i);
-    offs[i] = std::int64_t(i + 1);
+    shape[r] = sphere ? -1 : std::int64_t(ps.shape[i]);
+    r_eq[r] = sphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    conn[r] = std::int64_t(r);
+    offs[r] = std::int64_t(r + 1);
   }
   std::vector<Array> arrays{make_array("id", "Int64", 1, id), make_array("radius", "Float64", 1, rad),
                             make_array("velocity", "Float64", 3, vel), make_array("angular_velocity", "Float64", 3, omg),
@@ -118,15 +121,18 @@ void write_particles_vtu(const World& w, const std::string& path) {
                             make_array("equivalent_radius", "Float64", 1, r_eq), make_array("group", "Int64", 1, group)};
   if (w.clumps.size() > 0) {  // the clump of each member, -1 for a body of its own
     std::vector<std::int64_t> body(n);
-    for (std::size_t i = 0; i < n; ++i) body[i] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
+    for (std::size_t r = 0; r < n; ++r) {
+      const std::size_t i = order[r];
+      body[r] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
+    }
     arrays.push_back(make_array("body", "Int64", 1, body));
   }
   std::map<std::string, double> field{{"TIME", w.time}, {"STEP", double(w.step)}};
   if (w.dimension == 2) field["DIMENSION"] = 2;
   if (w.periodic.any()) {  // unwrapped position = Points + image * PERIOD (per axis; 0: not periodic)
     std::vector<std::int64_t> image(3 * n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int k = 0; k < 3; ++k) image[3 * i + k] = ps.image[i][k];
+    for (std::size_t r = 0; r < n; ++r)
+      for (int k = 0; k < 3; ++k) image[3 * r + k] = ps.image[order[r]][k];
     arrays.push_back(make_array("image", "Int64", 3, image));
     for (int k = 0; k < 3; ++k)
       field[std::string("PERIOD_") + "XYZ"[k]] = w.periodic.axis[k] ? w.periodic.length(k) : 0.0;
@@ -143,7 +149,8 @@ bool write_discs_vtu(const World& w, const std::string& path) {
   pts.reserve(3 * n * (kSides + 1));
   std::vector<std::int64_t> conn, offs(n), id(n), body(n);
   std::vector<double> rad(n), vel(3 * n), omg(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t r = 0; r < n; ++r) {  // in id order
+    const std::size_t i = ps.by_id[r];
     const Vec3 x = ps.pos[i];
     // A mark from the centre to the rim shows the disc's rotation.
     const Vec3 e = rotate(ps.ori[i], Vec3{1, 0, 0});
@@ -156,12 +163,12 @@ bool write_discs_vtu(const World& w, const std::string& path) {
     }
     pts.insert(pts.end(), {x.x, x.y, 0.0});  // the centre closes the polygon through the mark
     conn.push_back(base + kSides);
-    offs[i] = std::int64_t(conn.size());
-    id[i] = ps.id[i];
-    body[i] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
-    rad[i] = ps.radius[i];
-    vel[3 * i] = ps.vel[i].x; vel[3 * i + 1] = ps.vel[i].y; vel[3 * i + 2] = 0;
-    omg[i] = ps.omega[i].z;
+    offs[r] = std::int64_t(conn.size());
+    id[r] = ps.id[i];
+    body[r] = ps.body[i] == ParticleStore::kNoBody ? -1 : std::int64_t(ps.body[i]);
+    rad[r] = ps.radius[i];
+    vel[3 * r] = ps.vel[i].x; vel[3 * r + 1] = ps.vel[i].y; vel[3 * r + 2] = 0;
+    omg[r] = ps.omega[i].z;
   }
   write_unstructured(path, pts.size() / 3, pts, conn, offs, std::vector<std::uint8_t>(n, 7),  // VTK_POLYGON
                      {},
@@ -242,7 +249,7 @@ bool write_grain_surfaces_vtu(const World& w, const std::string& path) {
   const ParticleStore& ps = w.particles;
   std::vector<double> pts;
   std::vector<std::int64_t> gid;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  for (const std::uint32_t i : ps.by_id) {
     if (ps.shape[i] == ParticleStore::kSphere) continue;
     for (const shapes::SurfaceNode& node : w.templates[ps.shape[i]].nodes) {
       const Vec3 x = ps.pos[i] + rotate(ps.ori[i], node.position());
@@ -313,8 +320,8 @@ void write_contacts_vtu(const World& w, const std::string& path) {
   // centres for two spheres (whose contact point is then mid-overlap on that line).
   const auto& c = w.contacts;
   const bool stored = !c.normal.empty();
-  for (std::size_t q = 0; q < c.size(); ++q) {
-    if (c.overlap[q] <= 0) continue;
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {  // (the same frame for any storage order)
+    if (c.overlap[q] <= 0) return;
     // (periodic cells: b at its minimum image, so the line is the contact's, not across the box)
     const Vec3 xa = ps.pos[c.a[q]];
     const Vec3 xb = w.periodic.any() ? xa - w.periodic.minimum_image(xa - ps.pos[c.b[q]]) : ps.pos[c.b[q]];
@@ -322,7 +329,7 @@ void write_contacts_vtu(const World& w, const std::string& path) {
     const Vec3 n = grain ? c.normal[q] : normalized(xa - xb);
     const Vec3 xc = grain ? c.point[q] : xa - (ps.radius[c.a[q]] - 0.5 * c.overlap[q]) * n;
     add(xa, xb, c.force[q], n, xc, c.overlap[q], 0, ps.id[c.a[q]], ps.id[c.b[q]]);
-  }
+  });
   const auto& wc = w.wall_contacts;
   for (std::size_t q = 0; q < wc.size(); ++q) {
     if (wc.overlap[q] <= 0) continue;

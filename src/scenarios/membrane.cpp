@@ -1,6 +1,7 @@
 #include "scenarios/membrane.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -27,13 +28,13 @@ Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondSt
   m.group = def.group;
   m.spheres = def.around * def.rows;
   m.sphere_radius = def.sphere_radius;
-  m.first = std::uint32_t(ps.size());
+  const auto first = std::uint32_t(ps.size());
   m.around = def.around;
   m.rows = def.rows;
   const double dz = def.height / double(def.rows - 1);
   const double step = 2 * kPi / double(def.around);
   auto index = [&](std::size_t row, std::size_t k) {
-    return std::uint32_t(m.first + row * def.around + (k % def.around));
+    return std::uint32_t(first + row * def.around + (k % def.around));
   };
   for (std::size_t row = 0; row < def.rows; ++row)
     for (std::size_t k = 0; k < def.around; ++k) {
@@ -43,7 +44,7 @@ Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondSt
       ps.group[i] = def.group;
     }
   auto bond = [&](std::uint32_t i, std::uint32_t j) {
-    bonds.add(i, j, norm(ps.pos[i] - ps.pos[j]), def.bond_kn, def.bond_ks);
+    bonds.add(ps, i, j, norm(ps.pos[i] - ps.pos[j]), def.bond_kn, def.bond_ks);
   };
   // The row above of sphere k in row r: in an even row sphere k lies between k - 1 and k of
   // the (half-turned) odd row above; in an odd row, between k and k + 1 of the even row above.
@@ -58,23 +59,26 @@ Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondSt
       bond(i, ur);
       // Two triangles per sphere and row gap: (i, i+1, upper right) and (i, upper right, upper left),
       // counter-clockwise seen from outside (angle grows to the right, z upwards).
-      faces.vertex.push_back({i, index(row, k + 1), ur});
-      faces.vertex.push_back({i, ur, ul});
+      std::array<std::uint32_t, 3> lower{i, index(row, k + 1), ur}, upper{i, ur, ul};
+      for (auto* t : {&lower, &upper}) {
+        // Orientation check: every face normal must point away from the axis.
+        auto& v = *t;
+        const Vec3 c = (ps.pos[v[0]] + ps.pos[v[1]] + ps.pos[v[2]]) / 3.0 - def.base_center;
+        const Vec3 radial{c.x, c.y, 0.0};
+        if (dot(cross(ps.pos[v[1]] - ps.pos[v[0]], ps.pos[v[2]] - ps.pos[v[0]]), radial) < 0) std::swap(v[1], v[2]);
+        faces.vertex_id.push_back({ps.id[v[0]], ps.id[v[1]], ps.id[v[2]]});
+      }
     }
-  bonds.finalize(ps.size());
-  // Orientation check: every face normal must point away from the axis.
-  for (auto& t : faces.vertex) {
-    const Vec3 c = (ps.pos[t[0]] + ps.pos[t[1]] + ps.pos[t[2]]) / 3.0 - def.base_center;
-    const Vec3 radial{c.x, c.y, 0.0};
-    if (dot(cross(ps.pos[t[1]] - ps.pos[t[0]], ps.pos[t[2]] - ps.pos[t[0]]), radial) < 0) std::swap(t[1], t[2]);
-  }
+  ps.reindex();
+  bonds.finalize(ps);
+  m.first = ps.id[first];
   for (std::size_t k = 0; k < def.around; ++k) {
-    m.bottom.push_back(index(0, k));
-    m.top.push_back(index(def.rows - 1, k));
+    m.bottom.push_back(ps.id[index(0, k)]);
+    m.top.push_back(ps.id[index(def.rows - 1, k)]);
   }
-  faces.bottom_ring = m.bottom;
-  faces.top_ring = m.top;
-  faces.finalize(ps.size());
+  faces.bottom_ring_id = m.bottom;
+  faces.top_ring_id = m.top;
+  faces.resolve(ps);
   return m;
 }
 

@@ -39,10 +39,10 @@ struct Membrane {
   std::uint32_t group = 0;                    // contact group of its spheres (no other particle has it)
   std::size_t spheres = 0;
   double sphere_radius = 0;                   // mean radius of its spheres [m]
-  // Lattice membranes: dense index of the first sphere (rows follow, bottom up), the counts.
+  // Lattice membranes: stable id of the first sphere (rows follow, bottom up), the counts.
   std::uint32_t first = 0;
   std::size_t around = 0, rows = 0;
-  std::vector<std::uint32_t> bottom, top;     // dense indices of the end rows, in order around
+  std::vector<std::uint32_t> bottom, top;     // stable ids of the end rows, in order around
 };
 
 // Appends the spheres (ids after the existing ones), their bonds and faces.

@@ -45,13 +45,16 @@ Membrane turn_layer_into_membrane(const LayerMembraneDef& def, ParticleStore& ps
   std::vector<std::uint32_t> layer;
   std::vector<Kernel::Point_2> unrolled;
   double z_lo = INFINITY, z_hi = -INFINITY;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  // In id order, and by id from here on: the membrane does not depend on the storage order.
+  if (!ps.indexed()) ps.reindex();
+  auto pos_of = [&](std::uint32_t id) { return ps.pos[ps.find(id)]; };
+  for (std::uint32_t i : ps.by_id) {
     if (ps.shape[i] != ParticleStore::kSphere || ps.group[i] != 0 || ps.fixed[i] == kFixAll) continue;
     const Vec3 x = ps.pos[i] - def.axis_point;
     if (std::hypot(x.x, x.y) + ps.radius[i] < def.radius - def.thickness) continue;
     double theta = std::atan2(x.y, x.x);
     if (theta < 0) theta += 2 * kPi;
-    layer.push_back(std::uint32_t(i));
+    layer.push_back(ps.id[i]);
     unrolled.emplace_back(std::min(def.radius * theta, std::nextafter(L, 0.0)), x.z);
     z_lo = std::min(z_lo, x.z);
     z_hi = std::max(z_hi, x.z);
@@ -121,7 +124,7 @@ Membrane turn_layer_into_membrane(const LayerMembraneDef& def, ParticleStore& ps
                      " loops instead of two (bottom and top); increase layer_thickness");
   auto mean_z = [&](const std::vector<std::uint32_t>& loop) {
     double z = 0;
-    for (std::uint32_t v : loop) z += ps.pos[v].z;
+    for (std::uint32_t v : loop) z += pos_of(v).z;
     return z / double(loop.size());
   };
   if (mean_z(loops[0]) > mean_z(loops[1])) std::swap(loops[0], loops[1]);
@@ -130,21 +133,22 @@ Membrane turn_layer_into_membrane(const LayerMembraneDef& def, ParticleStore& ps
   Membrane m;
   m.group = def.group;
   m.spheres = n;
-  for (std::uint32_t i : layer) {
+  for (const std::uint32_t id : layer) {
+    const std::uint32_t i = ps.find(id);
     ps.material[i] = def.material;
     ps.group[i] = def.group;
     m.sphere_radius += ps.radius[i] / double(n);
   }
   for (const auto& [e, c] : edge_count)
-    bonds.add(e.first, e.second, norm(ps.pos[e.first] - ps.pos[e.second]), def.bond_kn, def.bond_ks,
-              def.tensile_strength, def.shear_strength);
-  bonds.finalize(ps.size());
-  faces.vertex.insert(faces.vertex.end(), tris.begin(), tris.end());
+    bonds.add(ps, ps.find(e.first), ps.find(e.second), norm(pos_of(e.first) - pos_of(e.second)), def.bond_kn,
+              def.bond_ks, def.tensile_strength, def.shear_strength);
+  bonds.finalize(ps);
+  faces.vertex_id.insert(faces.vertex_id.end(), tris.begin(), tris.end());
   m.bottom = loops[0];
   m.top = loops[1];
-  faces.bottom_ring = m.bottom;
-  faces.top_ring = m.top;
-  faces.finalize(ps.size());
+  faces.bottom_ring_id = m.bottom;
+  faces.top_ring_id = m.top;
+  faces.resolve(ps);
   return m;
 }
 

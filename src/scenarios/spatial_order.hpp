@@ -1,22 +1,15 @@
-// New particles are given ids in a spatial order of their cells: layers along the longest
-// axis of the cloud, Morton (Z-curve) order inside a layer. Particles close in space are then
-// close in memory and in the contact list, and the static split of the particle range
-// between threads cuts the cloud by planes (few contacts across threads). Measured on the
-// 100k dense packing: the force scatter runs ~1.5x faster than in file order; a plain 3D
-// Morton order made the thread boundary ragged and 2 threads 10 % slower. Ids are stable
-// afterwards.
+// New particles are given ids in a spatial order (core/spatial_order.hpp), so that particles
+// close in space are close in memory from the start. Ids are stable afterwards.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "core/spatial_order.hpp"
 #include "core/vec3.hpp"
 #include "state/clumps.hpp"
 #include "state/particles.hpp"
 
 namespace grainlab::scenarios {
-
-// Permutation that visits the points in that order, for cells of size `cell`.
-std::vector<std::size_t> spatial_order(const std::vector<Vec3>& x, double cell);
 
 // Appends spheres (all of one material and density) in spatial order; returns the dense index
 // of the first one.

@@ -15,7 +15,7 @@ namespace grainlab::scenarios {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint8_t kStateVersion = 3;  // of save_triaxial's bytes
+constexpr std::uint8_t kStateVersion = 4;  // 4: membrane rows by stable id  // of save_triaxial's bytes
 
 // Compressive force the grains exert on a platen, and the stiffness of their contacts (sum of
 // secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness). The
@@ -92,7 +92,7 @@ void restore_own_friction(World& w, TriaxialState& st) {
 double solid_volume(const World& w, std::uint32_t skip) {
   const ParticleStore& ps = w.particles;
   double v = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  for (const std::uint32_t i : ps.by_id) {  // (sums in id order: independent of the storage order)
     if (ps.fixed[i] == kFixAll || (skip != 0 && ps.group[i] == skip)) continue;
     const double r = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
     v += 4.0 / 3.0 * kPi * r * r * r;
@@ -160,7 +160,7 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
     if (!(ld.thickness > 0)) {  // the spheres' mean radius
       double r = 0;
       std::size_t n = 0;
-      for (std::size_t i = 0; i < w.particles.size(); ++i)
+      for (const std::uint32_t i : w.particles.by_id)
         if (w.particles.shape[i] == ParticleStore::kSphere && w.particles.fixed[i] != kFixAll) { r += w.particles.radius[i]; ++n; }
       if (n == 0) throw InputError("triaxial: membrane method \"outer_layer\" needs a specimen of spheres");
       ld.thickness = r / double(n);
@@ -200,8 +200,8 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   // End rows ride on their platens: their height follows the platen (prescribed vertical
   // velocity); they stay free to move radially, so that the cell pressure on the end rows
   // reaches the specimen instead of being held by fixed rings.
-  for (std::uint32_t i : st.membrane.bottom) w.particles.fixed[i] = kFixZ | kFixRotation;
-  for (std::uint32_t i : st.membrane.top) w.particles.fixed[i] = kFixZ | kFixRotation;
+  for (std::uint32_t id : st.membrane.bottom) w.particles.fixed[w.particles.find(id)] = kFixZ | kFixRotation;
+  for (std::uint32_t id : st.membrane.top) w.particles.fixed[w.particles.find(id)] = kFixZ | kFixRotation;
   w.membrane.pressure = def.cell_pressure;
   mould.active = false;
   update_derived(w);
@@ -304,8 +304,9 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     return;
   }
   // The top row rides on the platen: the vertical velocity of the platen's material there.
-  for (std::uint32_t i : st.membrane.top) w.particles.vel[i].z = wall_velocity_at(top, w.particles.pos[i]).z;
-  for (std::uint32_t i : st.membrane.bottom) w.particles.vel[i].z = bottom.velocity.z;
+  ParticleStore& ps = w.particles;
+  for (std::uint32_t i : w.membrane.top_ring) ps.vel[i].z = wall_velocity_at(top, ps.pos[i]).z;
+  for (std::uint32_t i : w.membrane.bottom_ring) ps.vel[i].z = bottom.velocity.z;
   w.membrane.pressure = p;
 }
 
@@ -348,7 +349,7 @@ static void measure_membrane(const World& w, const TriaxialDef& def, const Triax
     for (std::uint32_t i : ring) z += ps.pos[i].z;
     return z / double(ring.size());
   };
-  const double hc = mean_z(st.membrane.top) - mean_z(st.membrane.bottom);
+  const double hc = mean_z(w.membrane.top_ring) - mean_z(w.membrane.bottom_ring);
   const double ac = bonds::enclosed_volume(w.membrane, ps) / hc;
   const double r_in = std::sqrt(ac / kPi) - rm;
   const double area = kPi * r_in * r_in;
@@ -358,15 +359,15 @@ static void measure_membrane(const World& w, const TriaxialDef& def, const Triax
   const std::uint32_t g = st.membrane.group;
   double radial = 0;
   const PairContacts& c = w.contacts;
-  for (std::size_t q = 0; q < c.size(); ++q) {
-    if (c.overlap[q] <= 0) continue;
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
+    if (c.overlap[q] <= 0) return;
     const bool a_in = ps.group[c.a[q]] == g, b_in = ps.group[c.b[q]] == g;
-    if (a_in == b_in) continue;
+    if (a_in == b_in) return;
     const std::uint32_t mi = a_in ? c.a[q] : c.b[q];
     const Vec3 f_on_membrane = a_in ? c.force[q] : -1.0 * c.force[q];
     const Vec3 x = ps.pos[mi] - w.walls[def.mould].point;  // from the axis
     radial += dot(f_on_membrane, normalized(Vec3{x.x, x.y, 0}));
-  }
+  });
   m.sigma_radial = radial / (2 * kPi * r_in * m.height);
 }
 
@@ -427,7 +428,7 @@ double inertial_number(const World& w, const TriaxialDef& def, const TriaxialSta
   const ParticleStore& ps = w.particles;
   double d = 0, rho = 0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  for (const std::uint32_t i : ps.by_id) {
     if (ps.fixed[i] == kFixAll || (st.membrane.group != 0 && ps.group[i] == st.membrane.group)) continue;
     const double r_eq = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
     d += 2 * r_eq;

@@ -9,6 +9,7 @@
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "sim/step.hpp"
+#include "sim/topology.hpp"
 
 namespace grainlab {
 
@@ -16,8 +17,9 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
-// switch and radius, bonds, membrane, controller state; 6: body column, clumps
-constexpr std::uint32_t kVersion = 6;
+// switch and radius, bonds, membrane, controller state; 6: body column, clumps; 7: bonds and
+// faces by stable id, the id sequence, clump shapes (they may be made during a run)
+constexpr std::uint32_t kVersion = 7;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -69,17 +71,14 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.dt = w.dt;
   c.domain_lo = w.domain_lo;
   c.domain_hi = w.domain_hi;
+  // In id order: the file is the same whatever the storage order was (ADR 0003).
   c.particles = w.particles;
+  c.particles.reorder(w.particles.by_id);
   c.clumps = w.clumps;
+  c.clump_shapes = w.clump_shapes;
   c.walls = w.walls;
-  const ParticleStore& ps = w.particles;
-  for (std::size_t q = 0; q < w.contacts.size(); ++q)
-    if (w.contacts.overlap[q] > 0) c.pair_history.push_back({w.contacts.key[q], w.contacts.history.get(q), Vec3{}});
-  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)
-    if (w.wall_contacts.overlap[q] > 0)
-      c.wall_history.push_back({wall_contact_key(ps.id[w.wall_contacts.particle[q]], w.wall_contacts.wall[q],
-                                                 w.wall_contacts.slot[q]),
-                                w.wall_contacts.history.get(q), w.wall_contacts.normal[q]});
+  c.pair_history = saved_pair_history(w);
+  c.wall_history = saved_wall_history(w);
   return c;
 }
 
@@ -93,6 +92,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.pod(c.domain_lo);
   wr.pod(c.domain_hi);
   write_store(wr, c.particles);
+  wr.pod(c.particles.next_id);
   write_store(wr, c.clumps.body);
   wr.vec(c.clumps.volume); wr.vec(c.clumps.member_start); wr.vec(c.clumps.member_id); wr.vec(c.clumps.member_offset);
   wr.pod(std::uint64_t(c.walls.size()));
@@ -103,11 +103,16 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.vec(c.wall_history);
   wr.pod(c.templates_hash);
   const bonds::BondStore& b = c.bonds;
-  wr.vec(b.a); wr.vec(b.b); wr.vec(b.rest_length); wr.vec(b.kn); wr.vec(b.ks); wr.vec(b.tensile_strength);
+  wr.vec(b.a_id); wr.vec(b.b_id); wr.vec(b.rest_length); wr.vec(b.kn); wr.vec(b.ks); wr.vec(b.tensile_strength);
   wr.vec(b.shear_strength); wr.vec(b.shear); wr.vec(b.normal); wr.vec(b.broken); wr.vec(b.force);
-  wr.vec(c.membrane.vertex); wr.vec(c.membrane.force); wr.pod(c.membrane.pressure);
-  wr.vec(c.membrane.bottom_ring); wr.vec(c.membrane.top_ring);
+  wr.vec(c.membrane.vertex_id); wr.vec(c.membrane.force); wr.pod(c.membrane.pressure);
+  wr.vec(c.membrane.bottom_ring_id); wr.vec(c.membrane.top_ring_id);
   wr.str(c.controller);
+  wr.pod(std::uint64_t(c.clump_shapes.size()));
+  for (const ClumpShape& k : c.clump_shapes) {
+    wr.str(k.name); wr.vec(k.offset); wr.vec(k.radius); wr.pod(k.volume); wr.pod(k.inertia_per_density);
+    wr.pod(k.bounding_radius); wr.pod(k.source_centroid); wr.pod(k.source_frame);
+  }
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -124,7 +129,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.domain_lo = rd.pod<Vec3>();
   c.domain_hi = rd.pod<Vec3>();
   read_store(rd, c.particles, path, "particle");
-  const std::size_t n = c.particles.size();
+  c.particles.next_id = rd.pod<std::uint32_t>();
   {
     ClumpStore& k = c.clumps;
     read_store(rd, k.body, path, "clump");
@@ -133,9 +138,9 @@ Checkpoint read_checkpoint(const std::string& path) {
               k.member_start.back() == k.member_id.size() && k.member_offset.size() == k.member_id.size();
     for (std::size_t b = 0; ok && b < k.size(); ++b) ok = k.member_start[b] <= k.member_start[b + 1];
     if (!ok) throw InputError(path + ": checkpoint is corrupt (clump members)");
-    // The next id follows the largest of particles and clumps.
     for (const ParticleStore* s : {&c.particles, &k.body})
-      for (std::uint32_t id : s->id) c.particles.next_id = std::max(c.particles.next_id, id + 1);
+      for (std::uint32_t id : s->id)
+        if (id >= c.particles.next_id) throw InputError(path + ": checkpoint is corrupt (an id beyond the id sequence)");
   }
   const auto nw = rd.pod<std::uint64_t>();
   if (nw > 1'000'000) throw InputError(path + ": checkpoint is corrupt (wall count)");
@@ -150,21 +155,34 @@ Checkpoint read_checkpoint(const std::string& path) {
   rd.vec(c.wall_history);
   c.templates_hash = rd.pod<std::uint64_t>();
   bonds::BondStore& b = c.bonds;
-  rd.vec(b.a); rd.vec(b.b); rd.vec(b.rest_length); rd.vec(b.kn); rd.vec(b.ks); rd.vec(b.tensile_strength);
+  rd.vec(b.a_id); rd.vec(b.b_id); rd.vec(b.rest_length); rd.vec(b.kn); rd.vec(b.ks); rd.vec(b.tensile_strength);
   rd.vec(b.shear_strength); rd.vec(b.shear); rd.vec(b.normal); rd.vec(b.broken); rd.vec(b.force);
-  for (auto sz : {b.b.size(), b.rest_length.size(), b.kn.size(), b.ks.size(), b.tensile_strength.size(),
+  for (auto sz : {b.b_id.size(), b.rest_length.size(), b.kn.size(), b.ks.size(), b.tensile_strength.size(),
                   b.shear_strength.size(), b.shear.size(), b.normal.size(), b.broken.size(), b.force.size()})
-    if (sz != b.a.size()) throw InputError(path + ": checkpoint is corrupt (bond columns differ in length)");
-  rd.vec(c.membrane.vertex); rd.vec(c.membrane.force);
+    if (sz != b.a_id.size()) throw InputError(path + ": checkpoint is corrupt (bond columns differ in length)");
+  rd.vec(c.membrane.vertex_id); rd.vec(c.membrane.force);
   c.membrane.pressure = rd.pod<double>();
-  rd.vec(c.membrane.bottom_ring); rd.vec(c.membrane.top_ring);
-  if (c.membrane.force.size() != c.membrane.vertex.size())
+  rd.vec(c.membrane.bottom_ring_id); rd.vec(c.membrane.top_ring_id);
+  if (c.membrane.force.size() != c.membrane.vertex_id.size())
     throw InputError(path + ": checkpoint is corrupt (membrane columns differ in length)");
-  for (std::uint32_t i : b.a) if (i >= n) throw InputError(path + ": checkpoint is corrupt (bond to a missing particle)");
-  for (std::uint32_t i : b.b) if (i >= n) throw InputError(path + ": checkpoint is corrupt (bond to a missing particle)");
-  for (const auto& t : c.membrane.vertex)
-    for (std::uint32_t i : t) if (i >= n) throw InputError(path + ": checkpoint is corrupt (face of a missing particle)");
   c.controller = rd.str();
+  const auto nk = rd.pod<std::uint64_t>();
+  if (nk > 100'000'000) throw InputError(path + ": checkpoint is corrupt (clump shape count)");
+  c.clump_shapes.resize(nk);
+  for (ClumpShape& k : c.clump_shapes) {
+    k.name = rd.str(); rd.vec(k.offset); rd.vec(k.radius); k.volume = rd.pod<double>();
+    k.inertia_per_density = rd.pod<Vec3>(); k.bounding_radius = rd.pod<double>();
+    k.source_centroid = rd.pod<Vec3>(); k.source_frame = rd.pod<Quat>();
+    if (k.offset.size() != k.radius.size()) throw InputError(path + ": checkpoint is corrupt (clump shape " + k.name + ")");
+  }
+  // Bonds and faces must refer to particles of the checkpoint.
+  try {
+    c.particles.reindex();
+    c.bonds.resolve(c.particles);
+    c.membrane.resolve(c.particles);
+  } catch (const std::exception& e) {
+    throw InputError(path + ": checkpoint is corrupt (" + e.what() + ")");
+  }
   if (c.templates_hash != 0) {
     const std::string lib = templates_file(std::filesystem::path(path).parent_path().string());
     if (std::filesystem::exists(lib)) {
@@ -181,9 +199,17 @@ void restore(World& w, const Checkpoint& c) {
   if (c.walls.size() != w.walls.size())
     throw InputError("checkpoint has " + std::to_string(c.walls.size()) + " walls but the scenario has " +
                      std::to_string(w.walls.size()));
+  // Clump shapes: the scenario's first (the same), then those made during the run.
+  if (c.clump_shapes.size() < w.clump_shapes.size())
+    throw InputError("checkpoint has fewer clump shapes than the scenario defines ([[clump]] tables were added?)");
+  for (std::size_t k = 0; k < w.clump_shapes.size(); ++k)
+    if (c.clump_shapes[k].name != w.clump_shapes[k].name || c.clump_shapes[k].offset != w.clump_shapes[k].offset ||
+        c.clump_shapes[k].radius != w.clump_shapes[k].radius)
+      throw InputError("checkpoint's clump shape " + std::to_string(k) + " (" + c.clump_shapes[k].name +
+                       ") is not the scenario's [[clump]] " + w.clump_shapes[k].name + " (the scenario changed?)");
   for (std::uint32_t s : c.clumps.body.shape)
-    if (s >= w.clump_shapes.size())
-      throw InputError("checkpoint has clumps of more [[clump]] shapes than the scenario defines");
+    if (s >= c.clump_shapes.size()) throw InputError("checkpoint is corrupt (a clump of an unknown shape)");
+  w.clump_shapes = c.clump_shapes;
   w.particles = c.particles;
   w.clumps = c.clumps;
   for (std::size_t i = 0; i < w.walls.size(); ++i) {
@@ -197,14 +223,11 @@ void restore(World& w, const Checkpoint& c) {
   w.time = c.time;
   w.dt = c.dt;
   w.bonds = c.bonds;
-  w.bonds.finalize(w.particles.size());  // rebuilds the per-particle ranges (order is kept)
   w.membrane = c.membrane;
-  w.membrane.finalize(w.particles.size());
-  w.membrane.force = c.membrane.force;
   // Rebuild lists, restore history; keep the saved forces (they are the ones of the last
   // step, which the first half kick needs, and recomputing them would advance the springs).
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-  update_derived(w);
+  update_derived(w);  // (resolves bonds and faces too)
   w.contacts = {};
   w.wall_contacts = {};
   w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);

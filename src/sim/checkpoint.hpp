@@ -21,6 +21,7 @@ struct Checkpoint {
   Vec3 domain_lo, domain_hi;
   ParticleStore particles;
   ClumpStore clumps;
+  std::vector<ClumpShape> clump_shapes;     // the scenario's and those made during the run
   std::vector<Wall> walls;
   std::vector<SavedHistory> pair_history;   // touching pairs, ascending key
   std::vector<SavedHistory> wall_history;   // touching wall contacts, ascending key

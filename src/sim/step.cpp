@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "integrate/clumps.hpp"
+#include "sim/topology.hpp"
 
 namespace grainlab {
 
@@ -21,20 +22,7 @@ void prepare(World& w, std::span<const SavedHistory> restored_pairs,
   w.contacts = {};
   w.wall_contacts = {};
   w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
-  // Initial forces with dt = 0; the history is put back so that no spring (e.g. one set by a
-  // Coulomb clamp of an initial sliding dashpot force) changes before the first step.
-  const auto pair_history = w.contacts.history;
-  const auto wall_history = w.wall_contacts.history;
-  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic);
-  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
-  w.contacts.history = pair_history;
-  w.wall_contacts.history = wall_history;
-  contact::scatter(w.contacts, w.wall_contacts, w.particles);
-  contact::measure_walls(w.wall_contacts, w.walls);
-  bonds::evaluate_bonds(w.bonds, w.particles, 0.0, w.periodic);
-  bonds::evaluate_pressure(w.membrane, w.particles);
-  bonds::add_forces(w.bonds, w.membrane, w.particles);
-  if (w.clumps.size() > 0) integrate::gather_members(w.clumps, w.particles);
+  evaluate_forces_at_rest(w);
 }
 
 void wrap_into_cell(World& w) {
@@ -71,6 +59,9 @@ void update_derived(World& w) {
     w.clumps.finalize(w.particles);
     integrate::sync_members(w.clumps, w.particles);
   }
+  // Bonds and faces refer to particles by id: their slots again.
+  w.bonds.resolve(w.particles);
+  w.membrane.resolve(w.particles);
 }
 
 void step(World& w) {
@@ -96,8 +87,15 @@ void step(World& w) {
   for (Wall& wall : w.walls)  // prescribed motion
     move_wall(wall, dt, wall.kind == WallKind::Mesh ? w.meshes[wall.mesh].reach : size + norm(wall.point - centre));
   lap(tm.integrate);
-  if (w.neighbors.needs_rebuild(w.particles, w.walls, w.periodic))  // skin exceeded
-    w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts);
+  if (w.neighbors.needs_rebuild(w.particles, w.walls, w.periodic)) {  // skin exceeded
+    if (w.sort_every > 0 && w.step >= w.sorted_at_step + w.sort_every) {
+      sort_storage(w);  // storage back into spatial order (changes no result), lists rebuilt
+      w.sorted_at_step = w.step;
+      ++w.sorts;
+    } else {
+      w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts);
+    }
+  }
   lap(tm.neighbors);
   tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt, w.periodic);
   lap(tm.pair_forces);
@@ -128,8 +126,8 @@ void step(World& w) {
 namespace {
 
 // Energies and the largest speed of the bodies in a store (clump members skipped: their
-// clump counts), summed in fixed blocks combined in block order: the same bits for any
-// thread count. Returns {kinetic, rotational, potential, max v^2}.
+// clump counts), summed in id order in fixed blocks combined in block order: the same bits
+// for any thread count and storage order. Returns {kinetic, rotational, potential, max v^2}.
 std::array<double, 4> body_sums(const ParticleStore& ps, const Vec3& gravity, bool skip_members) {
   const std::size_t n = ps.size();
   constexpr std::size_t kBlock = 4096;
@@ -142,7 +140,8 @@ std::array<double, 4> body_sums(const ParticleStore& ps, const Vec3& gravity, bo
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t b = 0; b < nb; ++b) {
     double ke_b = 0, re_b = 0, pe_b = 0, v2_b = 0;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+    for (std::size_t r = b * kBlock; r < std::min(n, (b + 1) * kBlock); ++r) {
+      const std::uint32_t i = ps.by_id[r];
       if (skip_members && ps.body[i] != ParticleStore::kNoBody) continue;
       const double v2 = norm2(ps.vel[i]);
       ke_b += 0.5 * ps.mass[i] * v2;
@@ -200,8 +199,9 @@ CellStress cell_stress(const World& w) {
       for (int j = 0; j < 3; ++j) s[i][j] += sign * 0.5 * (f[i] * l[j] + f[j] * l[i]);
   };
   const PairContacts& c = w.contacts;
-  for (std::size_t q = 0; q < c.size(); ++q)
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
     if (c.overlap[q] > 0) add(c.force[q], pc.minimum_image(ps.pos[c.a[q]] - ps.pos[c.b[q]]), 1.0);
+  });
   const WallContacts& wc = w.wall_contacts;
   for (std::size_t q = 0; q < wc.size(); ++q)
     if (wc.overlap[q] > 0) add(wc.force[q], wc.point[q] - ps.pos[wc.particle[q]], -1.0);
@@ -223,7 +223,7 @@ CellStress cell_stress(const World& w) {
     r.area = r.volume;
     r.volume *= w.thickness;
     double solid = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i)
+    for (const std::uint32_t i : ps.by_id)
       if (ps.body[i] == ParticleStore::kNoBody) solid += 3.14159265358979323846 * ps.radius[i] * ps.radius[i];
     for (double v : w.clumps.volume) solid += v / w.thickness;
     r.porosity = 1.0 - solid / r.area;
@@ -242,7 +242,7 @@ void check_sanity(const World& w, const Diagnostics& d) {
                       " % of the particle radius at step " + std::to_string(w.step) +
                       ": the time step is too large or the stiffness too low for the loads");
   const ParticleStore& ps = w.particles;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  for (const std::uint32_t i : ps.by_id) {  // (the first by id is named)
     const Vec3& x = ps.pos[i];
     bool outside = false;  // (periodic axes wrap instead)
     for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (x[k] < w.domain_lo[k] || x[k] > w.domain_hi[k]);

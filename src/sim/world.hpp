@@ -53,6 +53,11 @@ struct World {
   std::uint64_t step = 0;
   Vec3 domain_lo, domain_hi;  // a particle leaving this box stops the run [m]
   double max_overlap_ratio = 0.5;  // overlap / smaller radius that counts as a blow-up [-]
+  // Re-sort the particle storage into spatial order at the first neighbour rebuild after
+  // every sort_every steps (0: never); results do not depend on it (ADR 0003).
+  std::uint64_t sort_every = 0;
+  std::uint64_t sorted_at_step = 0;
+  std::uint64_t sorts = 0;
   StageTimes timers;
 };
 

@@ -10,6 +10,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,8 +56,9 @@ struct ClumpStore {
   // members are appended to ps with the material and density given. Returns the clump slot.
   std::uint32_t add(ParticleStore& ps, const ClumpShape& s, std::uint32_t shape, const Vec3& x, const Quat& q,
                     double density, std::uint32_t mat) {
+    body.next_id = ps.next_id;  // from the particles' sequence: unique among all grains
     const std::uint32_t c = body.add_sphere(x, s.bounding_radius, density, mat);
-    body.id[c] = ps.next_id++;  // from the particles' sequence: unique among all grains
+    ps.next_id = body.next_id;
     body.ori[c] = q;
     body.mass[c] = density * s.volume;
     body.inertia[c] = density * s.inertia_per_density;
@@ -77,15 +79,35 @@ struct ClumpStore {
     return c;
   }
 
-  // Map member ids to slots (the particle store is in ascending id order) and give members
+  // Keeps the clumps in slots `order`, in that order (their members stay in the particle
+  // store: remove those there). Derived columns are recomputed by finalize().
+  void keep(std::span<const std::uint32_t> order) {
+    std::vector<double> vol;
+    std::vector<std::uint32_t> start{0}, ids;
+    std::vector<Vec3> offsets;
+    for (const std::uint32_t c : order) {
+      vol.push_back(volume[c]);
+      for (std::uint32_t k = member_start[c]; k < member_start[c + 1]; ++k) {
+        ids.push_back(member_id[k]);
+        offsets.push_back(member_offset[k]);
+      }
+      start.push_back(std::uint32_t(ids.size()));
+    }
+    body.reorder(order);
+    volume.swap(vol);
+    member_start.swap(start);
+    member_id.swap(ids);
+    member_offset.swap(offsets);
+  }
+
+  // Map member ids to slots (ps must be indexed: ParticleStore::reindex) and give members
   // their clump's inverse mass for contacts (0 where the clump's translation is fixed).
   void finalize(ParticleStore& ps) {
     member_slot.resize(member_id.size());
     for (std::size_t k = 0; k < member_id.size(); ++k) {
-      const auto it = std::lower_bound(ps.id.begin(), ps.id.end(), member_id[k]);
-      if (it == ps.id.end() || *it != member_id[k])
+      member_slot[k] = ps.find(member_id[k]);
+      if (member_slot[k] == ParticleStore::kNoSlot)
         throw InputError("clump member " + std::to_string(member_id[k]) + " is not a particle (corrupt state)");
-      member_slot[k] = std::uint32_t(it - ps.id.begin());
     }
     body.update_derived();
     for (std::size_t c = 0; c < size(); ++c)

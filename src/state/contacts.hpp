@@ -1,7 +1,9 @@
-// Persistent contacts. Pair contacts are the Verlet candidate pairs, sorted by the pair key
-// of stable ids, each with its history and this step's force; wall contacts likewise, sorted
-// by (particle id, wall). History of a pair survives list rebuilds by one linear merge on
-// the key and is zeroed when the pair stops touching.
+// Persistent contacts (ADR 0003). Pair contacts are the Verlet candidate pairs, each with its
+// history and this step's force. A pair's roles follow the stable ids (a has the smaller), and
+// its rows are grouped by a's slot, ascending in b's id within a group: the storage order
+// decides where a group lies, never what is summed in which order. Wall contacts are sorted by
+// (particle id, wall, slot). History survives list rebuilds by a merge on these orders and is
+// zeroed when a contact stops touching.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -9,6 +11,7 @@
 
 #include "core/quat.hpp"
 #include "core/vec3.hpp"
+#include "state/particles.hpp"
 
 namespace grainlab {
 
@@ -52,8 +55,8 @@ constexpr std::uint64_t pair_key(std::uint32_t id_a, std::uint32_t id_b) {
 }
 
 struct PairContacts {
-  std::vector<std::uint64_t> key;     // pair_key of the stable ids, ascending
-  std::vector<std::uint32_t> a, b;    // dense indices, id[a] < id[b]
+  std::vector<std::uint64_t> key;     // pair_key of the stable ids
+  std::vector<std::uint32_t> a, b;    // slots, id[a] < id[b]; grouped by a, ascending id[b]
   HistoryColumns history;
   std::vector<Vec3> force;            // on a [N]
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
@@ -62,8 +65,8 @@ struct PairContacts {
   // Level-set worlds only (else empty): contact normal (from b to a) and point of touching
   // pairs; for two spheres they follow from the centres.
   std::vector<Vec3> normal, point;
-  // Contacts where particle i is a are the contiguous range [a_start[i], a_start[i+1]);
-  // those where it is b are listed in b_adj[b_start[i] .. b_start[i+1]), ascending in a.
+  // Contacts where the particle in slot i is a are the contiguous range [a_start[i], a_start[i+1]);
+  // those where it is b are listed in b_adj[b_start[i] .. b_start[i+1]), ascending in a's id.
   std::vector<std::uint32_t> a_start, b_start, b_adj;
   // Per particle: sum of force and torque (about its centre) over the contacts where it is
   // a, accumulated by the force loop in ascending partner order [N], [N m].
@@ -80,7 +83,7 @@ struct PairContacts {
 // per (particle, mesh wall) candidate: the places where the particle touches the mesh, each
 // with its own history. Key: wall_contact_key.
 struct WallContacts {
-  std::vector<std::uint32_t> particle, wall;  // sorted by (particle, wall, slot)
+  std::vector<std::uint32_t> particle, wall;  // slot, wall; sorted by (particle id, wall, slot)
   std::vector<std::uint8_t> slot;             // 0 except for mesh walls
   // Mesh rows: the candidate triangles of the group (those within r + skin at the last build),
   // mesh_tris[tri_begin[q] .. tri_end[q]).
@@ -92,7 +95,8 @@ struct WallContacts {
   std::vector<Vec3> point;            // contact point [m]
   std::vector<Vec3> normal;           // unit, from the wall to the particle
   std::vector<double> overlap;        // [m]
-  std::vector<std::uint32_t> start;   // CSR over particles
+  // The rows of the particle in slot i: [row_begin[i], row_end[i]) (contiguous, in id order).
+  std::vector<std::uint32_t> row_begin, row_end;
 
   std::size_t size() const { return particle.size(); }
   void resize(std::size_t n) {
@@ -104,6 +108,15 @@ struct WallContacts {
 
 constexpr std::uint64_t wall_contact_key(std::uint32_t particle_id, std::uint32_t wall, std::uint32_t slot) {
   return (std::uint64_t{particle_id} << 32) | (std::uint64_t{wall} << 8) | slot;
+}
+
+// Visits the pair rows in ascending pair key (a's id, then b's): the order of any sum over
+// pairs whose bits must not depend on the storage order. ps must be indexed.
+template <class F>
+void for_each_pair_in_key_order(const PairContacts& c, const ParticleStore& ps, F&& f) {
+  if (c.a_start.size() != ps.size() + 1) return;  // no lists built yet
+  for (const std::uint32_t i : ps.by_id)
+    for (std::uint32_t q = c.a_start[i]; q < c.a_start[i + 1]; ++q) f(q);
 }
 
 // A contact that touches, with its history, as saved in checkpoints.

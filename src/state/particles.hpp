@@ -3,13 +3,19 @@
 // body of its own, or a member of a clump (`body`): then it is not integrated but follows its
 // clump (state/clumps.hpp), which is integrated instead.
 //
-// Invariant: dense order is ascending stable-id order. Removal compacts in order and new
-// particles are appended with larger ids, so contact lists built by walking the dense order
-// come out sorted by pair key, and per-particle force sums run in partner-id order
-// (the basis of thread-count-independent, rebuild-independent results).
+// Slots are in any order (ADR 0003): new particles are appended, removals compact, and the
+// storage is re-sorted in space now and then (sim/reorder.hpp) so that neighbours in space stay
+// neighbours in memory. Every result is independent of that order: whatever depends on an
+// order (pair roles, per-particle sums, global sums, outputs) follows the stable ids, through
+// the derived id -> slot map and the slots in ascending id order.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/quat.hpp"
@@ -54,6 +60,9 @@ struct ParticleStore {
   std::vector<std::array<std::int32_t, 3>> image;
   // Derived (not checkpointed): 1/m for contacts, 0 where translation is fixed [1/kg].
   std::vector<double> contact_inv_mass;
+  // Derived by reindex(): the slot of each id (kNoSlot for ids not in this store: removed,
+  // or clumps), and the slots in ascending id order (the order of every order-dependent sum).
+  std::vector<std::uint32_t> slot_of, by_id;
 
   // The id the next particle (or clump: clumps take their ids from the same sequence, so a
   // grain's id is unique whether it is a particle or a clump) gets.
@@ -61,6 +70,7 @@ struct ParticleStore {
 
   static constexpr std::uint32_t kSphere = ~0u;
   static constexpr std::uint32_t kNoBody = ~0u;
+  static constexpr std::uint32_t kNoSlot = ~0u;
 
   std::size_t size() const { return pos.size(); }
 
@@ -73,9 +83,48 @@ struct ParticleStore {
   double rotational_energy(std::size_t i) const { return 0.5 * dot(omega[i], angular_momentum(i)); }
 
   void update_derived() {
+    reindex();
     contact_inv_mass.resize(size());
     for (std::size_t i = 0; i < size(); ++i)
       contact_inv_mass[i] = (fixed[i] & kFixTranslation) == kFixTranslation ? 0.0 : 1.0 / mass[i];
+  }
+
+  // slot_of and by_id from the id column (linear in the id range). Throws std::logic_error
+  // on a duplicate id (a corrupt state).
+  void reindex() {
+    std::uint32_t top = next_id;
+    for (std::uint32_t x : id) top = std::max(top, x + 1);
+    slot_of.assign(top, kNoSlot);
+    for (std::size_t i = 0; i < size(); ++i) {
+      if (slot_of[id[i]] != kNoSlot) throw std::logic_error("particle id " + std::to_string(id[i]) + " is duplicated");
+      slot_of[id[i]] = static_cast<std::uint32_t>(i);
+    }
+    by_id.clear();
+    by_id.reserve(size());
+    for (std::uint32_t s : slot_of)
+      if (s != kNoSlot) by_id.push_back(s);
+  }
+
+  // The slot of a stable id, kNoSlot if it is not in the store.
+  std::uint32_t find(std::uint32_t stable_id) const {
+    return stable_id < slot_of.size() ? slot_of[stable_id] : kNoSlot;
+  }
+  // True when slot_of and by_id are current: after reindex(), kept so by add_sphere / add_grain.
+  bool indexed() const { return by_id.size() == size(); }
+
+  // New storage order: slot k takes the particle from slot order[k] (a permutation), or, if
+  // `order` is shorter, only the listed particles are kept (a compaction). Derived columns
+  // are recomputed.
+  void reorder(std::span<const std::uint32_t> order) {
+    auto gather = [&](auto& v) {
+      std::remove_reference_t<decltype(v)> out(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+      v.swap(out);
+    };
+    gather(pos); gather(vel); gather(ori); gather(omega); gather(force); gather(torque);
+    gather(radius); gather(mass); gather(inertia); gather(material); gather(fixed); gather(id); gather(shape);
+    gather(group); gather(body); gather(image);
+    update_derived();
   }
 
   std::uint32_t add_sphere(const Vec3& x, double r, double density, std::uint32_t mat) {
@@ -89,7 +138,13 @@ struct ParticleStore {
     material.push_back(mat); fixed.push_back(0); id.push_back(new_id); shape.push_back(kSphere); group.push_back(0);
     body.push_back(kNoBody);
     image.push_back({0, 0, 0});
-    return static_cast<std::uint32_t>(pos.size() - 1);
+    const auto slot = static_cast<std::uint32_t>(pos.size() - 1);
+    if (by_id.size() == slot) {  // indexed before: the largest id at the end keeps it so
+      slot_of.resize(std::max<std::size_t>(slot_of.size(), new_id + 1), kNoSlot);
+      slot_of[new_id] = slot;
+      by_id.push_back(slot);
+    }
+    return slot;
   }
 
   // A rigid grain of a level-set template: bounding radius for the neighbour search, mass and

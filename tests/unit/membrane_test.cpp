@@ -139,8 +139,9 @@ TEST(Bonds, PairOscillatesAtTheSpringFrequency) {
   ps.add_sphere({2e-3, 0, 0}, 1e-3, 1000, 0);
   bonds::BondStore bs;
   bonds::MembraneFaces none;
-  bs.add(0, 1, 2e-3, 50, 50);
-  bs.finalize(2);
+  ps.reindex();
+  bs.add(ps, 0, 1, 2e-3, 50, 50);
+  bs.finalize(ps);
   ps.pos[1].x = 2.02e-3;
   const double m = ps.mass[0], w = std::sqrt(2 * 50 / m), dt = 2e-3 / w;
   ps.force.assign(2, Vec3{});
@@ -158,8 +159,8 @@ TEST(Bonds, PairOscillatesAtTheSpringFrequency) {
   EXPECT_NEAR(stretch / -0.02e-3, std::cos(w * steps * dt) / std::cos(M_PI), 2e-3);
   // A strength breaks it for good.
   bonds::BondStore weak;
-  weak.add(0, 1, 2e-3, 50, 50, /*tensile=*/1e-4);
-  weak.finalize(2);
+  weak.add(ps, 0, 1, 2e-3, 50, 50, /*tensile=*/1e-4);
+  weak.finalize(ps);
   ps.pos[0] = {0, 0, 0};
   ps.pos[1] = {2.01e-3, 0, 0};  // 50 N/m x 10 um = 5e-4 N > 1e-4 N
   bonds::evaluate_bonds(weak, ps, dt);

@@ -1,0 +1,260 @@
+#include "sim/topology.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "contact/evaluate.hpp"
+#include "core/error.hpp"
+#include "core/spatial_order.hpp"
+#include "integrate/clumps.hpp"
+#include "sim/step.hpp"
+
+namespace grainlab {
+
+std::vector<SavedHistory> saved_pair_history(const World& w) {
+  std::vector<SavedHistory> out;
+  const PairContacts& c = w.contacts;
+  for_each_pair_in_key_order(c, w.particles, [&](std::uint32_t q) {
+    if (c.overlap[q] != 0) out.push_back({c.key[q], c.history.get(q), Vec3{}});
+  });
+  return out;
+}
+
+std::vector<SavedHistory> saved_wall_history(const World& w) {
+  std::vector<SavedHistory> out;
+  const WallContacts& c = w.wall_contacts;
+  for (std::size_t q = 0; q < c.size(); ++q)  // (rows are in key order)
+    if (c.overlap[q] != 0)
+      out.push_back({wall_contact_key(w.particles.id[c.particle[q]], c.wall[q], c.slot[q]), c.history.get(q), c.normal[q]});
+  return out;
+}
+
+void evaluate_forces_at_rest(World& w) {
+  // The history is put back so that no spring (e.g. one set by a Coulomb clamp of an initial
+  // sliding dashpot force) changes before the next step.
+  const auto pair_history = w.contacts.history;
+  const auto wall_history = w.wall_contacts.history;
+  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic);
+  contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
+  w.contacts.history = pair_history;
+  w.wall_contacts.history = wall_history;
+  contact::scatter(w.contacts, w.wall_contacts, w.particles);
+  contact::measure_walls(w.wall_contacts, w.walls);
+  bonds::evaluate_bonds(w.bonds, w.particles, 0.0, w.periodic);
+  bonds::evaluate_pressure(w.membrane, w.particles);
+  bonds::add_forces(w.bonds, w.membrane, w.particles);
+  if (w.clumps.size() > 0) integrate::gather_members(w.clumps, w.particles);
+}
+
+namespace {
+
+// After the stores were re-ordered or changed: every reference by id resolved again, the
+// lists rebuilt from the saved history (the old lists refer to the old slots).
+void rebuild_from(World& w, const std::vector<SavedHistory>& pairs, const std::vector<SavedHistory>& walls) {
+  update_derived(w);
+  wrap_into_cell(w);
+  w.contacts = {};
+  w.wall_contacts = {};
+  w.neighbors.invalidate();
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, pairs, walls);
+}
+
+}  // namespace
+
+void sort_storage(World& w) {
+  const ParticleStore& ps = w.particles;
+  std::vector<Vec3> x(ps.size());
+  double r_max = 0;
+  for (std::size_t r = 0; r < ps.size(); ++r) {  // input in id order: ties follow the ids
+    x[r] = ps.pos[ps.by_id[r]];
+    r_max = std::max(r_max, ps.radius[ps.by_id[r]]);
+  }
+  std::vector<std::uint32_t> order(ps.size());
+  const auto visit = spatial_order(x, 2.0 * std::max(r_max, 1e-300));
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = ps.by_id[visit[k]];
+  reorder_storage(w, order);
+}
+
+void reorder_storage(World& w, std::span<const std::uint32_t> order) {
+  if (order.size() != w.particles.size()) throw std::logic_error("reorder_storage: not a permutation of the slots");
+  const auto pairs = saved_pair_history(w);
+  const auto walls = saved_wall_history(w);
+  w.particles.reorder(order);
+  rebuild_from(w, pairs, walls);
+}
+
+void TopologyChange::remove(std::uint32_t id) {
+  const ParticleStore& ps = w_.particles;
+  const std::uint32_t s = ps.find(id);
+  if (s != ParticleStore::kNoSlot && ps.body[s] != ParticleStore::kNoBody)
+    throw InputError("body " + std::to_string(id) + " is a member of clump " + std::to_string(ps.body[s]) +
+                     "; remove the clump");
+  if (s == ParticleStore::kNoSlot && w_.clumps.body.find(id) == ParticleStore::kNoSlot)
+    throw InputError("there is no body with id " + std::to_string(id) + " to remove");
+  removed_.push_back(id);
+}
+
+std::uint32_t TopologyChange::add(const BodyPart& p) {
+  ParticleStore& ps = w_.particles;
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr std::uint8_t kOutOfPlane = kFixZ | kFixRx | kFixRy;
+  if (!(p.density > 0)) throw InputError("a new body needs a density > 0");
+  switch (p.kind) {
+    case BodyPart::Kind::Sphere: {
+      if (!(p.radius > 0)) throw InputError("a new sphere needs a radius > 0");
+      const std::uint32_t i = ps.add_sphere(p.position, p.radius, p.density, p.material);
+      ps.ori[i] = p.orientation;
+      if (w_.dimension == 2) {  // a disc of the run's thickness (as scenarios/planar.cpp)
+        ps.mass[i] = p.density * kPi * p.radius * p.radius * w_.thickness;
+        const double inertia = 0.5 * ps.mass[i] * p.radius * p.radius;
+        ps.inertia[i] = {inertia, inertia, inertia};
+        ps.fixed[i] = kOutOfPlane;
+      }
+      return ps.id[i];
+    }
+    case BodyPart::Kind::Grain: {
+      if (p.shape >= w_.templates.size()) throw InputError("a new grain refers to template " + std::to_string(p.shape) + ", which does not exist");
+      if (w_.dimension == 2) throw InputError("level-set grains are 3D shapes; a 2D run takes discs and clumps of discs");
+      const shapes::LevelSetShape& t = w_.templates[p.shape];
+      const std::uint32_t i = ps.add_grain(p.position, p.orientation, p.shape, t.bounding_radius, t.volume,
+                                           t.inertia_per_density, p.density, p.material);
+      return ps.id[i];
+    }
+    case BodyPart::Kind::Clump: {
+      if (p.shape >= w_.clump_shapes.size()) throw InputError("a new clump refers to clump shape " + std::to_string(p.shape) + ", which does not exist");
+      const std::uint32_t c = w_.clumps.add(ps, w_.clump_shapes[p.shape], p.shape, p.position, p.orientation, p.density, p.material);
+      if (w_.dimension == 2) w_.clumps.body.fixed[c] = kOutOfPlane;
+      return w_.clumps.body.id[c];
+    }
+  }
+  return 0;
+}
+
+void TopologyChange::commit() {
+  World& w = w_;
+  ParticleStore& ps = w.particles;
+  // History first, by id (the slots are about to change).
+  const auto pairs = saved_pair_history(w);
+  const auto walls = saved_wall_history(w);
+  std::vector<std::uint8_t> gone_id(ps.next_id, 0);
+  for (std::uint32_t id : removed_) gone_id[id] = 1;
+  // Clumps go with their members.
+  std::vector<std::uint32_t> keep_clumps;
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) {
+    if (!gone_id[w.clumps.body.id[c]]) { keep_clumps.push_back(c); continue; }
+    for (std::uint32_t k = w.clumps.member_start[c]; k < w.clumps.member_start[c + 1]; ++k) gone_id[w.clumps.member_id[k]] = 1;
+  }
+  if (keep_clumps.size() != w.clumps.size()) w.clumps.keep(keep_clumps);
+  std::vector<std::uint32_t> keep;  // survivors in their order, then the new ones
+  keep.reserve(ps.size());
+  for (std::uint32_t i = 0; i < ps.size(); ++i)
+    if (!gone_id[ps.id[i]]) keep.push_back(i);
+  ps.reorder(keep);
+  w.bonds.drop_missing(ps);
+  w.membrane.drop_missing(ps);
+  removed_.clear();
+  rebuild_from(w, pairs, walls);
+  evaluate_forces_at_rest(w);
+}
+
+namespace {
+
+// Symmetric 3x3 matrix as rows.
+struct Sym3 {
+  double m[3][3] = {};
+  void add_principal(const Quat& q, const Vec3& principal) {  // R diag(I) R^T, column by column
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e{};
+      e[a] = 1;
+      const Vec3 b = rotate(conj(q), e);
+      const Vec3 col = rotate(q, Vec3{principal.x * b.x, principal.y * b.y, principal.z * b.z});
+      for (int k = 0; k < 3; ++k) m[k][a] += col[k];
+    }
+  }
+  void add_point(double mass, const Vec3& r) {  // m (|r|^2 1 - r r^T)
+    const double r2 = norm2(r);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) m[a][b] += mass * ((a == b ? r2 : 0.0) - r[a] * r[b]);
+  }
+  Vec3 times(const Vec3& v) const {
+    return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
+  }
+  // Solves M x = b by Cramer's rule (M is positive definite for a body of non-zero extent).
+  Vec3 solve(const Vec3& b) const {
+    const Vec3 c0{m[0][0], m[1][0], m[2][0]}, c1{m[0][1], m[1][1], m[2][1]}, c2{m[0][2], m[1][2], m[2][2]};
+    const double det = dot(c0, cross(c1, c2));
+    return {dot(b, cross(c1, c2)) / det, dot(c0, cross(b, c2)) / det, dot(c0, cross(c1, b)) / det};
+  }
+};
+
+}  // namespace
+
+std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uint32_t id, std::span<const BodyPart> parts) {
+  if (parts.empty()) throw InputError("splitting body " + std::to_string(id) + ": no parts given");
+  // The body's state, from its own store.
+  const bool is_clump = w.particles.find(id) == ParticleStore::kNoSlot;
+  const ParticleStore& bs = is_clump ? w.clumps.body : w.particles;
+  const std::uint32_t s = bs.find(id);
+  if (s == ParticleStore::kNoSlot) throw InputError("splitting: there is no body with id " + std::to_string(id));
+  const double mass = bs.mass[s];
+  const Vec3 x = bs.pos[s], momentum = mass * bs.vel[s], spin = bs.angular_momentum(s);
+  const std::uint8_t fixed = bs.fixed[s];  // (bs is not used after the appends below)
+  const std::uint32_t group = is_clump ? 0 : bs.group[s];
+  change.remove(id);
+  // The parts, where add() appended them (the slots of appended bodies stay put).
+  std::vector<std::uint32_t> ids;
+  std::vector<std::pair<ParticleStore*, std::uint32_t>> at;
+  for (const BodyPart& p : parts) {
+    ids.push_back(change.add(p));
+    ParticleStore* st = p.kind == BodyPart::Kind::Clump ? &w.clumps.body : &w.particles;
+    at.emplace_back(st, std::uint32_t(st->size() - 1));
+  }
+  double m_parts = 0;
+  Vec3 centroid{};
+  for (const auto& [st, k] : at) {
+    m_parts += st->mass[k];
+    centroid += st->mass[k] * st->pos[k];
+  }
+  centroid = centroid / m_parts;
+  Sym3 J;
+  for (const auto& [st, k] : at) {
+    J.add_principal(st->ori[k], st->inertia[k]);
+    J.add_point(st->mass[k], st->pos[k] - centroid);
+  }
+  const Vec3 v = momentum / m_parts;
+  const Vec3 target = spin + cross(x - centroid, momentum);
+  Vec3 omega;
+  if (w.dimension == 2) {
+    omega = {0, 0, target.z / J.m[2][2]};
+  } else {
+    omega = J.solve(target);
+  }
+  for (const auto& [st, k] : at) {
+    st->vel[k] = v + cross(omega, st->pos[k] - centroid);
+    st->omega[k] = omega;
+    st->fixed[k] = fixed;
+    if (st == &w.particles) st->group[k] = group;
+  }
+  return ids;
+}
+
+Momenta total_momenta(const World& w) {
+  Momenta m;
+  auto add = [&](const ParticleStore& s, bool skip_members) {
+    for (const std::uint32_t i : s.by_id) {
+      if (skip_members && s.body[i] != ParticleStore::kNoBody) continue;
+      const Vec3 p = s.mass[i] * s.vel[i];
+      m.mass += s.mass[i];
+      m.linear += p;
+      m.angular += cross(s.pos[i], p) + s.angular_momentum(i);
+    }
+  };
+  add(w.particles, true);
+  add(w.clumps.body, false);
+  return m;
+}
+
+}  // namespace grainlab
