@@ -1,3 +1,3 @@
 add_executable(grainlab grainlab.cpp)
 target_include_directories(grainlab PRIVATE ${CLI11_INCLUDE})
-target_link_libraries(grainlab PRIVATE grainlab_io grainlab_analysis)
+target_link_libraries(grainlab PRIVATE grainlab_app grainlab_analysis)

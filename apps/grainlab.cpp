@@ -11,8 +11,8 @@
 #include "analysis/analyze.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
-#include "io/runner.hpp"
-#include "io/scenario.hpp"
+#include "app/runner.hpp"
+#include "app/scenario.hpp"
 #include "io/vtu.hpp"
 #include "shapes/level_set.hpp"
 
@@ -23,50 +23,50 @@ namespace {
 
 int cmd_run(const std::string& file, const std::string& out, int threads, const std::vector<std::string>& sets,
             const std::string& restart, bool quiet, std::uint64_t stop_after) {
-  io::RunOptions opt;
+  app::RunOptions opt;
   opt.out_dir = out;
   opt.threads = threads;
   opt.progress = !quiet;
   opt.stop_after = stop_after;
   if (threads > 0) set_threads(threads);
-  io::Scenario sc;
+  app::Scenario sc;
   if (!restart.empty()) {
     opt.restart = read_checkpoint(restart);
-    if (file.empty()) sc = io::load_scenario(opt.restart->scenario_text, restart + " (scenario)", sets, &*opt.restart);
+    if (file.empty()) sc = app::load_scenario(opt.restart->scenario_text, restart + " (scenario)", sets, &*opt.restart);
     else {
       std::ifstream f(file);
       if (!f) throw InputError(file + ": cannot open scenario file");
       std::stringstream s;
       s << f.rdbuf();
-      sc = io::load_scenario(s.str(), file, sets, &*opt.restart);
+      sc = app::load_scenario(s.str(), file, sets, &*opt.restart);
     }
   } else if (file.empty()) {
-    sc = io::load_scenario(io::default_scenario_text(), "<built-in default>", sets);
+    sc = app::load_scenario(app::default_scenario_text(), "<built-in default>", sets);
   } else {
-    sc = io::load_scenario_file(file, sets);
+    sc = app::load_scenario_file(file, sets);
   }
   if (!quiet)
     std::fprintf(stderr, "grainlab %s: %s, %zu particles, %zu walls, dt = %.4g s, %llu steps, %d threads -> %s\n",
                  GRAINLAB_VERSION, sc.name.c_str(), sc.world.particles.size(), sc.world.walls.size(), sc.world.dt,
                  static_cast<unsigned long long>(sc.total_steps), max_threads(), out.c_str());
-  io::install_signal_handlers();
-  const io::RunResult r = io::run_scenario(sc, opt);
-  if (!quiet || r.status != io::RunStatus::Completed)
+  app::install_signal_handlers();
+  const app::RunResult r = app::run_scenario(sc, opt);
+  if (!quiet || r.status != app::RunStatus::Completed)
     std::fprintf(stderr, "%s: %llu steps in %.2f s (%.3g particle-steps/s)%s%s\n",
-                 r.status == io::RunStatus::Completed ? "done" : "stopped",
+                 r.status == app::RunStatus::Completed ? "done" : "stopped",
                  static_cast<unsigned long long>(r.steps_done), r.wall_seconds, r.particle_steps_per_second,
                  r.message.empty() ? "" : "; ", r.message.c_str());
   switch (r.status) {
-    case io::RunStatus::Completed: return 0;
-    case io::RunStatus::Interrupted: return 130;
-    case io::RunStatus::BlownUp: return 3;
+    case app::RunStatus::Completed: return 0;
+    case app::RunStatus::Interrupted: return 130;
+    case app::RunStatus::BlownUp: return 3;
   }
   return 0;
 }
 
 int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
-  io::Scenario sc = file.empty() ? io::load_scenario(io::default_scenario_text(), "<built-in default>", sets)
-                                 : io::load_scenario_file(file, sets);
+  app::Scenario sc = file.empty() ? app::load_scenario(app::default_scenario_text(), "<built-in default>", sets)
+                                 : app::load_scenario_file(file, sets);
   const auto& t = sc.time_step;
   const World& w = sc.world;
   std::printf("%s: valid\n", sc.name.c_str());
@@ -104,7 +104,7 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
 // Builds the [[template]] shapes of a file (nothing else in it is read), prints one line each
 // and optionally writes them as a template library (load it with kind = "file": no rebuilding).
 int cmd_templates(const std::string& file, const std::vector<std::string>& sets, const std::string& library) {
-  const std::vector<shapes::LevelSetShape> ts = io::load_templates_file(file, sets);
+  const std::vector<shapes::LevelSetShape> ts = app::load_templates_file(file, sets);
   std::printf("%-24s %12s %12s %12s %7s %14s %9s\n", "name", "volume[m3]", "r_eq[m]", "r_bound[m]", "nodes", "grid", "kB");
   std::size_t bytes = 0;
   for (const auto& t : ts) {

@@ -1,5 +1,6 @@
 # One library target per folder; dependencies point one way:
-# core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/bonds/integrate <- sim <- io/scenarios <- apps
+# core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/bonds/integrate <- sim
+# <- scenarios <- protocols <- app <- apps; core <- io (formats) <- analysis, app
 add_library(grainlab_core STATIC core/binary_io.cpp core/spatial_order.cpp)
 target_include_directories(grainlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
@@ -35,15 +36,26 @@ add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds)
 
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
-            scenarios/membrane_layer.cpp scenarios/planar.cpp
-            scenarios/triaxial.cpp)
+            scenarios/membrane_layer.cpp scenarios/planar.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
-add_library(grainlab_io STATIC io/toml_reader.cpp io/templates.cpp io/triaxial_table.cpp io/clump_table.cpp io/scenario.cpp io/vtu.cpp io/runner.cpp)
+# Lab tests as controllers of a run (protocol.hpp), and the boundary servos they share.
+add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/triaxial.cpp)
+target_link_libraries(grainlab_protocols PUBLIC grainlab_scenarios PRIVATE fmt::fmt)
+target_compile_definitions(grainlab_protocols PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+
+# File formats (VTU/PVD written and read, TOML read with located errors): no engine, no
+# scenarios, so that analysis and imaging depend on formats only.
+add_library(grainlab_io STATIC io/toml_reader.cpp io/vtu.cpp)
 target_include_directories(grainlab_io PUBLIC ${TOMLPP_INCLUDE})
-target_link_libraries(grainlab_io PUBLIC grainlab_scenarios grainlab_shapes grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_definitions(grainlab_io PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}"
-                           PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+target_link_libraries(grainlab_io PUBLIC grainlab_core PRIVATE fmt::fmt)
+
+# The application: scenario files into a World, the run loop with its outputs, frames.
+add_library(grainlab_app STATIC app/templates.cpp app/triaxial_table.cpp app/clump_table.cpp app/scenario.cpp
+            app/frames.cpp app/runner.cpp)
+target_link_libraries(grainlab_app PUBLIC grainlab_io grainlab_protocols grainlab_scenarios grainlab_shapes
+                      grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(grainlab_app PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
 
 # Analysis of frames and grain tables (simulated or measured): depends on core and on io's
 # frame reader and writer, never on the time-step loop.

@@ -6,7 +6,7 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test
      ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 add_executable(grainlab_tests ${TEST_SOURCES})
 target_include_directories(grainlab_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grainlab_tests PRIVATE grainlab_io grainlab_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(grainlab_tests PRIVATE grainlab_app grainlab_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(grainlab_tests PRIVATE GRAINLAB_BINARY="$<TARGET_FILE:grainlab>")  # cli_usage_test
 gtest_discover_tests(grainlab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -11,34 +11,40 @@
 
 #include "imaging/label_volume.hpp"
 #include "core/parallel.hpp"
-#include "io/scenario.hpp"
+#include "app/scenario.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/step.hpp"
 
 namespace grainlab::test {
 
-inline io::Scenario scenario(const std::string& toml, const std::vector<std::string>& sets = {}) {
-  return io::load_scenario(toml, "test.toml", sets);
+inline app::Scenario scenario(const std::string& toml, const std::vector<std::string>& sets = {}) {
+  return app::load_scenario(toml, "test.toml", sets);
 }
 
-// FNV-1a over the bytes of positions, velocities, orientations and spins: equal hashes mean
-// bitwise-identical states.
+// FNV-1a over the ids and the bytes of positions, velocities, orientations and spins, in id
+// order: equal hashes mean bitwise-identical states, whatever the storage order.
 inline std::uint64_t state_hash(const World& w) {
   std::uint64_t h = 1469598103934665603ULL;
   auto mix = [&](const void* p, std::size_t n) {
     const auto* c = static_cast<const unsigned char*>(p);
     for (std::size_t i = 0; i < n; ++i) { h ^= c[i]; h *= 1099511628211ULL; }
   };
-  const ParticleStore& ps = w.particles;
-  mix(ps.pos.data(), ps.pos.size() * sizeof(Vec3));
-  mix(ps.vel.data(), ps.vel.size() * sizeof(Vec3));
-  mix(ps.ori.data(), ps.ori.size() * sizeof(Quat));
-  mix(ps.omega.data(), ps.omega.size() * sizeof(Vec3));
-  const ParticleStore& cb = w.clumps.body;
-  mix(cb.pos.data(), cb.pos.size() * sizeof(Vec3));
-  mix(cb.vel.data(), cb.vel.size() * sizeof(Vec3));
-  mix(cb.ori.data(), cb.ori.size() * sizeof(Quat));
-  mix(cb.omega.data(), cb.omega.size() * sizeof(Vec3));
+  auto store = [&](const ParticleStore& ps) {
+    std::vector<std::uint32_t> order = ps.by_id;
+    if (order.size() != ps.size()) {  // not indexed (a store filled by hand): its own order
+      order.resize(ps.size());
+      for (std::uint32_t i = 0; i < ps.size(); ++i) order[i] = i;
+    }
+    for (const std::uint32_t i : order) {
+      mix(&ps.id[i], sizeof(std::uint32_t));
+      mix(&ps.pos[i], sizeof(Vec3));
+      mix(&ps.vel[i], sizeof(Vec3));
+      mix(&ps.ori[i], sizeof(Quat));
+      mix(&ps.omega[i], sizeof(Vec3));
+    }
+  };
+  store(w.particles);
+  store(w.clumps.body);
   return h;
 }
 
@@ -74,7 +80,7 @@ inline void expect_same_bits_on_threads_and_restart(const std::string& text, int
   const std::string path = (std::filesystem::temp_directory_path() / ("grainlab_" + name + "_restart.ckpt")).string();
   write_checkpoint(capture(first.world, first.text, first.name), path);
   const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
+  auto second = app::load_scenario(c.scenario_text, "restart", {}, &c);
   restore(second.world, c);
   EXPECT_EQ(state_hash(second.world), state_hash(first.world)) << name << ": restored";
   for (int s = 0; s < n; ++s) step(second.world);

@@ -1,33 +1,35 @@
-// ParaView output: VTK XML UnstructuredGrid (.vtu, appended raw binary, UInt64 headers)
-// and .pvd collections. Particle frames carry positions as points plus point data; contact
-// frames carry one line cell per touching contact with the force as cell data.
+// The VTK formats ParaView reads: XML UnstructuredGrid (.vtu, appended raw binary, UInt64
+// headers) written and read back, and .pvd collections. A format library: it knows neither
+// the engine nor the scenarios (the frames of a World are app/frames.hpp).
 #pragma once
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "sim/world.hpp"
+#include "core/vec3.hpp"
 
 namespace grainlab::io {
 
-void write_particles_vtu(const World& w, const std::string& path);
-void write_contacts_vtu(const World& w, const std::string& path);
-// Surface nodes of every level-set grain, placed by its pose (a node cloud per grain, point
-// data `id`), so ParaView shows the real shapes. Returns false (and writes nothing) if the
-// world has no grains.
-bool write_grain_surfaces_vtu(const World& w, const std::string& path);
-// 2D runs: every disc as a filled 24-gon (plus its centre, so the outline shows its turn),
-// cell data id, body, radius, velocity, angular_velocity_z: what ParaView shows as discs.
-// Returns false (and writes nothing) in 3D.
-bool write_discs_vtu(const World& w, const std::string& path);
-// The triangles of every mesh wall in its current pose (cell data `wall`: the wall index).
-// Returns false (and writes nothing) if there are no mesh walls.
-bool write_mesh_walls_vtu(const World& w, const std::string& path);
-// Clump bodies (centroid, pose, velocities, force and torque summed from the members, mass,
-// volume, clump shape, member count), point data keyed by clump id. Returns false (and writes
-// nothing) if the world has no clumps. Members are in the particle frames, with `body`.
-bool write_bodies_vtu(const World& w, const std::string& path);
+// One named data array of a piece, as raw little-endian bytes.
+struct Array {
+  std::string name, type;  // type: Float64 | Int64 | UInt8
+  int components;
+  std::string bytes;
+};
+template <class T>
+Array make_array(const std::string& name, const char* type, int comps, const std::vector<T>& v) {
+  Array a{name, type, comps, {}};
+  a.bytes.assign(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  return a;
+}
+// An unstructured grid: points (3 per point), cells (VTK connectivity, offsets, types), point
+// and cell data, FieldData scalars (e.g. TIME, STEP). Written atomically (temp file + rename).
+void write_unstructured(const std::string& path, std::size_t n_points, const std::vector<double>& points,
+                        const std::vector<std::int64_t>& connectivity, const std::vector<std::int64_t>& offsets,
+                        const std::vector<std::uint8_t>& types, const std::vector<Array>& point_data,
+                        const std::vector<Array>& cell_data, const std::map<std::string, double>& field);
+
 // A cloud of points with named Float64 point arrays (e.g. per-grain analysis fields), so that
 // ParaView colours the grains by them.
 struct PointArray {

@@ -53,8 +53,11 @@ void read_store(BinaryReader& rd, ParticleStore& p, const std::string& path, con
 
 }  // namespace
 
-std::string templates_file(const std::string& checkpoint_dir) {
-  return (std::filesystem::path(checkpoint_dir) / "templates.gllib").string();
+std::string templates_file(const std::string& checkpoint_dir, std::uint64_t hash) {
+  if (hash == 0) return (std::filesystem::path(checkpoint_dir) / "templates.gllib").string();
+  char name[40];
+  std::snprintf(name, sizeof name, "templates_%016llx.gllib", static_cast<unsigned long long>(hash));
+  return (std::filesystem::path(checkpoint_dir) / name).string();
 }
 
 Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
@@ -184,7 +187,10 @@ Checkpoint read_checkpoint(const std::string& path) {
     throw InputError(path + ": checkpoint is corrupt (" + e.what() + ")");
   }
   if (c.templates_hash != 0) {
-    const std::string lib = templates_file(std::filesystem::path(path).parent_path().string());
+    // The run's own library, or the one written when templates were added during the run.
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    std::string lib = templates_file(dir, c.templates_hash);
+    if (!std::filesystem::exists(lib)) lib = templates_file(dir);
     if (std::filesystem::exists(lib)) {
       c.templates = shapes::read_template_library(lib);
       if (shapes::template_library_hash(c.templates) != c.templates_hash)

@@ -27,7 +27,8 @@ struct Checkpoint {
   std::vector<SavedHistory> wall_history;   // touching wall contacts, ascending key
   // Level-set templates: they are kept once per output folder, in checkpoints/templates.gllib
   // next to the checkpoints (a checkpoint stores only their hash), so that a restart neither
-  // rebuilds them nor needs their source files (CT volumes, meshes).
+  // rebuilds them nor needs their source files (CT volumes, meshes); templates added during
+  // the run go to templates_<hash>.gllib with the first checkpoint after.
   bonds::BondStore bonds;                    // bonds and membrane faces with their state
   bonds::MembraneFaces membrane;
   std::string controller;                    // opaque state of a test controller (triaxial), written by io
@@ -35,8 +36,10 @@ struct Checkpoint {
   std::vector<shapes::LevelSetShape> templates;  // filled by read_checkpoint from that file, if present
 };
 
-// The file holding the templates of the checkpoints in `checkpoint_dir`.
-std::string templates_file(const std::string& checkpoint_dir);
+// The file holding the templates of the checkpoints in `checkpoint_dir`: templates.gllib
+// (hash 0: those the run started with), or templates_<hash>.gllib for a set that grew during
+// the run (a fragment's shape).
+std::string templates_file(const std::string& checkpoint_dir, std::uint64_t hash = 0);
 
 Checkpoint capture(const World& w, const std::string& scenario_text, const std::string& scenario_name,
                    std::uint64_t templates_hash = 0, const std::string& controller = {});

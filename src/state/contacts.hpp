@@ -114,9 +114,11 @@ constexpr std::uint64_t wall_contact_key(std::uint32_t particle_id, std::uint32_
 // pairs whose bits must not depend on the storage order. ps must be indexed.
 template <class F>
 void for_each_pair_in_key_order(const PairContacts& c, const ParticleStore& ps, F&& f) {
-  if (c.a_start.size() != ps.size() + 1) return;  // no lists built yet
+  if (c.a_start.empty()) return;  // no lists built yet
+  const std::size_t listed = c.a_start.size() - 1;  // (bodies appended since are not in the lists)
   for (const std::uint32_t i : ps.by_id)
-    for (std::uint32_t q = c.a_start[i]; q < c.a_start[i + 1]; ++q) f(q);
+    if (i < listed)
+      for (std::uint32_t q = c.a_start[i]; q < c.a_start[i + 1]; ++q) f(q);
 }
 
 // A contact that touches, with its history, as saved in checkpoints.

@@ -29,7 +29,7 @@ position = [0, 0, 0.01]
 void expect_error(const std::string& toml, std::initializer_list<const char*> fragments,
                   const std::vector<std::string>& sets = {}) {
   try {
-    io::load_scenario(toml, "case.toml", sets);
+    app::load_scenario(toml, "case.toml", sets);
     ADD_FAILURE() << "no error for:\n" << toml;
   } catch (const InputError& e) {
     const std::string msg = e.what();
@@ -43,7 +43,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
   return s.replace(at, from.size(), to);
 }
 
-TEST(ConfigErrors, ValidBaseLoads) { EXPECT_NO_THROW(io::load_scenario(kBase, "case.toml", {})); }
+TEST(ConfigErrors, ValidBaseLoads) { EXPECT_NO_THROW(app::load_scenario(kBase, "case.toml", {})); }
 
 TEST(ConfigErrors, BadToml) { expect_error("[simulation\nsteps = 1", {"case.toml:1:", "invalid TOML"}); }
 
@@ -109,7 +109,7 @@ TEST(ConfigErrors, LoadFileErrors) {
   std::ofstream(good) << "# x y z r\n0 0 0.01 0.001\n0 0 0.02 0.001\n";
   std::ofstream(bad) << "0 0 0.01 0.001\n0 0 0.02 -1\n";
   const std::string load = "[[load]]\nmaterial = \"glass\"\nfile = \"";
-  auto sc = io::load_scenario(kBase + load + good + "\"\n", "case.toml", {});
+  auto sc = app::load_scenario(kBase + load + good + "\"\n", "case.toml", {});
   EXPECT_EQ(sc.world.particles.size(), 3u);
   expect_error(kBase + load + bad + "\"\n", {"grainlab_load_bad.txt:2", "r > 0"});
   expect_error(kBase + load + "/nonexistent/file.txt\"\n", {"load[0].file", "cannot open"});
@@ -117,7 +117,7 @@ TEST(ConfigErrors, LoadFileErrors) {
 
 TEST(ConfigErrors, CorruptCheckpoints) {
   const auto dir = std::filesystem::temp_directory_path();
-  auto sc = io::load_scenario(kBase, "case.toml", {});
+  auto sc = app::load_scenario(kBase, "case.toml", {});
   prepare(sc.world);
   const std::string path = (dir / "grainlab_ck.ckpt").string();
   write_checkpoint(capture(sc.world, sc.text, sc.name), path);

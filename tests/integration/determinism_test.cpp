@@ -107,7 +107,7 @@ TEST(Restart, CheckpointRoundTripIsBitwise) {
   const std::string path = (std::filesystem::temp_directory_path() / "grainlab_restart_test.ckpt").string();
   write_checkpoint(capture(first.world, first.text, first.name), path);
   const Checkpoint c = read_checkpoint(path);
-  auto second = io::load_scenario(c.scenario_text, "restart", {}, &c);
+  auto second = app::load_scenario(c.scenario_text, "restart", {}, &c);
   restore(second.world, c);
   EXPECT_EQ(state_hash(second.world), state_hash(first.world));
   for (int s = 0; s < n; ++s) step(second.world);

@@ -56,11 +56,11 @@ orientation = [0.9, 0.1, 0.3, 0.2]
 velocity = [0, 0, -0.3]
 )";
   const std::string name = (dir / "case.toml").string();
-  auto straight = io::load_scenario(toml, name, {});
+  auto straight = app::load_scenario(toml, name, {});
   prepare(straight.world);
   for (int s = 0; s < 400; ++s) step(straight.world);
 
-  auto first = io::load_scenario(toml, name, {});
+  auto first = app::load_scenario(toml, name, {});
   prepare(first.world);
   for (int s = 0; s < 200; ++s) step(first.world);
   const std::uint64_t hash = shapes::template_library_hash(first.world.templates);
@@ -71,7 +71,7 @@ velocity = [0, 0, -0.3]
 
   const Checkpoint c = read_checkpoint(ckpt);
   ASSERT_EQ(c.templates.size(), 2u);
-  auto second = io::load_scenario(c.scenario_text, name, {}, &c);
+  auto second = app::load_scenario(c.scenario_text, name, {}, &c);
   restore(second.world, c);
   for (int s = 0; s < 200; ++s) step(second.world);
   EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
@@ -81,7 +81,7 @@ velocity = [0, 0, -0.3]
   const Checkpoint bare = read_checkpoint(ckpt);
   EXPECT_TRUE(bare.templates.empty());
   try {
-    io::load_scenario(bare.scenario_text, name, {}, &bare);
+    app::load_scenario(bare.scenario_text, name, {}, &bare);
     ADD_FAILURE() << "restart without templates or source";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("grains.tif"), std::string::npos) << e.what();
@@ -89,7 +89,7 @@ velocity = [0, 0, -0.3]
   // A changed [[template]] key: the rebuilt templates differ from the checkpoint's.
   imaging::write_tiff_stack(tif.string(), vol, 8);
   try {
-    io::load_scenario(bare.scenario_text, name, {"template.0.surface_nodes=301"}, &bare);
+    app::load_scenario(bare.scenario_text, name, {"template.0.surface_nodes=301"}, &bare);
     ADD_FAILURE() << "changed templates accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("differ from those the checkpoint was made with"), std::string::npos) << e.what();
@@ -135,12 +135,12 @@ max = [0.003, 0.003, 0.006]
 velocity = [0, 0, -0.3]
 )";
   const std::string name = (dir / "case.toml").string();
-  auto straight = io::load_scenario(toml, name, {});
+  auto straight = app::load_scenario(toml, name, {});
   ASSERT_EQ(straight.world.templates.size(), 2u + 2u * 3u);
   prepare(straight.world);
   for (int s = 0; s < 200; ++s) step(straight.world);
 
-  auto first = io::load_scenario(toml, name, {});
+  auto first = app::load_scenario(toml, name, {});
   prepare(first.world);
   for (int s = 0; s < 100; ++s) step(first.world);
   shapes::write_template_library(templates_file((dir / "checkpoints").string()), first.world.templates);
@@ -148,7 +148,7 @@ velocity = [0, 0, -0.3]
   write_checkpoint(capture(first.world, first.text, first.name, shapes::template_library_hash(first.world.templates)), ckpt);
 
   const Checkpoint c = read_checkpoint(ckpt);
-  auto second = io::load_scenario(c.scenario_text, name, {}, &c);
+  auto second = app::load_scenario(c.scenario_text, name, {}, &c);
   restore(second.world, c);
   for (int s = 0; s < 100; ++s) step(second.world);
   EXPECT_EQ(state_hash(second.world), state_hash(straight.world));

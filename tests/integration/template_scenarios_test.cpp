@@ -26,7 +26,7 @@ youngs_modulus = 1e7
 
 void expect_error(const std::string& toml, std::initializer_list<const char*> fragments) {
   try {
-    io::load_scenario(toml, kTmp + "case.toml", {});
+    app::load_scenario(toml, kTmp + "case.toml", {});
     ADD_FAILURE() << "no error for:\n" << toml;
   } catch (const InputError& e) {
     for (const char* f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << f << " not in: " << e.what();
@@ -53,7 +53,7 @@ region = "box"
 min = [0, 0, 0]
 max = [0.03, 0.03, 0.03]
 )";
-  const io::Scenario sc = io::load_scenario(toml, kTmp + "case.toml", {});
+  const app::Scenario sc = app::load_scenario(toml, kTmp + "case.toml", {});
   const World& w = sc.world;
   // 3 variants + 3 x 9 scaled copies.
   ASSERT_EQ(w.templates.size(), 30u);
@@ -77,7 +77,7 @@ max = [0.03, 0.03, 0.03]
   EXPECT_NEAR(std::sqrt(v), 0.2, 0.05);
   EXPECT_GT(used.size(), 12u) << "several classes of all variants";
   // Equal seeds, equal specimens.
-  const io::Scenario again = io::load_scenario(toml, kTmp + "case.toml", {});
+  const app::Scenario again = app::load_scenario(toml, kTmp + "case.toml", {});
   EXPECT_EQ(state_hash(again.world), state_hash(w));
 }
 
@@ -97,7 +97,7 @@ material = "sand"
 template = "ct#9"
 position = [0, 0, 0]
 )";
-  const io::Scenario sc = io::load_scenario(toml, kTmp + "case.toml", {});
+  const app::Scenario sc = app::load_scenario(toml, kTmp + "case.toml", {});
   ASSERT_EQ(sc.world.templates.size(), 2u);
   EXPECT_EQ(sc.world.templates[0].name, "ct#4");
   const double h = 2e-5;
@@ -107,7 +107,7 @@ position = [0, 0, 0]
   EXPECT_EQ(sc.world.particles.shape[0], 1u);
   // Save as a library and load it back by kind = "file".
   shapes::write_template_library(kTmp + "ct.gllib", sc.world.templates);
-  const io::Scenario lib = io::load_scenario(kHead + R"(
+  const app::Scenario lib = app::load_scenario(kHead + R"(
 [[template]]
 name = "lib"
 kind = "file"
@@ -162,7 +162,7 @@ kind = "sphere"
 radius = 1e-3
 surface_nodes = 200
 )";
-  const io::Scenario sc = io::load_scenario(kHead + templates + R"(
+  const app::Scenario sc = app::load_scenario(kHead + templates + R"(
 [[load]]
 file = "grains.txt"
 format = "grains"

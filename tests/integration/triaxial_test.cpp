@@ -8,7 +8,7 @@
 
 #include "core/error.hpp"
 #include "helpers.hpp"
-#include "scenarios/triaxial.hpp"
+#include "protocols/triaxial.hpp"
 
 namespace grainlab::test {
 namespace {
@@ -67,8 +67,8 @@ height = 0.02
 )";
 
 // Walls as in kSpecimen, 10 kPa, a platen fast enough for the loose specimen.
-scenarios::TriaxialDef base_def() {
-  scenarios::TriaxialDef def;
+protocols::TriaxialDef base_def() {
+  protocols::TriaxialDef def;
   def.bottom_platen = 0;
   def.top_platen = 1;
   def.mould = 2;
@@ -78,19 +78,19 @@ scenarios::TriaxialDef base_def() {
 }
 
 // Runs the controller until shearing starts (or the step budget ends).
-void run_until_shear(World& w, const scenarios::TriaxialDef& def, scenarios::TriaxialState& st, std::uint64_t* compaction_end) {
+void run_until_shear(World& w, const protocols::TriaxialDef& def, protocols::TriaxialState& st, std::uint64_t* compaction_end) {
   prepare(w);
-  for (int s = 0; s < 60000 && st.stage != scenarios::TriaxialStage::Shear; ++s) {
-    scenarios::control_triaxial(w, def, st);
+  for (int s = 0; s < 60000 && st.stage != protocols::TriaxialStage::Shear; ++s) {
+    protocols::control_triaxial(w, def, st);
     step(w);
-    if (compaction_end && !*compaction_end && st.stage == scenarios::TriaxialStage::Isotropic) *compaction_end = w.step;
+    if (compaction_end && !*compaction_end && st.stage == protocols::TriaxialStage::Isotropic) *compaction_end = w.step;
   }
 }
 
 TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  scenarios::TriaxialDef def = base_def();
+  protocols::TriaxialDef def = base_def();
   def.membrane_spheres = 1200;
   def.membrane_sphere_radius = 2.5e-4;
   def.membrane_density = 5000;
@@ -98,12 +98,12 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   // Bonds of 8 N/m: above the in-plane drive of the pressure (p x spacing = 3.7 N/m), so the
   // membrane is stable, with about the LS-DEM study's ratio (100 N/m at 100 kPa, 0.39 mm).
   def.bond_kn = def.bond_ks = 8;
-  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
   std::uint64_t compaction_end = 0;
   run_until_shear(w, def, st, &compaction_end);
   ASSERT_GT(compaction_end, 0u) << "compaction never settled";
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
-  const auto m = scenarios::measure_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m = protocols::measure_triaxial(w, def, st);
   std::printf("compaction until step %llu, isotropic until %llu: sigma_a %.4g, sigma_r %.4g, membrane %zu spheres\n",
               static_cast<unsigned long long>(compaction_end), static_cast<unsigned long long>(w.step), m.sigma_axial,
               m.sigma_radial, st.membrane.around * st.membrane.rows);
@@ -120,10 +120,10 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   // Held for 3,000 more steps (platen at rest), the state stays within the tolerance.
   def.strain_rate = 0;
   for (int s = 0; s < 3000; ++s) {
-    scenarios::control_triaxial(w, def, st);
+    protocols::control_triaxial(w, def, st);
     step(w);
   }
-  const auto later = scenarios::measure_triaxial(w, def, st);
+  const auto later = protocols::measure_triaxial(w, def, st);
   EXPECT_NEAR(later.sigma_axial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.sigma_radial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
@@ -137,7 +137,7 @@ TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
   // the measured sigma_radial balances the pressure less the bonds' share, and no grain leaves.
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  scenarios::TriaxialDef def = base_def();
+  protocols::TriaxialDef def = base_def();
   def.outer_layer = true;
   def.membrane_material = 1;
   // 40 N/m: stable above p x spacing (10 N/m; 15 N/m was seen to wrinkle), soft enough that
@@ -145,10 +145,10 @@ TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
   def.bond_kn = def.bond_ks = 40;
   def.bond_tensile_strength = def.bond_shear_strength = 100;
   def.tolerance = 0.05;
-  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
   run_until_shear(w, def, st, nullptr);
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
-  const auto m = scenarios::measure_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m = protocols::measure_triaxial(w, def, st);
   EXPECT_EQ(w.particles.size(), 500u) << "no spheres added";
   EXPECT_GT(st.membrane.spheres, 120u);
   EXPECT_LT(st.membrane.spheres, 300u);
@@ -195,19 +195,19 @@ TEST(Triaxial, CompactionToATargetPorosity) {
   // (by less than one step's worth), then restores the friction for the membrane stages.
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  scenarios::TriaxialDef def = base_def();
+  protocols::TriaxialDef def = base_def();
   def.rigid_confinement = true;
   def.target_porosity = 0.45;
-  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
   EXPECT_EQ(st.compaction_friction, 0.3);
   prepare(w);
   double porosity = 1;
-  for (int s = 0; s < 60000 && st.stage == scenarios::TriaxialStage::Compaction; ++s) {
-    porosity = scenarios::measure_triaxial(w, def, st).porosity;
-    scenarios::control_triaxial(w, def, st);
+  for (int s = 0; s < 60000 && st.stage == protocols::TriaxialStage::Compaction; ++s) {
+    porosity = protocols::measure_triaxial(w, def, st).porosity;
+    protocols::control_triaxial(w, def, st);
     step(w);
   }
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Isotropic);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Isotropic);
   std::printf("compaction friction %.3g, porosity %.4f\n", st.compaction_friction, porosity);
   EXPECT_LE(porosity, 0.45);
   EXPECT_GT(porosity, 0.43);
@@ -217,11 +217,11 @@ TEST(Triaxial, CompactionToATargetPorosity) {
   auto sc2 = scenario(kSpecimen);
   def.compaction_friction = 0;
   def.target_porosity = 0.2;
-  scenarios::TriaxialState st2 = scenarios::start_triaxial(sc2.world, def);
+  protocols::TriaxialState st2 = protocols::start_triaxial(sc2.world, def);
   prepare(sc2.world);
   try {
     for (int s = 0; s < 60000; ++s) {
-      scenarios::control_triaxial(sc2.world, def, st2);
+      protocols::control_triaxial(sc2.world, def, st2);
       step(sc2.world);
     }
     ADD_FAILURE() << "no error";
@@ -235,12 +235,12 @@ TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {
   // controlled to sigma_radial = p (measured from its contacts), the platen to sigma_axial = p.
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  scenarios::TriaxialDef def = base_def();
+  protocols::TriaxialDef def = base_def();
   def.rigid_confinement = true;
-  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
   run_until_shear(w, def, st, nullptr);
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear);
-  const auto m = scenarios::measure_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear);
+  const auto m = protocols::measure_triaxial(w, def, st);
   EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(m.sigma_radial / def.cell_pressure, 1.0, 0.02);
   EXPECT_TRUE(w.walls[2].active);
@@ -329,7 +329,7 @@ TEST(Triaxial, LevelSetGrainsWithMembraneAndTiltingPlaten) {
   World& w = sc.world;
   const std::size_t grains = w.particles.size();
   ASSERT_EQ(grains, 150u);
-  scenarios::TriaxialDef def = base_def();
+  protocols::TriaxialDef def = base_def();
   def.membrane_sphere_radius = 1e-4;  // spheres = 0: touching neighbours
   def.membrane_density = 5000;
   def.membrane_material = 1;
@@ -339,19 +339,19 @@ TEST(Triaxial, LevelSetGrainsWithMembraneAndTiltingPlaten) {
   def.tolerance = 0.05;
   def.strain_rate = 2;
   def.target_axial_strain = 0.02;
-  scenarios::TriaxialState st = scenarios::start_triaxial(w, def);
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
   run_until_shear(w, def, st, nullptr);
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Shear) << "isotropic stage never settled";
-  const auto m0 = scenarios::measure_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m0 = protocols::measure_triaxial(w, def, st);
   // Node contacts make the stresses flicker by several % from step to step: held at rest, their
   // means over 1,000 steps are at the cell pressure.
   const double rate = def.strain_rate;
   def.strain_rate = 0;
   double mean_axial = 0, mean_radial = 0;
   for (int s = 0; s < 1000; ++s) {
-    scenarios::control_triaxial(w, def, st);
+    protocols::control_triaxial(w, def, st);
     step(w);
-    const auto m = scenarios::measure_triaxial(w, def, st);
+    const auto m = protocols::measure_triaxial(w, def, st);
     mean_axial += m.sigma_axial / 1000;
     mean_radial += m.sigma_radial / 1000;
   }
@@ -362,13 +362,13 @@ TEST(Triaxial, LevelSetGrainsWithMembraneAndTiltingPlaten) {
   EXPECT_NEAR(spacing / (2 * def.membrane_sphere_radius), 1.0, 0.05) << "neighbours touching";
   double peak = 0;
   std::uint64_t shear_steps = 0;
-  for (; shear_steps < 40000 && st.stage == scenarios::TriaxialStage::Shear; ++shear_steps) {
-    scenarios::control_triaxial(w, def, st);
+  for (; shear_steps < 40000 && st.stage == protocols::TriaxialStage::Shear; ++shear_steps) {
+    protocols::control_triaxial(w, def, st);
     step(w);
-    if (shear_steps % 100 == 0) peak = std::max(peak, scenarios::measure_triaxial(w, def, st).stress_ratio);
+    if (shear_steps % 100 == 0) peak = std::max(peak, protocols::measure_triaxial(w, def, st).stress_ratio);
   }
-  ASSERT_EQ(st.stage, scenarios::TriaxialStage::Done);
-  const auto m = scenarios::measure_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Done);
+  const auto m = protocols::measure_triaxial(w, def, st);
   const double tilt = std::acos(std::clamp(-w.walls[1].normal.z, -1.0, 1.0));
   std::printf("level-set triaxial: %zu membrane spheres, porosity %.3f at the start of shear, mean sigma_a %.4g, "
               "sigma_r %.4g at rest; %llu shear steps, peak sigma1/sigma3 %.3f, eps_v %.4f, tilt %.3g rad\n",
@@ -379,9 +379,9 @@ TEST(Triaxial, LevelSetGrainsWithMembraneAndTiltingPlaten) {
   EXPECT_LT(tilt, 0.05);
   EXPECT_NEAR(std::hypot(st.pivot.pivot.x, st.pivot.pivot.y), 0.0, 1e-12) << "the ram tip stays on the axis";
   const double r_in = std::sqrt(m.volume / m.height / M_PI);
-  for (std::size_t i = 0; i < grains; ++i) {
-    const Vec3 x = w.particles.pos[i];
-    EXPECT_LT(std::hypot(x.x, x.y), r_in + def.membrane_sphere_radius) << "grain " << i << " outside the membrane";
+  for (std::uint32_t id = 0; id < grains; ++id) {  // the grains' ids (the storage may have been re-sorted)
+    const Vec3 x = w.particles.pos[w.particles.find(id)];
+    EXPECT_LT(std::hypot(x.x, x.y), r_in + def.membrane_sphere_radius) << "grain " << id << " outside the membrane";
     EXPECT_GT(x.z, 0.0);
     EXPECT_LT(x.z, w.walls[1].point.z);
   }

@@ -87,8 +87,14 @@ class Cli(unittest.TestCase):
     def test_builtin_default_runs_threaded(self):
         # The main job (a triaxial test of 4,000 spheres), sheared to 1 % only, 2 threads.
         out = os.path.join(self.tmp, "default")
-        r = run("run", "-o", out, "-j", "2", "-q", "--set", "triaxial.target_axial_strain=0.01")
+        r = run("run", "-o", out, "-j", "2", "--set", "triaxial.target_axial_strain=0.01")
         self.assertEqual(r.returncode, 0, r.stderr)
+        # The progress line is in the test's terms and ends at 100 % with the end of shearing.
+        lines = [l for l in r.stderr.splitlines() if l.startswith("triaxial ")]
+        self.assertTrue(lines, r.stderr)
+        self.assertIn("triaxial done: axial strain", lines[-1])
+        self.assertIn("/ 0.01, 100.0 %", lines[-1])
+        self.assertIn("ETA 00:00:00", lines[-1])
         info = read_json(os.path.join(out, "run.json"))
         self.assertEqual(info["particles"], 4000)
         self.assertEqual(info["status"], "completed")

@@ -15,7 +15,9 @@
 
 namespace grainlab::imaging { struct LabelVolume; }
 
-namespace grainlab::io {
+namespace grainlab::app {
+
+using io::TableReader;
 
 class TemplateCatalog {
  public:
@@ -38,4 +40,4 @@ class TemplateCatalog {
   std::map<std::string, std::shared_ptr<imaging::LabelVolume>> volumes_;  // each file read once
 };
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

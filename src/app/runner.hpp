@@ -3,13 +3,15 @@
 // a blow-up keeps the last good checkpoint and leaves every output readable.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
-#include "io/scenario.hpp"
+#include "app/scenario.hpp"
+#include "protocols/protocol.hpp"
 #include "sim/checkpoint.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 struct RunOptions {
   std::string out_dir = "out";
@@ -31,7 +33,10 @@ struct RunResult {
 
 RunResult run_scenario(Scenario& sc, const RunOptions& opt);
 
+// The lab test of a scenario (nullptr if it is none), started, or resumed from a checkpoint.
+std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const World& w, const Checkpoint* restart);
+
 // Installs SIGINT/SIGTERM handlers that ask the running loop to checkpoint and stop.
 void install_signal_handlers();
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

@@ -4,10 +4,12 @@
 #include "io/toml_reader.hpp"
 #include "state/clumps.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
+
+using io::TableReader;
 
 // In 2D (dimension 2) members are rows [x, y, r] (discs) and the mass properties those of a
 // plate of the given thickness.
 ClumpShape read_clump_table(TableReader& r, int dimension = 3, double thickness = 1.0);
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

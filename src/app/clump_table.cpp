@@ -1,4 +1,4 @@
-#include "io/clump_table.hpp"
+#include "app/clump_table.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "core/error.hpp"
 #include "shapes/clump.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
   ClumpShape s;
@@ -75,4 +75,4 @@ ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
   return s;
 }
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

@@ -1,8 +1,8 @@
-#include "io/triaxial_table.hpp"
+#include "app/triaxial_table.hpp"
 
 #include <string>
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 namespace {
 
@@ -18,8 +18,8 @@ std::uint32_t wall_named(TableReader& r, const World& w, const char* key, const 
 
 }  // namespace
 
-scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
-  scenarios::TriaxialDef d;
+protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
+  protocols::TriaxialDef d;
   d.bottom_platen = wall_named(r, w, "bottom_platen", "bottom");
   d.top_platen = wall_named(r, w, "top_platen", "top");
   d.mould = wall_named(r, w, "mould", "mould");
@@ -81,4 +81,4 @@ scenarios::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   return d;
 }
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

@@ -21,10 +21,11 @@
 #include <vector>
 
 #include "boundaries/pivot.hpp"
+#include "protocols/protocol.hpp"
 #include "scenarios/membrane.hpp"
 #include "sim/world.hpp"
 
-namespace grainlab::scenarios {
+namespace grainlab::protocols {
 
 struct TriaxialDef {
   std::uint32_t bottom_platen = 0, top_platen = 1;  // plane walls, normals towards the specimen
@@ -72,7 +73,7 @@ const char* stage_name(TriaxialStage s);
 
 struct TriaxialState {
   TriaxialStage stage = TriaxialStage::Compaction;
-  Membrane membrane;
+  scenarios::Membrane membrane;
   double height0 = 0, volume0 = 0;  // at the start of the shear stage (strain references) [m], [m^3]
   // Compaction: consecutive steps within tolerance; isotropic: steps into the current window.
   std::uint64_t settled_checks = 0;
@@ -116,4 +117,35 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what);
 // diameter and rho their density (0 outside the shear stage).
 double inertial_number(const World& w, const TriaxialDef& def, const TriaxialState& st, double mean_stress);
 
-}  // namespace grainlab::scenarios
+// The triaxial test as a Protocol for the run loop: the functions above, its history columns
+// (stage, strains, stresses, platen tilt and travel, inertial number, porosity), frames at
+// each `frame_every_strain` of axial strain while shearing, and progress in axial strain.
+class TriaxialProtocol final : public Protocol {
+ public:
+  // A test from its start (`saved` empty), or resumed from a checkpoint's state bytes.
+  TriaxialProtocol(const World& w, const TriaxialDef& def, const std::string& saved = {});
+  const char* name() const override { return "triaxial"; }
+  void before_step(World& w) override { control_triaxial(w, def_, st_); }
+  bool done() const override { return st_.stage == TriaxialStage::Done; }
+  std::string stage() const override { return stage_name(st_.stage); }
+  std::string history_columns() const override;
+  std::string history_units() const override;
+  std::string history_values(const World& w) const override;
+  bool wants_frame(const World& w, bool last) override;
+  Progress progress(const World& w) const override;
+  std::string save() const override { return save_triaxial(st_); }
+  std::string summary(const World& w) const override;
+  void finish(const std::string& out_dir) const override;
+
+  const TriaxialDef& def() const { return def_; }
+  const TriaxialState& state() const { return st_; }
+
+ private:
+  TriaxialDef def_;
+  TriaxialState st_;
+  Vec3 top_start_;             // top platen point when this run started (lateral travel) [m]
+  double last_strain_slot_;    // the frame rule's last multiple of frame_every_strain
+  TriaxialStage framed_stage_;
+};
+
+}  // namespace grainlab::protocols

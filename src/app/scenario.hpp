@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/triaxial.hpp"
+#include "protocols/triaxial.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/timestep.hpp"
 #include "sim/world.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 // Filled by load_scenario; its defaults depend on the run length (docs/scenario.md).
 struct OutputSettings {
@@ -33,7 +33,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   TimeStepReport time_step;
   bool dt_from_file = false;
-  std::optional<scenarios::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
+  std::optional<protocols::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
 };
 
 // Parses, applies "key.path=value" overrides, validates and builds the world. With a
@@ -48,4 +48,4 @@ std::vector<shapes::LevelSetShape> load_templates_file(const std::string& path, 
 // The built-in default (the main job): a triaxial test of ~4,000 spheres with a membrane.
 const char* default_scenario_text();
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

@@ -1,57 +1,38 @@
-#include "scenarios/triaxial.hpp"
+#include "protocols/triaxial.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include <fmt/format.h>
 
 #include "core/binary_io.hpp"
 #include "contact/mixing.hpp"
 #include "core/error.hpp"
+#include "protocols/servo.hpp"
 #include "sim/step.hpp"
 
-namespace grainlab::scenarios {
+namespace grainlab::protocols {
+
+using scenarios::build_membrane;
+using scenarios::choose_membrane_counts;
+using scenarios::LayerMembraneDef;
+using scenarios::MembraneDef;
+using scenarios::turn_layer_into_membrane;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kStateVersion = 4;  // 4: membrane rows by stable id  // of save_triaxial's bytes
 
-// Compressive force the grains exert on a platen, and the stiffness of their contacts (sum of
-// secant stiffnesses |F_n| / overlap: the servo's step is a share of error / stiffness). The
-// membrane's spheres (contact group `membrane`, if not 0) are not the specimen's: an outer-layer
-// membrane's spheres touch the platens too.
-struct PlatenLoad {
-  double force = 0;      // [N]
-  double stiffness = 0;  // [N/m]
-};
-PlatenLoad platen_load(const World& w, std::uint32_t wall, std::uint32_t membrane) {
-  PlatenLoad l;
-  const Wall& p = w.walls[wall];
-  const WallContacts& c = w.wall_contacts;
-  for (std::size_t q = 0; q < c.size(); ++q) {
-    if (c.wall[q] != wall || (membrane != 0 && w.particles.group[c.particle[q]] == membrane)) continue;
-    l.force += dot(c.force[q], p.normal);  // the contact force is on the particle
-    if (c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
-  }
-  return l;
+// The load on a platen: the membrane's spheres (contact group `membrane`, if not 0) are not
+// the specimen's (an outer-layer membrane's spheres touch the platens too).
+BoundaryLoad platen_load(const World& w, std::uint32_t wall, std::uint32_t membrane) {
+  return plane_load(w, wall, membrane);
 }
 
-// Outward force of the particles on a cylinder wall (sum of radial components) and the
-// secant stiffness of its contacts.
-PlatenLoad radial_load(const World& w, std::uint32_t wall) {
-  PlatenLoad l;
-  const Wall& c = w.walls[wall];
-  const WallContacts& wc = w.wall_contacts;
-  for (std::size_t q = 0; q < wc.size(); ++q) {
-    if (wc.wall[q] != wall || wc.overlap[q] <= 0) continue;
-    Vec3 r = w.particles.pos[wc.particle[q]] - c.point;
-    r -= dot(r, c.normal) * c.normal;
-    l.force -= dot(wc.force[q], normalized(r));  // the contact force is on the particle
-    l.stiffness += std::fabs(dot(wc.force[q], wc.normal[q])) / wc.overlap[q];
-  }
-  return l;
-}
+Servo servo_of(const TriaxialDef& def) { return {def.servo_factor, def.max_platen_speed}; }
 
 }  // namespace
 
@@ -227,9 +208,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   const double p = def.cell_pressure;
   double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
   auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
-    const PlatenLoad load = platen_load(w, def.top_platen, st.membrane.group);
-    const double target = p * area;
-    return load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt) : def.max_platen_speed;
+    return servo_velocity(servo_of(def), p * area, platen_load(w, def.top_platen, st.membrane.group), w.dt);
   };
   if (st.stage == TriaxialStage::Compaction) {
     apply_compaction_friction(w, def, st);
@@ -296,11 +275,8 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   }
   if (def.rigid_confinement) {  // mould radius servo towards sigma_radial = p
     Wall& mould = w.walls[def.mould];
-    const PlatenLoad load = radial_load(w, def.mould);
-    const double target = p * 2 * kPi * mould.radius * height;
-    const double rate = load.stiffness > 0 ? def.servo_factor * (target - load.force) / (load.stiffness * w.dt)
-                                           : def.max_platen_speed;
-    mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -std::clamp(rate, -def.max_platen_speed, def.max_platen_speed);
+    const double rate = servo_velocity(servo_of(def), p * 2 * kPi * mould.radius * height, radial_load(w, def.mould), w.dt);
+    mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -rate;
     return;
   }
   // The top row rides on the platen: the vertical velocity of the platen's material there.
@@ -439,4 +415,78 @@ double inertial_number(const World& w, const TriaxialDef& def, const TriaxialSta
   return def.strain_rate * (d / double(n)) * std::sqrt((rho / double(n)) / mean_stress);
 }
 
-}  // namespace grainlab::scenarios
+TriaxialProtocol::TriaxialProtocol(const World& w, const TriaxialDef& def, const std::string& saved)
+    : def_(def),
+      st_(saved.empty() ? start_triaxial(w, def) : load_triaxial(saved, "checkpoint (triaxial state)")),
+      top_start_(w.walls[def.top_platen].point) {
+  last_strain_slot_ = def_.frame_every_strain > 0 ? std::floor(shear_axial_strain(w, def_, st_) / def_.frame_every_strain) : 0.0;
+  framed_stage_ = st_.stage;
+}
+
+std::string TriaxialProtocol::history_columns() const {
+  return ",stage,axial_strain,volumetric_strain,sigma_axial,sigma_radial,q,p,stress_ratio,platen_tilt,platen_lateral_x,"
+         "platen_lateral_y,inertial_number,porosity";
+}
+
+std::string TriaxialProtocol::history_units() const {
+  return "triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
+         "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
+         "inertial_number [-], porosity [-]";
+}
+
+std::string TriaxialProtocol::history_values(const World& w) const {
+  const Wall& top = w.walls[def_.top_platen];
+  // Tilt: the angle of the top platen's normal from the vertical; lateral: the horizontal
+  // travel of its point since the start.
+  const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
+  const Vec3 lateral = top.point - top_start_;
+  const TriaxialMeasures m = measure_triaxial(w, def_, st_);
+  return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+                     stage_name(st_.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial, m.q, m.p,
+                     m.stress_ratio, tilt, lateral.x, lateral.y, inertial_number(w, def_, st_, m.p), m.porosity);
+}
+
+bool TriaxialProtocol::wants_frame(const World& w, bool last) {
+  // At each multiple of frame_every_strain of the shear stage's axial strain (for analysis by
+  // strain increment), at its first step (strain 0) and at the end.
+  if (!(def_.frame_every_strain > 0) || st_.stage == TriaxialStage::Compaction) return false;
+  const double slot = std::floor(shear_axial_strain(w, def_, st_) / def_.frame_every_strain);
+  const bool want = slot > last_strain_slot_ || (st_.stage != framed_stage_ && st_.stage == TriaxialStage::Shear) || last;
+  last_strain_slot_ = slot;
+  framed_stage_ = st_.stage;
+  return want;
+}
+
+Progress TriaxialProtocol::progress(const World& w) const {
+  Progress p;
+  p.stage = stage_name(st_.stage);
+  switch (st_.stage) {
+    case TriaxialStage::Compaction:
+    case TriaxialStage::Isotropic:
+      p.fraction = 0;  // consolidation ends when it has settled: no measure to count
+      break;
+    case TriaxialStage::Shear:
+    case TriaxialStage::Done:
+      p.measure = "axial strain";
+      p.value = shear_axial_strain(w, def_, st_);
+      p.target = def_.target_axial_strain;
+      p.fraction = st_.stage == TriaxialStage::Done ? 1.0 : std::clamp(p.value / p.target, 0.0, 1.0);
+      break;
+  }
+  return p;
+}
+
+std::string TriaxialProtocol::summary(const World& w) const {
+  return fmt::format("triaxial test done at step {} (axial strain {:.4g})", w.step, measure_triaxial(w, def_, st_).axial_strain);
+}
+
+void TriaxialProtocol::finish(const std::string& out_dir) const {
+  // The summary plot (matplotlib from Debian; a missing one costs a warning).
+  if (st_.stage == TriaxialStage::Compaction || st_.stage == TriaxialStage::Isotropic) return;
+  const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" + out_dir +
+                          "' > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr, "warning: no triaxial.png (needs /usr/bin/python3 with matplotlib: %s)\n", cmd.c_str());
+}
+
+}  // namespace grainlab::protocols

@@ -1,4 +1,4 @@
-#include "io/runner.hpp"
+#include "app/runner.hpp"
 
 #include <unistd.h>
 
@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <fstream>
 #include <optional>
 #include <regex>
@@ -24,24 +25,21 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "app/frames.hpp"
 #include "io/vtu.hpp"
 #include "sim/step.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 namespace fs = std::filesystem;
+using io::write_pvd;
 
 namespace {
 
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
-// The triaxial columns (docs/outputs.md): names fixed by issue 4.
-constexpr const char* kTriaxialColumns =
-    ",stage,axial_strain,volumetric_strain,sigma_axial,sigma_radial,q,p,stress_ratio,platen_tilt,platen_lateral_x,"
-    "platen_lateral_y,inertial_number,porosity";
-
-std::string history_header(const World& w, bool triaxial) {
+std::string history_header(const World& w, const protocols::Protocol* test) {
   std::string units = "# units: step [-], time [s], energies [J], n_contacts [-], max_overlap [m]";
   std::string h = "step,time,kinetic_energy,rotational_energy,potential_energy,n_contacts,max_overlap";
   if (!w.walls.empty()) units += ", wall forces <name>_fx.. [N], wall torques about the wall point <name>_tx.. [N m]";
@@ -55,22 +53,14 @@ std::string history_header(const World& w, bool triaxial) {
     units += "; periodic cell: cell_volume [m^3], cell_stress_xx.. [Pa] (Love-Weber over the cell, compression positive)";
     h += ",cell_volume,cell_stress_xx,cell_stress_yy,cell_stress_zz,cell_stress_xy,cell_stress_yz,cell_stress_zx";
   }
-  if (triaxial) {
-    units += "; triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
-             "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
-             "inertial_number [-], porosity [-]";
-    h += kTriaxialColumns;
+  if (test) {  // the lab test's own columns (docs/outputs.md)
+    units += "; " + test->history_units();
+    h += test->history_columns();
   }
   return units + "\n" + h + "\n";
 }
 
-struct TriaxialRow {
-  const scenarios::TriaxialDef* def;
-  const scenarios::TriaxialState* state;
-  Vec3 top_start;  // top platen point when the run started [m]
-};
-
-std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow* tri) {
+std::string history_row(const World& w, const Diagnostics& d, const protocols::Protocol* test) {
   std::string r = fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{},{:.17g}", w.step, w.time, d.kinetic_energy,
                               d.rotational_energy, d.potential_energy, d.n_contacts, d.max_overlap);
   for (const Wall& wall : w.walls)
@@ -83,19 +73,7 @@ std::string history_row(const World& w, const Diagnostics& d, const TriaxialRow*
     const CellStress c = cell_stress(w);
     r += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", c.volume, c.xx, c.yy, c.zz, c.xy, c.yz, c.zx);
   }
-  if (tri) {
-    const scenarios::TriaxialState& st = *tri->state;
-    const Wall& top = w.walls[tri->def->top_platen];
-    // Tilt: the angle of the top platen's normal from the vertical; lateral: the horizontal
-    // travel of its point since the start.
-    const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
-    const Vec3 lateral = top.point - tri->top_start;
-    const scenarios::TriaxialMeasures m = scenarios::measure_triaxial(w, *tri->def, st);
-    r += fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
-                     scenarios::stage_name(st.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial,
-                     m.q, m.p, m.stress_ratio, tilt, lateral.x, lateral.y, scenarios::inertial_number(w, *tri->def, st, m.p),
-                     m.porosity);
-  }
+  if (test) r += test->history_values(w);
   return r + "\n";
 }
 
@@ -149,6 +127,12 @@ std::string format_duration(double s) {
 
 }  // namespace
 
+std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const World& w, const Checkpoint* restart) {
+  if (sc.triaxial)
+    return std::make_unique<protocols::TriaxialProtocol>(w, *sc.triaxial, restart ? restart->controller : std::string());
+  return nullptr;
+}
+
 void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -170,17 +154,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     prepare(w);
   }
   const std::uint64_t end_step = sc.total_steps;
-  // A triaxial test: its controller runs before every step.
-  std::optional<scenarios::TriaxialState> tri;
-  if (sc.triaxial) {
-    if (opt.restart && !opt.restart->controller.empty())
-      tri = scenarios::load_triaxial(opt.restart->controller, "checkpoint (triaxial state)");
-    else
-      tri = scenarios::start_triaxial(w, *sc.triaxial);
-  }
-  const TriaxialRow tri_row{sc.triaxial ? &*sc.triaxial : nullptr, tri ? &*tri : nullptr,
-                            sc.triaxial ? w.walls[sc.triaxial->top_platen].point : Vec3{}};
-  const std::string header = history_header(w, tri.has_value());
+  // A lab test: its controller runs before every step.
+  std::unique_ptr<protocols::Protocol> test = make_protocol(sc, w, opt.restart ? &*opt.restart : nullptr);
+  const std::string header = history_header(w, test.get());
   const std::string history_path = (out / "history.csv").string();
   if (opt.restart && fs::exists(history_path)) truncate_history(history_path, start_step, header);
   else { std::ofstream(history_path, std::ios::trunc) << header; }
@@ -255,14 +231,20 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   }
   // Level-set templates once per folder, next to the checkpoints that refer to them by hash.
   std::uint64_t templates_hash = 0;
+  std::size_t templates_saved = w.templates.size();
   if (!w.templates.empty()) {
     templates_hash = shapes::template_library_hash(w.templates);
     const std::string lib = templates_file((out / "checkpoints").string());
     if (!opt.restart || opt.restart->templates.empty() || !fs::exists(lib)) shapes::write_template_library(lib, w.templates);
   }
   auto checkpoint = [&]() {
+    if (w.templates.size() != templates_saved) {  // shapes made during the run: a library of their own
+      templates_hash = shapes::template_library_hash(w.templates);
+      shapes::write_template_library(templates_file((out / "checkpoints").string(), templates_hash), w.templates);
+      templates_saved = w.templates.size();
+    }
     const std::string p = (out / "checkpoints" / fmt::format("step_{:012}.ckpt", w.step)).string();
-    write_checkpoint(capture(w, sc.text, sc.name, templates_hash, tri ? scenarios::save_triaxial(*tri) : std::string()), p);
+    write_checkpoint(capture(w, sc.text, sc.name, templates_hash, test ? test->save() : std::string()), p);
     kept_checkpoints.push_back(p);
     while (int(kept_checkpoints.size()) > sc.output.checkpoints_kept) {
       fs::remove(kept_checkpoints.front());
@@ -299,7 +281,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     }
   };
   auto record = [&](const Diagnostics& d) {
-    const std::string row = history_row(w, d, tri ? &tri_row : nullptr);
+    const std::string row = history_row(w, d, test.get());
     std::fputs(row.c_str(), history);
   };
 
@@ -307,29 +289,26 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = clock::now();
   auto last_print = t0;
-  // Wall time and steps of each triaxial stage in this run (output included), for run.json.
+  // Wall time and steps of each stage of the lab test in this run (output included), for run.json.
   struct StageClock {
     double wall = 0;
     std::uint64_t steps = 0;
   };
   std::map<std::string, StageClock> stage_clock;
   auto stage_mark = t0;
-  scenarios::TriaxialStage clock_stage = tri ? tri->stage : scenarios::TriaxialStage::Done;
-  auto close_stage_clock = [&](scenarios::TriaxialStage next) {
+  std::string clock_stage = test ? test->stage() : std::string();
+  auto close_stage_clock = [&](const std::string& next) {
     const auto now = clock::now();
-    stage_clock[scenarios::stage_name(clock_stage)].wall += std::chrono::duration<double>(now - stage_mark).count();
+    stage_clock[clock_stage].wall += std::chrono::duration<double>(now - stage_mark).count();
     stage_mark = now;
     clock_stage = next;
   };
   g_signal.store(0);
   const std::size_t n = w.particles.size();
-  // Frames at multiples of the shear stage's axial strain (for analysis by strain increment).
-  const double strain_frames = tri ? sc.triaxial->frame_every_strain : 0;
-  auto strain_slot = [&]() {
-    return strain_frames > 0 ? std::floor(scenarios::shear_axial_strain(w, *sc.triaxial, *tri) / strain_frames) : 0.0;
-  };
-  double last_strain_slot = tri ? strain_slot() : 0;
-  scenarios::TriaxialStage framed_stage = tri ? tri->stage : scenarios::TriaxialStage::Done;
+  // The ETA of a lab test follows its own progress: the rate of its fraction since the
+  // stage's first report in this run.
+  std::string eta_stage;
+  double eta_f0 = 0, eta_t0 = 0;
   try {
     {
       const Diagnostics d = diagnose(w);
@@ -341,24 +320,22 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       }
     }
     while (w.step < end_step) {
-      if (tri) scenarios::control_triaxial(w, *sc.triaxial, *tri);
-      if (tri && tri->stage != clock_stage) close_stage_clock(tri->stage);  // this step starts a stage
+      if (test) {
+        test->before_step(w);
+        if (test->stage() != clock_stage) close_stage_clock(test->stage());  // this step starts a stage
+      }
       step(w);
-      if (tri) ++stage_clock[scenarios::stage_name(clock_stage)].steps;
+      if (test) {
+        test->after_step(w);
+        ++stage_clock[clock_stage].steps;
+      }
       const std::uint64_t s = w.step;
-      // A finished triaxial test ends the run (its last state is recorded in full).
-      const bool done = tri && tri->stage == scenarios::TriaxialStage::Done;
+      // A finished lab test ends the run (its last state is recorded in full).
+      const bool done = test && test->done();
       const bool last = s == end_step || done;
       const bool want_history = s % sc.output.history_every == 0 || last;
       bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || last);
-      if (strain_frames > 0 && tri->stage != scenarios::TriaxialStage::Compaction) {
-        const double slot = strain_slot();
-        // also the first step of shearing (strain 0) and the last
-        want_frame |= slot > last_strain_slot || (tri->stage != framed_stage && tri->stage == scenarios::TriaxialStage::Shear) ||
-                      (last && sc.output.frame_every == 0);
-        last_strain_slot = slot;
-        framed_stage = tri->stage;
-      }
+      if (test) want_frame |= test->wants_frame(w, last);
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
@@ -373,27 +350,41 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
         res.message = fmt::format("interrupted at step {}; checkpoint written; continue with --restart", s);
         break;
       }
-      if (done) {
-        res.message = fmt::format("triaxial test done at step {} (axial strain {:.4g})", s,
-                                  scenarios::measure_triaxial(w, *sc.triaxial, *tri).axial_strain);
-        break;
-      }
       if (opt.progress) {
         const auto now = clock::now();
         const double since = std::chrono::duration<double>(now - last_print).count();
-        if ((tty && since > 0.5) || (!tty && since > sc.output.log_every) || s == end_step) {
+        if ((tty && since > 0.5) || (!tty && since > sc.output.log_every) || last) {
           last_print = now;
           const double el = std::chrono::duration<double>(now - t0).count();
           const double rate = double(s - start_step) / std::max(el, 1e-9);
-          const double eta = double(end_step - s) / std::max(rate, 1e-9);
-          const std::string line =
-              fmt::format("step {}/{} ({:.1f} %)  t = {:.6g} s  {:.3g} particle-steps/s  elapsed {}  ETA {}", s,
-                          end_step, 100.0 * double(s) / double(std::max<std::uint64_t>(end_step, 1)), w.time,
-                          rate * double(n), format_duration(el), format_duration(eta));
+          const double bound = double(end_step - s) / std::max(rate, 1e-9);  // by the step limit
+          std::string head, eta;
+          if (test) {
+            const protocols::Progress p = test->progress(w);
+            if (p.stage != eta_stage) { eta_stage = p.stage; eta_f0 = p.fraction; eta_t0 = el; }
+            const double f = std::max(p.fraction, 0.0);
+            head = fmt::format("{} {}: ", test->name(), p.stage);
+            if (!p.measure.empty()) head += fmt::format("{} {:.4g} / {:.4g}, ", p.measure, p.value, p.target);
+            head += fmt::format("{:.1f} %  step {}", 100.0 * f, s);
+            const double gained = p.fraction - eta_f0;
+            eta = p.fraction >= 1  ? format_duration(0)
+                  : gained > 0 ? format_duration((1.0 - p.fraction) * (el - eta_t0) / gained)
+                               : "<= " + format_duration(bound);
+          } else {
+            head = fmt::format("step {}/{} ({:.1f} %)", s, end_step,
+                               100.0 * double(s) / double(std::max<std::uint64_t>(end_step, 1)));
+            eta = format_duration(bound);
+          }
+          const std::string line = fmt::format("{}  t = {:.6g} s  {:.3g} particle-steps/s  elapsed {}  ETA {}", head,
+                                               w.time, rate * double(n), format_duration(el), eta);
           if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
           else std::fprintf(stderr, "%s\n", line.c_str());
           std::fflush(stderr);
         }
+      }
+      if (done) {
+        res.message = test->summary(w);
+        break;
       }
     }
   } catch (const BlowUpError& e) {
@@ -408,13 +399,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   }
   if (opt.progress && tty) std::fprintf(stderr, "\n");
   std::fclose(history);
-  if (tri) close_stage_clock(tri->stage);  // the plot below is no stage's
-  // The summary plot of a triaxial run (matplotlib from Debian; a missing one costs a warning).
-  if (tri && tri->stage != scenarios::TriaxialStage::Compaction && tri->stage != scenarios::TriaxialStage::Isotropic) {
-    const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" +
-                            out.string() + "' > /dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0)
-      std::fprintf(stderr, "warning: no triaxial.png (needs /usr/bin/python3 with matplotlib: %s)\n", cmd.c_str());
+  if (test) {
+    close_stage_clock(test->stage());  // the reports below are no stage's
+    test->finish(out.string());
   }
   res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   res.steps_done = w.step - start_step;
@@ -435,7 +422,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     // Time inside step() only (no set-up, output or checkpoints): what peers call loop time.
     info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter + t.bonds;
   }
-  for (const auto& [name, c] : stage_clock) info["triaxial_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}};
+  if (test)
+    for (const auto& [name, c] : stage_clock) info[std::string(test->name()) + "_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}};
   info["final_step"] = w.step;
   info["final_time"] = w.time;
   if (!res.message.empty()) info["message"] = res.message;
@@ -445,4 +433,4 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   return res;
 }
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

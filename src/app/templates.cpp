@@ -1,4 +1,4 @@
-#include "io/templates.hpp"
+#include "app/templates.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "imaging/label_volume.hpp"
 #include "shapes/sources.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
 
 namespace {
 
@@ -232,4 +232,4 @@ void TemplateCatalog::read(const toml::array& tables, const std::string& file, c
   }
 }
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app

@@ -1,4 +1,4 @@
-#include "io/scenario.hpp"
+#include "app/scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,9 +10,9 @@
 
 #include "core/error.hpp"
 #include "contact/registry.hpp"
-#include "io/clump_table.hpp"
-#include "io/templates.hpp"
-#include "io/triaxial_table.hpp"
+#include "app/clump_table.hpp"
+#include "app/templates.hpp"
+#include "app/triaxial_table.hpp"
 #include "io/toml_reader.hpp"
 #include "scenarios/generate.hpp"
 #include "scenarios/planar.hpp"
@@ -20,7 +20,9 @@
 #include "shapes/level_set.hpp"
 #include "sim/step.hpp"
 
-namespace grainlab::io {
+namespace grainlab::app {
+
+using io::TableReader;
 
 namespace {
 
@@ -489,7 +491,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     TableReader r(*t, "triaxial", name);
     sc.triaxial = read_triaxial_table(r, w);
     try {
-      (void)scenarios::start_triaxial(w, *sc.triaxial);
+      (void)protocols::start_triaxial(w, *sc.triaxial);
     } catch (const InputError& e) {
       r.fail("bottom_platen", e.what());
     }
@@ -824,6 +826,13 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
     for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
   } else {
     ps = restart->particles;
+    // Templates made during the run come after the scenario's in the checkpoint's library.
+    if (restart->templates.size() > w.templates.size()) {
+      bool prefix = true;
+      for (std::size_t k = 0; k < w.templates.size(); ++k) prefix = prefix && restart->templates[k].name == w.templates[k].name;
+      if (prefix) w.templates.insert(w.templates.end(), restart->templates.begin() + std::ptrdiff_t(w.templates.size()),
+                                     restart->templates.end());
+    }
     for (std::uint32_t m : ps.material)
       if (m >= w.materials.size()) throw InputError(name + ": the checkpoint refers to more materials than the scenario has");
     for (std::uint32_t s : ps.shape)
@@ -833,7 +842,7 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
       throw InputError(name + ": the level-set templates " +
                        (restart->templates.empty() ? std::string("rebuilt from the scenario") : std::string("of the scenario")) +
                        " differ from those the checkpoint was made with (a source file or a [[template]] key changed?); "
-                       "keep checkpoints/templates.gllib next to the checkpoint, or restart with the original scenario");
+                       "keep checkpoints/templates*.gllib next to the checkpoint, or restart with the original scenario");
   }
   if (ps.size() == 0)
     throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
@@ -956,4 +965,4 @@ std::vector<shapes::LevelSetShape> load_templates_file(const std::string& path, 
   return templates;
 }
 
-}  // namespace grainlab::io
+}  // namespace grainlab::app
