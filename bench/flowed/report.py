@@ -31,6 +31,11 @@ def add(work, rnd, variant, sort_every, out, load1, others):
           f"other processes {100 * float(others):.0f} % of the CPUs)")
 
 
+def median(rows, variant):
+    t = sorted(r["loop_time"] for r in rows if r["variant"] == variant)
+    return t[len(t) // 2] if len(t) % 2 else 0.5 * (t[len(t) // 2 - 1] + t[len(t) // 2])
+
+
 def summary(work, steps, csv_path, comment):
     rows = [json.loads(l) for l in open(f"{work}/runs.jsonl")]
     variants = []
@@ -46,7 +51,7 @@ def summary(work, steps, csv_path, comment):
         b = best[v]
         every = ", ".join(f"{r['loop_time']:.3f}" for r in rows if r["variant"] == v)
         lines.append(f"  sort_every = {b['sort_every']:>7} ({v:5s}): loop time {b['loop_time']:.3f} s "
-                     f"({n * steps / b['loop_time']:.3g} particle-steps/s; runs: {every})")
+                     f"({n * steps / b['loop_time']:.3g} particle-steps/s; runs: {every}; median {median(rows, v):.3f})")
         lines.append("        " + "  ".join(f"{k[:-2]} {b[k]:.3f} s" for k in STAGES)
                      + f"  |  rebuilds {b['neighbor_rebuilds']}, candidates/step {b['candidate_evaluations'] / steps:.0f}, "
                      f"touching contacts at the end {b['final_contacts']}")
@@ -56,8 +61,9 @@ def summary(work, steps, csv_path, comment):
             if v == "none":
                 continue
             b = best[v]
-            lines.append(f"  ratio no-sort / sort_every = {b['sort_every']} ({v}): {ref['loop_time'] / b['loop_time']:.3f}   "
-                         "per stage: " + "  ".join(f"{k[:-2]} {ref[k] / b[k]:.2f}" for k in STAGES if b[k] > 0.01))
+            lines.append(f"  ratio no-sort / sort_every = {b['sort_every']} ({v}): {ref['loop_time'] / b['loop_time']:.3f} "
+                         f"(of the medians {median(rows, 'none') / median(rows, v):.3f});  per stage (best runs): "
+                         + "  ".join(f"{k[:-2]} {ref[k] / b[k]:.2f}" for k in STAGES if b[k] > 0.02 * b["loop_time"]))
     md5s = sorted({r["history_md5"] for r in rows})
     if len(md5s) == 1:
         lines.append(f"  history.csv identical in all {len(rows)} runs (md5 {md5s[0]})")

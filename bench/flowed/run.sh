@@ -55,7 +55,7 @@ FLOW_STEPS=$(awk -F'[ =#]+' '$1 == "steps" {print $2; exit}' "$SCEN")
 L=$(sed -n 's/^domain_max = \[\([0-9.e-]*\),.*/\1/p' "$SCEN")
 CKPT=$(printf '%s/flow/checkpoints/step_%012d.ckpt' "$WORK" "$FLOW_STEPS")
 if [ ! -f "$CKPT" ]; then
-  echo "flow stage: $FLOW_STEPS steps on $FLOW_THREADS thread(s), log $WORK/flow.log (about 20 minutes on one thread)"
+  echo "flow stage: $FLOW_STEPS steps on $FLOW_THREADS thread(s), log $WORK/flow.log (35 minutes on one thread of the 2-core VM)"
   "$GL" run "$SCEN" -o "$WORK/flow" -j "$FLOW_THREADS" > "$WORK/flow.log" 2>&1 || { tail -5 "$WORK/flow.log"; exit 1; }
 fi
 [ -f "$CKPT" ] || { echo "the flow stage left no checkpoint $CKPT"; exit 1; }

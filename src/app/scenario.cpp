@@ -218,9 +218,765 @@ bond_normal_stiffness = 100  # [N/m]
 )";
 }
 
+namespace {
+
+// Reads a scenario table by table into a Scenario: each table's reader is one method, the
+// names and sizes the later tables refer to (materials, templates, clumps, the extent of
+// everything placed) are members.
+class ScenarioReader {
+ public:
+  ScenarioReader(Scenario& scenario, toml::table& root_table, TableReader& top_table, const std::string& file,
+                 const std::string& dir, const Checkpoint* checkpoint)
+      : sc(scenario), w(scenario.world), root(root_table), top(top_table), name(file), base_dir(dir), restart(checkpoint),
+        build_particles(checkpoint == nullptr), ps(scenario.world.particles) {}
+
+  void read_all() {
+    simulation();
+    contact();
+    materials();
+    material_pairs();
+    walls();
+    triaxial();
+    templates();
+    clumps();
+    particles();
+    generate();
+    load();
+    finish();
+  }
+
+ private:
+  Scenario& sc;
+  World& w;
+  toml::table& root;
+  TableReader& top;
+  const std::string& name;      // the scenario file (for messages)
+  const std::string& base_dir;  // relative paths in the file start here
+  const Checkpoint* restart;
+  const bool build_particles;
+  ParticleStore& ps;
+  // [simulation]
+  std::optional<double> dt, duration, skin, dt_fraction;
+  std::optional<std::int64_t> steps;
+  std::optional<Vec3> domain_min, domain_max;
+  std::vector<const contact::SlotChoice*> chosen;  // [contact]: what each slot needs from the materials
+  std::map<std::string, std::uint32_t> material_index;
+  std::string material_names;
+  Vec3 lo{kBig, kBig, kBig}, hi{-kBig, -kBig, -kBig};  // extent of everything placed [m]
+  TemplateCatalog catalog;
+  std::map<std::string, std::uint32_t> clump_index;
+  std::string clump_names;
+  std::vector<scenarios::GenerateDef> generates;
+
+  void extend(const Vec3& x, double r) {
+    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], x[k] - r); hi[k] = std::max(hi[k], x[k] + r); }
+  }
+  std::uint32_t material_of(TableReader& r, const char* key = "material") const {
+    const std::string s = r.string(key, std::nullopt);
+    auto it = material_index.find(s);
+    if (it == material_index.end()) r.fail(key, "unknown material \"" + s + "\"; defined: " + material_names);
+    return it->second;
+  }
+  // One template named by key `key` of r (a group name is refused: it means several).
+  std::uint32_t single_template(const TableReader& r, const std::string& key, const std::string& tn) const {
+    const auto& ks = catalog.find(r, key, tn);
+    if (ks.size() != 1)
+      r.fail(key, "\"" + tn + "\" is a group of " + std::to_string(ks.size()) + " templates; name one member, e.g. \"" +
+                      w.templates[ks.front()].name + "\"");
+    return ks.front();
+  }
+  std::uint32_t clump_of(TableReader& r, const std::string& key, const std::string& cn) const {
+    auto it = clump_index.find(cn);
+    if (it == clump_index.end())
+      r.fail(key, "unknown clump \"" + cn + "\"; defined: " + (clump_names.empty() ? "none (add a [[clump]] table)" : clump_names));
+    return it->second;
+  }
+
+
+  // [simulation]
+  void simulation() {
+    {
+      const toml::table* t = top.table("simulation");
+      if (!t) top.fail("simulation", "missing [simulation] table (needs duration or steps)");
+      TableReader r(*t, "simulation", name);
+      dt = r.optional_number("dt", 1e-300, 1e3);
+      duration = r.optional_number("duration", 0.0, 1e12);
+      if (r.has("steps")) steps = r.integer("steps", std::nullopt, 0, std::int64_t(1) << 50);
+      r.known({"steps"});
+      if (duration && steps) r.fail("steps", "give either duration [s] or steps, not both");
+      if (!duration && !steps) r.fail("duration", "missing; give duration [s] or steps");
+      w.integration.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
+      sc.seed = std::uint64_t(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+      skin = r.optional_number("skin", 0.0, kBig);
+      dt_fraction = r.optional_number("dt_fraction", 1e-6, 1.0);
+      w.integration.local_damping = r.number("local_damping", 0.0, 0.0, 0.99, "Cundall's alpha, 0 to 0.99");
+      w.integration.viscous_damping = r.number("viscous_damping", 0.0, 0.0, kBig, "rate c [1/s]");
+      w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 1.0);
+      w.sort_every = std::uint64_t(r.integer("sort_every", 20000, 0, std::int64_t(1) << 50));
+      if (r.has("domain_min") != r.has("domain_max")) r.fail("domain_min", "give both domain_min and domain_max");
+      if (r.has("domain_min")) { domain_min = r.vec3("domain_min", std::nullopt); domain_max = r.vec3("domain_max", std::nullopt); }
+      r.known({"domain_min", "domain_max"});
+      // periodic = ["x", "y"]: the domain box repeats along these axes.
+      if (r.has("periodic")) {
+        for (const std::string& a : r.strings("periodic")) {
+          if (a != "x" && a != "y" && a != "z") r.fail("periodic", "unknown axis \"" + a + "\"; accepted: \"x\", \"y\", \"z\"");
+          w.periodic.axis[a[0] - 'x'] = true;
+        }
+        if (!domain_min)
+          r.fail("periodic", "needs domain_min and domain_max: along a periodic axis they are the period's box [m]");
+        for (int k = 0; k < 3; ++k)
+          if (w.periodic.axis[k] && !((*domain_max)[k] > (*domain_min)[k]))
+            r.fail("domain_max", "must exceed domain_min along the periodic axes");
+        w.periodic.lo = *domain_min;
+        w.periodic.hi = *domain_max;
+      }
+      r.known({"periodic"});
+      w.dimension = int(r.integer("dimension", 3, 2, 3));
+      if (w.dimension == 2) {
+        w.thickness = r.number("thickness", 1.0, 1e-300, kBig, "[m] of the discs (mass and inertia per this thickness), > 0");
+        if (w.integration.gravity.z != 0) r.fail("gravity", "must lie in the x-y plane in a 2D run (z component 0)");
+        if (w.periodic.axis[2]) r.fail("periodic", "a 2D run has no z axis to repeat");
+      } else if (r.has("thickness")) {
+        r.fail("thickness", "only for 2D runs (simulation.dimension = 2)");
+      }
+      r.known({"thickness"});
+      r.finish();
+    }
+  }
+
+  // [contact]: one choice per slot, names and rules from contact/registry.cpp.
+  void contact() {
+    {
+      const toml::table* t = top.table("contact");
+      static const toml::table empty;
+      TableReader rc(t ? *t : empty, "contact", name);
+      for (const contact::Slot& s : contact::registry()) {
+        const std::string c = rc.choice(s.key, contact::default_choice(s, w.law), contact::choice_names(s));
+        const contact::SlotChoice& choice = contact::find_choice(s, c);
+        choice.apply(w.law);
+        chosen.push_back(&choice);
+      }
+      if (auto bad = contact::incompatibility(w.law)) rc.fail(bad->first, bad->second);
+      if (w.dimension == 2) {  // laws whose equations are those of spheres
+        if (std::holds_alternative<contact::normal::Hertz>(w.law.normal))
+          rc.fail("normal", "Hertz is the law of two spheres; a 2D run of discs takes normal = \"linear\" (normal_stiffness, "
+                            "or normal_stiffness_per_radius for k = k0 r)");
+        if (std::holds_alternative<contact::tangential::Mindlin>(w.law.tangential))
+          rc.fail("tangential", "Mindlin follows the Hertz contact of spheres; a 2D run takes tangential = \"linear\" or \"none\"");
+        if (!std::holds_alternative<contact::twisting::None>(w.law.twisting))
+          rc.fail("twisting", "discs in a plane cannot twist about an in-plane normal; use twisting = \"none\" in 2D");
+      }
+      rc.finish();
+    }
+  }
+
+  // [[material]]
+  void materials() {
+    {
+      const toml::array* a = top.array("material");
+      if (!a || a->empty()) top.fail("material", "missing; define at least one [[material]] (name, density, ...)");
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("material", "must be an array of tables: write [[material]]");
+        TableReader r(*t, ordinal_path("material", i), name);
+        Material m;
+        m.name = r.string("name", std::nullopt);
+        if (material_index.count(m.name)) r.fail("name", "material \"" + m.name + "\" is defined twice");
+        m.density = r.number("density", std::nullopt, 1e-12, kBig, "[kg/m^3], > 0");
+        m.youngs_modulus = r.number("youngs_modulus", 0.0, 0.0, kBig, "[Pa]");
+        m.poisson_ratio = r.number("poisson_ratio", 0.25, -0.99, 0.4999, "[-]");
+        m.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0, kBig, "[N/m]");
+        m.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0, kBig, "[N/m]");
+        m.normal_stiffness_per_radius = r.number("normal_stiffness_per_radius", 0.0, 0.0, kBig, "k0 [N/m^2]");
+        m.tangential_stiffness_per_radius = r.number("tangential_stiffness_per_radius", 0.0, 0.0, kBig, "[N/m^2]");
+        if (m.normal_stiffness > 0 && m.normal_stiffness_per_radius > 0)
+          r.fail("normal_stiffness_per_radius", "give normal_stiffness (a constant) or normal_stiffness_per_radius (k = k0 r), not both");
+        if (m.tangential_stiffness > 0 && m.normal_stiffness_per_radius > 0)
+          r.fail("tangential_stiffness", "with normal_stiffness_per_radius give tangential_stiffness_per_radius instead");
+        if (m.tangential_stiffness_per_radius > 0 && m.normal_stiffness_per_radius == 0)
+          r.fail("tangential_stiffness_per_radius", "needs normal_stiffness_per_radius");
+        m.restitution = r.number("restitution", 0.5, 1e-4, 1.0, "(0, 1]");
+        m.friction = r.number("friction", 0.5, 0.0, kBig, "[-], >= 0");
+        m.rolling_friction = r.number("rolling_friction", 0.0, 0.0, kBig, "[-], >= 0");
+        m.twisting_friction = r.number("twisting_friction", 0.0, 0.0, kBig, "[-], >= 0");
+        m.surface_energy = r.number("surface_energy", 0.0, 0.0, kBig, "[J/m^2]");
+        m.pull_off_force = r.number("pull_off_force", 0.0, 0.0, kBig, "[N]");
+        for (std::size_t k = 0; k < chosen.size(); ++k) {
+          const contact::SlotChoice& c = *chosen[k];
+          if (!c.needs || m.*c.needs > 0) continue;
+          if (c.needs == &Material::normal_stiffness && m.normal_stiffness_per_radius > 0) continue;  // k = k0 r
+          if (c.needs == &Material::normal_stiffness && m.tangential_stiffness > 0 &&
+              std::string(contact::registry()[k].key) == "tangential")
+            continue;  // the linear tangential spring may be given directly
+          r.fail(c.needs_key, std::string("missing; contact.") + contact::registry()[k].key + " = \"" + c.name +
+                                  "\" (" + c.summary + ") needs " + c.needs_key + " > 0");
+        }
+        r.finish();
+        material_index[m.name] = std::uint32_t(w.materials.size());
+        material_names += (material_names.empty() ? "\"" : ", \"") + m.name + "\"";
+        w.materials.push_back(m);
+      }
+    }
+    // A pair of a constant-stiffness material and a size-proportional one has no mixed stiffness.
+    for (const Material& m : w.materials)
+      if ((m.normal_stiffness_per_radius > 0) != (w.materials.front().normal_stiffness_per_radius > 0) &&
+          std::holds_alternative<contact::normal::Linear>(w.law.normal))
+        top.fail("material", "materials \"" + w.materials.front().name + "\" and \"" + m.name +
+                                 "\" mix a constant normal_stiffness with normal_stiffness_per_radius; give every "
+                                 "material the same kind");
+  }
+
+  // [[material_pair]]
+  void material_pairs() {
+    if (const toml::array* a = top.array("material_pair")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("material_pair", "must be an array of tables: write [[material_pair]]");
+        TableReader r(*t, ordinal_path("material_pair", i), name);
+        const auto names = r.strings("materials");
+        if (names.size() != 2) r.fail("materials", "give two material names, e.g. materials = [\"sand\", \"steel\"]");
+        MaterialPairOverride o;
+        std::uint32_t idx[2];
+        for (int k = 0; k < 2; ++k) {
+          auto it = material_index.find(names[k]);
+          if (it == material_index.end()) r.fail("materials", "unknown material \"" + names[k] + "\"; defined: " + material_names);
+          idx[k] = it->second;
+        }
+        o.a = idx[0]; o.b = idx[1];
+        o.restitution = r.optional_number("restitution", 1e-4, 1.0);
+        o.friction = r.optional_number("friction", 0.0, kBig);
+        o.rolling_friction = r.optional_number("rolling_friction", 0.0, kBig);
+        o.twisting_friction = r.optional_number("twisting_friction", 0.0, kBig);
+        o.pull_off_force = r.optional_number("pull_off_force", 0.0, kBig);
+        o.surface_energy = r.optional_number("surface_energy", 0.0, kBig);
+        o.normal_stiffness = r.optional_number("normal_stiffness", 1e-300, kBig);
+        o.tangential_stiffness = r.optional_number("tangential_stiffness", 1e-300, kBig);
+        o.normal_stiffness_per_radius = r.optional_number("normal_stiffness_per_radius", 1e-300, kBig);
+        o.tangential_stiffness_per_radius = r.optional_number("tangential_stiffness_per_radius", 1e-300, kBig);
+        r.finish();
+        w.material_pairs.push_back(o);
+      }
+    }
+  }
+
+  // [[wall]]
+  void walls() {
+    if (const toml::array* a = top.array("wall")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("wall", "must be an array of tables: write [[wall]]");
+        TableReader r(*t, ordinal_path("wall", i), name);
+        Wall wall;
+        wall.name = r.string("name", "wall" + std::to_string(i));
+        for (const Wall& o : w.walls)
+          if (o.name == wall.name) r.fail("name", "wall name \"" + wall.name + "\" is used twice");
+        const std::string type = r.choice("type", std::nullopt, {"plane", "cylinder", "mesh"});
+        wall.material = material_of(r);
+        wall.point = r.vec3("point", Vec3{});
+        wall.velocity = r.vec3("velocity", Vec3{});
+        wall.angular_velocity = r.vec3("angular_velocity", Vec3{});
+        if (type == "mesh") {
+          wall.kind = WallKind::Mesh;
+          wall.mesh = std::uint32_t(w.meshes.size());
+          WallMesh m = read_mesh_wall(r, base_dir);
+          wall.merge_cos = std::cos(r.number("merge_angle", 20.0, 1e-3, 89.0, "[deg], the largest angle between the "
+                                             "normals of two touching places of one particle that still count as one") *
+                                    M_PI / 180.0);
+          // The mesh frame: origin at `point` (the centre of rotation), axes the world's at t = 0.
+          for (Vec3& v : m.mesh.vertices) {
+            extend(v, 0);
+            v -= wall.point;
+            m.reach = std::max(m.reach, norm(v));
+          }
+          shapes::finalize(m.mesh);
+          m.index = shapes::build_mesh_index(m.mesh);
+          w.meshes.push_back(std::move(m));
+        } else if (type == "plane") {
+          wall.kind = WallKind::Plane;
+          const Vec3 n = r.vec3("normal", std::nullopt);
+          if (!(norm(n) > 0)) r.fail("normal", "must not be zero");
+          wall.normal = normalized(n);
+        } else if (type == "cylinder") {
+          wall.kind = WallKind::Cylinder;
+          const Vec3 ax = r.vec3("axis", Vec3{0, 0, 1});
+          if (!(norm(ax) > 0)) r.fail("axis", "must not be zero");
+          wall.normal = normalized(ax);
+          wall.radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
+          wall.length = r.number("length", std::nullopt, 1e-300, kBig, "[m], > 0");
+          wall.inside = r.boolean("inside", true);
+          extend(wall.point, wall.radius);
+          extend(wall.point + wall.length * wall.normal, wall.radius);
+        }
+        r.finish();
+        if (w.dimension == 2) {  // lines and circles of the plane
+          if (wall.kind == WallKind::Mesh) r.fail("type", "mesh walls are 3D; a 2D run takes planes (lines) and cylinders about z (circles)");
+          if (wall.kind == WallKind::Plane && std::fabs(wall.normal.z) > 1e-12)
+            r.fail("normal", "must lie in the x-y plane in a 2D run (z component 0)");
+          if (wall.kind == WallKind::Cylinder && std::fabs(std::fabs(wall.normal.z) - 1) > 1e-12)
+            r.fail("axis", "a cylinder in a 2D run is a circle: its axis must be z");
+          if (wall.velocity.z != 0 || wall.angular_velocity.x != 0 || wall.angular_velocity.y != 0)
+            r.fail("velocity", "a wall in a 2D run moves in the x-y plane and turns about z");
+        }
+        for (int k = 0; k < 3; ++k)
+          if (w.periodic.axis[k] && wall.kind == WallKind::Plane && std::fabs(wall.normal[k]) > 1e-9)
+            r.fail("normal", std::string("a plane wall must lie along the periodic axis ") + "xyz"[k] +
+                                 " (its normal must have no " + "xyz"[k] + " component): the cell repeats across it");
+        w.walls.push_back(wall);
+      }
+    }
+  }
+
+  // [triaxial] (after walls and materials, which it names)
+  void triaxial() {
+    if (w.dimension == 2 && top.has("triaxial")) top.fail("triaxial", "the triaxial test is 3D (simulation.dimension = 3)");
+    if (w.dimension == 2 && top.has("template"))
+      top.fail("template", "level-set grains are 3D shapes; a 2D run takes discs and [[clump]]s of discs");
+    if (const toml::table* t = top.table("triaxial")) {
+      TableReader r(*t, "triaxial", name);
+      sc.triaxial = read_triaxial_table(r, w);
+      try {
+        (void)protocols::start_triaxial(w, *sc.triaxial);
+      } catch (const InputError& e) {
+        r.fail("bottom_platen", e.what());
+      }
+    }
+  }
+
+  // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
+  void templates() {
+    const std::vector<shapes::LevelSetShape>* saved = restart && !restart->templates.empty() ? &restart->templates : nullptr;
+    if (const toml::array* a = top.array("template")) catalog.read(*a, name, base_dir, w.templates, saved);
+  }
+
+  // [[clump]]: rigid bodies of several member spheres.
+  void clumps() {
+    if (const toml::array* a = top.array("clump")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("clump", "must be an array of tables: write [[clump]]");
+        TableReader r(*t, ordinal_path("clump", i), name);
+        ClumpShape cs = read_clump_table(r, w.dimension, w.thickness);
+        if (clump_index.count(cs.name)) r.fail("name", "clump \"" + cs.name + "\" is defined twice");
+        r.finish();
+        clump_index[cs.name] = std::uint32_t(w.clump_shapes.size());
+        clump_names += (clump_names.empty() ? "\"" : ", \"") + cs.name + "\"";
+        w.clump_shapes.push_back(std::move(cs));
+      }
+    }
+  }
+
+  // [[particle]]: one body each.
+  void particles() {
+    if (const toml::array* a = top.array("particle")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("particle", "must be an array of tables: write [[particle]]");
+        TableReader r(*t, ordinal_path("particle", i), name);
+        const std::uint32_t m = material_of(r);
+        const Vec3 x = r.vec3("position", std::nullopt);
+        const Quat q = r.quat("orientation", Quat{});
+        std::uint32_t k;
+        double radius;
+        if (r.has("clump")) {
+          // A clump placed by the coordinates its members were given in: member p goes to x + q p.
+          for (const char* other : {"radius", "template"})
+            if (r.has(other)) r.fail(other, "give clump, template or radius, not several");
+          r.known({"radius", "template"});
+          const std::uint32_t ci = clump_of(r, "clump", r.string("clump", std::nullopt));
+          const ClumpShape& cs = w.clump_shapes[ci];
+          const Vec3 xc = x + rotate(q, cs.source_centroid);
+          const std::uint32_t c = w.clumps.add(ps, cs, ci, xc, normalized(q * cs.source_frame), w.materials[m].density, m);
+          w.clumps.body.vel[c] = r.vec3("velocity", Vec3{});
+          w.clumps.body.omega[c] = r.vec3("angular_velocity", Vec3{});
+          w.clumps.body.fixed[c] = parse_fixed(r);
+          r.finish();
+          extend(xc, cs.bounding_radius);
+          continue;
+        }
+        r.known({"clump"});
+        if (r.has("template")) {
+          if (r.has("radius")) r.fail("radius", "give radius (a sphere) or template (a level-set grain), not both");
+          r.known({"radius"});
+          const std::uint32_t ti = single_template(r, "template", r.string("template", std::nullopt));
+          const shapes::LevelSetShape& s = w.templates[ti];
+          radius = s.bounding_radius;
+          k = ps.add_grain(x, q, ti, s.bounding_radius, s.volume, s.inertia_per_density, w.materials[m].density, m);
+        } else {
+          r.known({"template"});
+          radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0 (or give template = a [[template]] name)");
+          k = ps.add_sphere(x, radius, w.materials[m].density, m);
+          ps.ori[k] = q;
+        }
+        ps.vel[k] = r.vec3("velocity", Vec3{});
+        ps.omega[k] = r.vec3("angular_velocity", Vec3{});
+        ps.fixed[k] = parse_fixed(r);
+        r.finish();
+        extend(x, radius);
+      }
+    }
+  }
+
+  // [[generate]]: blocks of bodies placed at random (made in finish(), after every table is read).
+  void generate() {
+    if (const toml::array* a = top.array("generate")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("generate", "must be an array of tables: write [[generate]]");
+        TableReader r(*t, ordinal_path("generate", i), name);
+        scenarios::GenerateDef g;
+        g.where = r.where();
+        g.count = std::size_t(r.integer("count", std::nullopt, 0, 100'000'000));
+        g.material = material_of(r);
+        g.density = w.materials[g.material].density;
+        // template = "name" | ["a", "b", ...]: level-set grains of these templates (drawn at random)
+        // instead of spheres. Without size keys they keep the templates' size; with them the
+        // radius is the equivalent-volume radius, drawn like a sphere's and met by scaled copies
+        // of the templates, one per size class.
+        std::vector<std::string> tnames;
+        std::vector<std::uint32_t> bases;
+        if (r.has("clump")) {
+          // clump = "name" | ["a", "b", ...]: clumps of these shapes at their own size, drawn at
+          // random, kept apart by their bounding spheres, uniformly random orientations.
+          if (r.has("template")) r.fail("template", "give template (level-set grains) or clump, not both");
+          for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution", "size_classes"})
+            if (r.has(k)) r.fail(k, "clumps are generated at the size of their [[clump]] shape; remove this key");
+          std::vector<std::string> cnames;
+          if (t->get("clump")->is_array()) cnames = r.strings("clump");
+          else cnames.push_back(r.string("clump", std::nullopt));
+          if (cnames.empty()) r.fail("clump", "give at least one [[clump]] name");
+          for (const std::string& cn : cnames) {
+            const std::uint32_t ci = clump_of(r, "clump", cn);
+            const ClumpShape& cs = w.clump_shapes[ci];
+            g.grains.push_back({ci, cs.bounding_radius, cs.volume, cs.inertia_per_density});
+            g.placement_radius_max = std::max(g.placement_radius_max, cs.bounding_radius);
+          }
+          g.clumps = true;
+          r.known({"template"});
+        }
+        r.known({"clump"});
+        if (!g.clumps && r.has("template")) {
+          if (t->get("template")->is_array()) tnames = r.strings("template");
+          else tnames.push_back(r.string("template", std::nullopt));
+          if (tnames.empty()) r.fail("template", "give at least one [[template]] name");
+          for (const std::string& tn : tnames)
+            for (std::uint32_t ti : catalog.find(r, "template", tn)) bases.push_back(ti);
+        }
+        r.known({"template"});
+        if (g.clumps) {
+          g.radius_max = g.placement_radius_max;
+        } else {
+          const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
+          const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
+          r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
+          if (bases.empty() || sized) {
+            if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
+            if (dist == "lognormal" && r.has("radius"))
+              r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");
+            if (r.has("radius")) {
+              g.radius_min = g.radius_max = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
+            } else if (r.has("radius_range")) {
+              const auto rr = r.numbers("radius_range", 2);
+              if (!(rr[0] > 0 && rr[1] >= rr[0])) r.fail("radius_range", "needs 0 < min <= max [m]");
+              g.radius_min = rr[0]; g.radius_max = rr[1];
+            } else if (dist != "lognormal") {
+              r.fail("radius", "missing; give radius [m] or radius_range = [min, max] [m]");
+            }
+            if (dist == "lognormal") {
+              g.distribution = scenarios::SizeDistribution::LogNormal;
+              g.radius_median = r.number("radius_median", std::nullopt, 1e-300, kBig, "[m], > 0");
+              g.radius_sigma = r.number("radius_sigma", std::nullopt, 0.0, 3.0, "standard deviation of ln r");
+              if (!r.has("radius_range")) {  // clip at 3 sigma so that sizes (and region checks) are bounded
+                g.radius_min = g.radius_median * std::exp(-3.0 * g.radius_sigma);
+                g.radius_max = g.radius_median * std::exp(3.0 * g.radius_sigma);
+              } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
+                r.fail("radius_median", "must lie inside radius_range");
+              }
+            } else if (r.has("radius_median") || r.has("radius_sigma")) {
+              r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
+            }
+          } else if (r.has("distribution") || r.has("radius_sigma")) {
+            r.fail(r.has("distribution") ? "distribution" : "radius_sigma",
+                   "a size distribution of templates needs radius, radius_range or radius_median (equivalent radius [m])");
+          }
+          const auto classes = std::size_t(r.integer("size_classes", 15, 1, 1000));
+          if (!bases.empty() && !sized) {
+            if (r.has("size_classes")) r.fail("size_classes", "needs a size distribution (radius, radius_range or radius_median)");
+            for (std::uint32_t ti : bases) {
+              const shapes::LevelSetShape& s = w.templates[ti];
+              g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+              g.radius_max = std::max(g.radius_max, s.bounding_radius);
+            }
+          } else if (!bases.empty()) {
+            // Size classes log-spaced over [radius_min, radius_max]; class c holds scaled copies
+            // of every template with the class's geometric-mean equivalent radius.
+            g.size_classes = g.radius_max > g.radius_min ? classes : 1;
+            const double ratio = g.radius_max / g.radius_min;
+            double reach = 0;
+            for (std::uint32_t ti : bases)
+              for (std::size_t c = 0; c < g.size_classes; ++c) {
+                const double r_c = g.radius_min * std::pow(ratio, (c + 0.5) / double(g.size_classes));
+                const shapes::LevelSetShape& base = w.templates[ti];
+                char label[64];
+                std::snprintf(label, sizeof label, "@%.4g", r_c);
+                w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
+                const shapes::LevelSetShape& s = w.templates.back();
+                g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
+                reach = std::max(reach, s.bounding_radius);
+              }
+            g.placement_radius_max = reach;
+          } else if (r.has("size_classes")) {
+            r.fail("size_classes", "only for level-set grains (with template = ...)");
+          }
+        }
+        const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
+        const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
+        if (region == "box") {
+          g.region = scenarios::Region::Box;
+          g.box_min = r.vec3("min", std::nullopt);
+          g.box_max = r.vec3("max", std::nullopt);
+          for (int k = 0; k < (w.dimension == 2 ? 2 : 3); ++k)  // (2D: a rectangle; z is not used)
+            if (!(g.box_max[k] - g.box_min[k] > 2 * r_place))
+              r.fail("max", "box must be wider than the largest particle (bounding sphere) on every axis");
+          extend(g.box_min, 0); extend(g.box_max, 0);
+        } else {
+          if (w.dimension == 2) r.fail("region", "a 2D run fills rectangles: region = \"box\" (min, max in x-y)");
+          g.region = scenarios::Region::Cylinder;
+          g.cylinder_base = r.vec3("base_center", std::nullopt);
+          g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
+          g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig, "[m], > 0");
+          if (!(g.cylinder_radius > r_place))
+            r.fail("cylinder_radius", "the cylinder radius must exceed the largest particle radius (bounding sphere)");
+          if (!(g.cylinder_height > 2 * r_place))
+            r.fail("height", "the cylinder height must exceed the largest particle diameter (bounding sphere)");
+          extend(g.cylinder_base, g.cylinder_radius);
+          extend(g.cylinder_base + Vec3{0, 0, g.cylinder_height}, g.cylinder_radius);
+        }
+        g.velocity = r.vec3("velocity", Vec3{});
+        g.max_attempts = std::size_t(r.integer("max_attempts", 0, 0, std::int64_t(1) << 40));
+        g.planar = w.dimension == 2;
+        g.seed = sc.seed * 1000003ULL + i;
+        r.finish();
+        generates.push_back(g);
+      }
+    }
+  }
+
+  // [[load]]: bodies from files.
+  void load() {
+    if (const toml::array* a = top.array("load")) {
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::table* t = a->get(i)->as_table();
+        if (!t) top.fail("load", "must be an array of tables: write [[load]]");
+        TableReader r(*t, ordinal_path("load", i), name);
+        std::string file = r.string("file", std::nullopt);
+        const std::string format = r.choice("format", "xyzr", {"xyzr", "grains"});
+        // grains: "body" poses place the template's centroid and principal frame; "source" poses
+        // map the template's source coordinates (the CT volume, the mesh file, the analytic
+        // shape's own axes) to the world: x + q s, so the grain's centroid lands at x + q c.
+        const std::string frame =
+            format == "grains" ? r.choice("frame", "body", {"body", "source"}) : (r.known({"frame"}), std::string("body"));
+        if (format != "grains" && r.has("frame")) r.fail("frame", "only for format = \"grains\"");
+        const std::uint32_t m = material_of(r);
+        const Vec3 v = r.vec3("velocity", Vec3{});
+        const double scale = r.number("scale", 1.0, 1e-300, kBig, "length factor applied to the file's positions and radii");
+        r.finish();
+        if (!build_particles) continue;
+        if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
+        std::ifstream f(file);
+        if (!f) r.fail("file", "cannot open \"" + file + "\"");
+        std::string line;
+        std::size_t lineno = 0;
+        std::vector<Vec3> xs;
+        std::vector<double> rs;
+        std::vector<Quat> qs;
+        std::vector<std::size_t> kind;           // index into kinds
+        std::vector<scenarios::GrainKind> kinds;  // the templates met so far
+        std::map<std::uint32_t, std::size_t> kind_of;
+        while (std::getline(f, line)) {
+          ++lineno;
+          const auto hash = line.find('#');
+          if (hash != std::string::npos && format == "xyzr") line.resize(hash);
+          std::istringstream ls(line);
+          const std::string at = file + ":" + std::to_string(lineno) + ": ";
+          if (format == "xyzr") {
+            double x, y, z, rad;
+            if (!(ls >> x)) continue;
+            if (!(ls >> y >> z >> rad) || !(rad > 0) || !std::isfinite(x + y + z + rad))
+              throw InputError(at + "expected 'x y z r' with r > 0 [m] (from " + r.where() + ")");
+            xs.push_back(scale * Vec3{x, y, z});
+            rs.push_back(scale * rad);
+            extend(xs.back(), rs.back());
+            continue;
+          }
+          // grains: x y z qw qx qy qz template (template names may contain '#': comments are
+          // whole lines starting with '#').
+          std::string first;
+          if (!(ls >> first) || first[0] == '#') continue;
+          double x = 0, y = 0, z = 0;
+          Quat q;
+          std::string tn;
+          std::size_t used = 0;
+          try {
+            x = std::stod(first, &used);
+          } catch (...) {
+            used = 0;
+          }
+          std::string extra;
+          if (used != first.size() || !(ls >> y >> z >> q.w >> q.x >> q.y >> q.z >> tn) || (ls >> extra) ||
+              !std::isfinite(x + y + z + q.w + q.x + q.y + q.z))
+            throw InputError(at + "expected 'x y z qw qx qy qz template' (position [m], unit quaternion, [[template]] name)");
+          const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+          if (std::fabs(qn - 1.0) > 1e-3)
+            throw InputError(at + "the orientation quaternion has norm " + std::to_string(qn) + "; give a unit quaternion (w x y z)");
+          const auto* ks = catalog.lookup(tn);
+          if (!ks)
+            throw InputError(at + "unknown template \"" + tn + "\"; defined: " + (catalog.listed().empty() ? "none" : catalog.listed()));
+          if (ks->size() != 1)
+            throw InputError(at + "\"" + tn + "\" is a group of " + std::to_string(ks->size()) +
+                             " templates; name one member, e.g. \"" + w.templates[ks->front()].name + "\"");
+          const std::uint32_t ti = ks->front();
+          auto [it, fresh] = kind_of.emplace(ti, kinds.size());
+          if (fresh) {
+            const shapes::LevelSetShape& s = w.templates[ti];
+            kinds.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
+          }
+          const shapes::LevelSetShape& tpl = w.templates[ti];
+          Vec3 pos = scale * Vec3{x, y, z};
+          q = normalized(q);
+          if (frame == "source") {
+            pos += rotate(q, tpl.source_centroid);
+            q = normalized(q * tpl.source_frame);
+          }
+          xs.push_back(pos);
+          qs.push_back(q);
+          kind.push_back(it->second);
+          extend(xs.back(), kinds[it->second].bounding_radius);
+        }
+        if (format == "xyzr") scenarios::append_spheres(ps, xs, rs, w.materials[m].density, m, v);
+        else scenarios::append_grains(ps, xs, qs, kind, kinds, w.materials[m].density, m, v);
+      }
+    }
+  }
+
+  // [output], then what needs every table: generation, domain, skin, time step, output settings.
+  void finish() {
+    // [output] (read after the step count is known, below)
+    const toml::table* out_table = top.table("output");
+    top.finish();
+
+    if (build_particles) {
+      for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
+    } else {
+      ps = restart->particles;
+      // Templates made during the run come after the scenario's in the checkpoint's library.
+      if (restart->templates.size() > w.templates.size()) {
+        bool prefix = true;
+        for (std::size_t k = 0; k < w.templates.size(); ++k) prefix = prefix && restart->templates[k].name == w.templates[k].name;
+        if (prefix) w.templates.insert(w.templates.end(), restart->templates.begin() + std::ptrdiff_t(w.templates.size()),
+                                       restart->templates.end());
+      }
+      for (std::uint32_t m : ps.material)
+        if (m >= w.materials.size()) throw InputError(name + ": the checkpoint refers to more materials than the scenario has");
+      for (std::uint32_t s : ps.shape)
+        if (s != ParticleStore::kSphere && s >= w.templates.size())
+          throw InputError(name + ": the checkpoint refers to more [[template]] shapes than the scenario has");
+      if (restart->templates_hash != 0 && shapes::template_library_hash(w.templates) != restart->templates_hash)
+        throw InputError(name + ": the level-set templates " +
+                         (restart->templates.empty() ? std::string("rebuilt from the scenario") : std::string("of the scenario")) +
+                         " differ from those the checkpoint was made with (a source file or a [[template]] key changed?); "
+                         "keep checkpoints/templates*.gllib next to the checkpoint, or restart with the original scenario");
+    }
+    if (ps.size() == 0)
+      throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
+    if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
+
+    // Domain: the extent of everything, grown by its size on each side (a particle leaving
+    // it means the run went wrong).
+    if (restart) {
+      w.domain_lo = restart->domain_lo;
+      w.domain_hi = restart->domain_hi;
+    } else if (domain_min) {
+      w.domain_lo = *domain_min;
+      w.domain_hi = *domain_max;
+    } else {
+      if (!(hi.x >= lo.x)) { lo = {-1, -1, -1}; hi = {1, 1, 1}; }
+      const Vec3 size = hi - lo;
+      const double pad = std::max({size.x, size.y, size.z, 1e-6});
+      w.domain_lo = lo - Vec3{pad, pad, pad};
+      w.domain_hi = hi + Vec3{pad, pad, pad};
+    }
+
+    // Skin: 0.4 x median radius unless given.
+    if (skin) {
+      w.neighbors.skin = *skin;
+    } else if (ps.size() > 0) {
+      std::vector<double> r(ps.radius);
+      std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
+      w.neighbors.skin = 0.4 * r[r.size() / 2];
+    }
+
+    // A periodic axis must hold 3 neighbour cells: then a pair has one image within reach.
+    if (w.periodic.any()) {
+      if (sc.triaxial) top.fail("triaxial", "a triaxial test cannot run in a periodic cell (simulation.periodic)");
+      double r_max = 0;
+      for (double r : ps.radius) r_max = std::max(r_max, r);
+      const double need = 3 * (2 * r_max + w.neighbors.skin);
+      TableReader r(*root["simulation"].as_table(), "simulation", name);
+      for (int k = 0; k < 3; ++k)
+        if (w.periodic.axis[k] && w.periodic.length(k) < need)
+          r.fail("periodic", std::string("the periodic box is ") + std::to_string(w.periodic.length(k)) + " m long along " +
+                                 "xyz"[k] + "; it must be at least 3 x (largest diameter + skin) = " + std::to_string(need) +
+                                 " m (widen domain_min / domain_max, or a smaller simulation.skin)");
+    }
+
+    // Time step.
+    w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+    {
+      sc.time_step = time_step_report(w, reference_speed(w));
+      const double crit = sc.time_step.critical;
+      TableReader r(*root["simulation"].as_table(), "simulation", name);
+      if (restart) {
+        w.dt = restart->dt;  // the run continues with its own step (a dt in the file is not used)
+        sc.dt_from_file = false;
+      } else if (dt) {
+        if (crit > 0 && *dt > crit) {
+          std::ostringstream s;
+          s << "time step " << *dt << " s is above the critical time step " << crit << " s of the stiffest contact ("
+            << sc.time_step.stiffest << "); use dt <= " << crit * dt_fraction.value_or(0.15)
+            << " s (simulation.dt_fraction of it), or omit dt to get that one";
+          r.fail("dt", s.str());
+        }
+        w.dt = *dt;
+        sc.dt_from_file = true;
+      } else {
+        double d = dt_fraction.value_or(0.15) * crit;
+        if (sc.time_step.contact_time > 0) d = std::min(d, sc.time_step.contact_time / 30.0);
+        if (!(d > 0)) r.fail("dt", "cannot derive a time step (no contact stiffness); give dt [s]");
+        w.dt = d;
+      }
+      sc.total_steps = steps ? std::uint64_t(*steps) : std::uint64_t(std::ceil(*duration / w.dt - 1e-9));
+    }
+
+    {
+      static const toml::table empty;
+      TableReader r(out_table ? *out_table : empty, "output", name);
+      const std::int64_t n = std::int64_t(std::max<std::uint64_t>(sc.total_steps, 1));
+      auto& o = sc.output;
+      o.history_every = std::uint64_t(r.integer("history_every", std::max<std::int64_t>(1, n / 1000), 1, std::int64_t(1) << 50));
+      o.frame_every = std::uint64_t(r.integer("frame_every", std::max<std::int64_t>(1, n / 50), 0, std::int64_t(1) << 50));
+      o.checkpoint_every = std::uint64_t(r.integer("checkpoint_every", std::max<std::int64_t>(1, n / 10), 0, std::int64_t(1) << 50));
+      o.checkpoints_kept = int(r.integer("checkpoints_kept", 3, 1, 1000));
+      o.contacts = r.boolean("contacts", true);
+      o.log_every = r.number("log_every", 10.0, 0.0, kBig, "[s] of wall time");
+      r.finish();
+    }
+  }
+};
+
+}  // namespace
+
 Scenario load_scenario(const std::string& text, const std::string& name, const std::vector<std::string>& overrides,
                        const Checkpoint* restart) {
-  const bool build_particles = restart == nullptr;
   toml::table root;
   try {
     root = toml::parse(text, name);
@@ -241,693 +997,9 @@ Scenario load_scenario(const std::string& text, const std::string& name, const s
   const std::string base_dir = std::filesystem::path(name).has_parent_path()
                                    ? std::filesystem::path(name).parent_path().string()
                                    : std::string(".");
-  World& w = sc.world;
   TableReader top(root, "", name);
 
-  // [simulation]
-  std::optional<double> dt, duration, skin, dt_fraction;
-  std::optional<std::int64_t> steps;
-  std::optional<Vec3> domain_min, domain_max;
-  {
-    const toml::table* t = top.table("simulation");
-    if (!t) top.fail("simulation", "missing [simulation] table (needs duration or steps)");
-    TableReader r(*t, "simulation", name);
-    dt = r.optional_number("dt", 1e-300, 1e3);
-    duration = r.optional_number("duration", 0.0, 1e12);
-    if (r.has("steps")) steps = r.integer("steps", std::nullopt, 0, std::int64_t(1) << 50);
-    r.known({"steps"});
-    if (duration && steps) r.fail("steps", "give either duration [s] or steps, not both");
-    if (!duration && !steps) r.fail("duration", "missing; give duration [s] or steps");
-    w.integration.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
-    sc.seed = std::uint64_t(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-    skin = r.optional_number("skin", 0.0, kBig);
-    dt_fraction = r.optional_number("dt_fraction", 1e-6, 1.0);
-    w.integration.local_damping = r.number("local_damping", 0.0, 0.0, 0.99, "Cundall's alpha, 0 to 0.99");
-    w.integration.viscous_damping = r.number("viscous_damping", 0.0, 0.0, kBig, "rate c [1/s]");
-    w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 1.0);
-    w.sort_every = std::uint64_t(r.integer("sort_every", 20000, 0, std::int64_t(1) << 50));
-    if (r.has("domain_min") != r.has("domain_max")) r.fail("domain_min", "give both domain_min and domain_max");
-    if (r.has("domain_min")) { domain_min = r.vec3("domain_min", std::nullopt); domain_max = r.vec3("domain_max", std::nullopt); }
-    r.known({"domain_min", "domain_max"});
-    // periodic = ["x", "y"]: the domain box repeats along these axes.
-    if (r.has("periodic")) {
-      for (const std::string& a : r.strings("periodic")) {
-        if (a != "x" && a != "y" && a != "z") r.fail("periodic", "unknown axis \"" + a + "\"; accepted: \"x\", \"y\", \"z\"");
-        w.periodic.axis[a[0] - 'x'] = true;
-      }
-      if (!domain_min)
-        r.fail("periodic", "needs domain_min and domain_max: along a periodic axis they are the period's box [m]");
-      for (int k = 0; k < 3; ++k)
-        if (w.periodic.axis[k] && !((*domain_max)[k] > (*domain_min)[k]))
-          r.fail("domain_max", "must exceed domain_min along the periodic axes");
-      w.periodic.lo = *domain_min;
-      w.periodic.hi = *domain_max;
-    }
-    r.known({"periodic"});
-    w.dimension = int(r.integer("dimension", 3, 2, 3));
-    if (w.dimension == 2) {
-      w.thickness = r.number("thickness", 1.0, 1e-300, kBig, "[m] of the discs (mass and inertia per this thickness), > 0");
-      if (w.integration.gravity.z != 0) r.fail("gravity", "must lie in the x-y plane in a 2D run (z component 0)");
-      if (w.periodic.axis[2]) r.fail("periodic", "a 2D run has no z axis to repeat");
-    } else if (r.has("thickness")) {
-      r.fail("thickness", "only for 2D runs (simulation.dimension = 2)");
-    }
-    r.known({"thickness"});
-    r.finish();
-  }
-
-  // [contact]: one choice per slot, names and rules from contact/registry.cpp.
-  std::vector<const contact::SlotChoice*> chosen;  // what each slot needs from the materials
-  {
-    const toml::table* t = top.table("contact");
-    static const toml::table empty;
-    TableReader rc(t ? *t : empty, "contact", name);
-    for (const contact::Slot& s : contact::registry()) {
-      const std::string c = rc.choice(s.key, contact::default_choice(s, w.law), contact::choice_names(s));
-      const contact::SlotChoice& choice = contact::find_choice(s, c);
-      choice.apply(w.law);
-      chosen.push_back(&choice);
-    }
-    if (auto bad = contact::incompatibility(w.law)) rc.fail(bad->first, bad->second);
-    if (w.dimension == 2) {  // laws whose equations are those of spheres
-      if (std::holds_alternative<contact::normal::Hertz>(w.law.normal))
-        rc.fail("normal", "Hertz is the law of two spheres; a 2D run of discs takes normal = \"linear\" (normal_stiffness, "
-                          "or normal_stiffness_per_radius for k = k0 r)");
-      if (std::holds_alternative<contact::tangential::Mindlin>(w.law.tangential))
-        rc.fail("tangential", "Mindlin follows the Hertz contact of spheres; a 2D run takes tangential = \"linear\" or \"none\"");
-      if (!std::holds_alternative<contact::twisting::None>(w.law.twisting))
-        rc.fail("twisting", "discs in a plane cannot twist about an in-plane normal; use twisting = \"none\" in 2D");
-    }
-    rc.finish();
-  }
-
-  // [[material]]
-  std::map<std::string, std::uint32_t> material_index;
-  std::string material_names;
-  {
-    const toml::array* a = top.array("material");
-    if (!a || a->empty()) top.fail("material", "missing; define at least one [[material]] (name, density, ...)");
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("material", "must be an array of tables: write [[material]]");
-      TableReader r(*t, ordinal_path("material", i), name);
-      Material m;
-      m.name = r.string("name", std::nullopt);
-      if (material_index.count(m.name)) r.fail("name", "material \"" + m.name + "\" is defined twice");
-      m.density = r.number("density", std::nullopt, 1e-12, kBig, "[kg/m^3], > 0");
-      m.youngs_modulus = r.number("youngs_modulus", 0.0, 0.0, kBig, "[Pa]");
-      m.poisson_ratio = r.number("poisson_ratio", 0.25, -0.99, 0.4999, "[-]");
-      m.normal_stiffness = r.number("normal_stiffness", 0.0, 0.0, kBig, "[N/m]");
-      m.tangential_stiffness = r.number("tangential_stiffness", 0.0, 0.0, kBig, "[N/m]");
-      m.normal_stiffness_per_radius = r.number("normal_stiffness_per_radius", 0.0, 0.0, kBig, "k0 [N/m^2]");
-      m.tangential_stiffness_per_radius = r.number("tangential_stiffness_per_radius", 0.0, 0.0, kBig, "[N/m^2]");
-      if (m.normal_stiffness > 0 && m.normal_stiffness_per_radius > 0)
-        r.fail("normal_stiffness_per_radius", "give normal_stiffness (a constant) or normal_stiffness_per_radius (k = k0 r), not both");
-      if (m.tangential_stiffness > 0 && m.normal_stiffness_per_radius > 0)
-        r.fail("tangential_stiffness", "with normal_stiffness_per_radius give tangential_stiffness_per_radius instead");
-      if (m.tangential_stiffness_per_radius > 0 && m.normal_stiffness_per_radius == 0)
-        r.fail("tangential_stiffness_per_radius", "needs normal_stiffness_per_radius");
-      m.restitution = r.number("restitution", 0.5, 1e-4, 1.0, "(0, 1]");
-      m.friction = r.number("friction", 0.5, 0.0, kBig, "[-], >= 0");
-      m.rolling_friction = r.number("rolling_friction", 0.0, 0.0, kBig, "[-], >= 0");
-      m.twisting_friction = r.number("twisting_friction", 0.0, 0.0, kBig, "[-], >= 0");
-      m.surface_energy = r.number("surface_energy", 0.0, 0.0, kBig, "[J/m^2]");
-      m.pull_off_force = r.number("pull_off_force", 0.0, 0.0, kBig, "[N]");
-      for (std::size_t k = 0; k < chosen.size(); ++k) {
-        const contact::SlotChoice& c = *chosen[k];
-        if (!c.needs || m.*c.needs > 0) continue;
-        if (c.needs == &Material::normal_stiffness && m.normal_stiffness_per_radius > 0) continue;  // k = k0 r
-        if (c.needs == &Material::normal_stiffness && m.tangential_stiffness > 0 &&
-            std::string(contact::registry()[k].key) == "tangential")
-          continue;  // the linear tangential spring may be given directly
-        r.fail(c.needs_key, std::string("missing; contact.") + contact::registry()[k].key + " = \"" + c.name +
-                                "\" (" + c.summary + ") needs " + c.needs_key + " > 0");
-      }
-      r.finish();
-      material_index[m.name] = std::uint32_t(w.materials.size());
-      material_names += (material_names.empty() ? "\"" : ", \"") + m.name + "\"";
-      w.materials.push_back(m);
-    }
-  }
-  // A pair of a constant-stiffness material and a size-proportional one has no mixed stiffness.
-  for (const Material& m : w.materials)
-    if ((m.normal_stiffness_per_radius > 0) != (w.materials.front().normal_stiffness_per_radius > 0) &&
-        std::holds_alternative<contact::normal::Linear>(w.law.normal))
-      top.fail("material", "materials \"" + w.materials.front().name + "\" and \"" + m.name +
-                               "\" mix a constant normal_stiffness with normal_stiffness_per_radius; give every "
-                               "material the same kind");
-  auto material_of = [&](TableReader& r, const char* key = "material") -> std::uint32_t {
-    const std::string s = r.string(key, std::nullopt);
-    auto it = material_index.find(s);
-    if (it == material_index.end()) r.fail(key, "unknown material \"" + s + "\"; defined: " + material_names);
-    return it->second;
-  };
-
-  // [[material_pair]]
-  if (const toml::array* a = top.array("material_pair")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("material_pair", "must be an array of tables: write [[material_pair]]");
-      TableReader r(*t, ordinal_path("material_pair", i), name);
-      const auto names = r.strings("materials");
-      if (names.size() != 2) r.fail("materials", "give two material names, e.g. materials = [\"sand\", \"steel\"]");
-      MaterialPairOverride o;
-      std::uint32_t idx[2];
-      for (int k = 0; k < 2; ++k) {
-        auto it = material_index.find(names[k]);
-        if (it == material_index.end()) r.fail("materials", "unknown material \"" + names[k] + "\"; defined: " + material_names);
-        idx[k] = it->second;
-      }
-      o.a = idx[0]; o.b = idx[1];
-      o.restitution = r.optional_number("restitution", 1e-4, 1.0);
-      o.friction = r.optional_number("friction", 0.0, kBig);
-      o.rolling_friction = r.optional_number("rolling_friction", 0.0, kBig);
-      o.twisting_friction = r.optional_number("twisting_friction", 0.0, kBig);
-      o.pull_off_force = r.optional_number("pull_off_force", 0.0, kBig);
-      o.surface_energy = r.optional_number("surface_energy", 0.0, kBig);
-      o.normal_stiffness = r.optional_number("normal_stiffness", 1e-300, kBig);
-      o.tangential_stiffness = r.optional_number("tangential_stiffness", 1e-300, kBig);
-      o.normal_stiffness_per_radius = r.optional_number("normal_stiffness_per_radius", 1e-300, kBig);
-      o.tangential_stiffness_per_radius = r.optional_number("tangential_stiffness_per_radius", 1e-300, kBig);
-      r.finish();
-      w.material_pairs.push_back(o);
-    }
-  }
-
-  // [[wall]]
-  Vec3 lo{kBig, kBig, kBig}, hi{-kBig, -kBig, -kBig};
-  auto extend = [&](const Vec3& x, double r) {
-    for (int k = 0; k < 3; ++k) { lo[k] = std::min(lo[k], x[k] - r); hi[k] = std::max(hi[k], x[k] + r); }
-  };
-  if (const toml::array* a = top.array("wall")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("wall", "must be an array of tables: write [[wall]]");
-      TableReader r(*t, ordinal_path("wall", i), name);
-      Wall wall;
-      wall.name = r.string("name", "wall" + std::to_string(i));
-      for (const Wall& o : w.walls)
-        if (o.name == wall.name) r.fail("name", "wall name \"" + wall.name + "\" is used twice");
-      const std::string type = r.choice("type", std::nullopt, {"plane", "cylinder", "mesh"});
-      wall.material = material_of(r);
-      wall.point = r.vec3("point", Vec3{});
-      wall.velocity = r.vec3("velocity", Vec3{});
-      wall.angular_velocity = r.vec3("angular_velocity", Vec3{});
-      if (type == "mesh") {
-        wall.kind = WallKind::Mesh;
-        wall.mesh = std::uint32_t(w.meshes.size());
-        WallMesh m = read_mesh_wall(r, base_dir);
-        wall.merge_cos = std::cos(r.number("merge_angle", 20.0, 1e-3, 89.0, "[deg], the largest angle between the "
-                                           "normals of two touching places of one particle that still count as one") *
-                                  M_PI / 180.0);
-        // The mesh frame: origin at `point` (the centre of rotation), axes the world's at t = 0.
-        for (Vec3& v : m.mesh.vertices) {
-          extend(v, 0);
-          v -= wall.point;
-          m.reach = std::max(m.reach, norm(v));
-        }
-        shapes::finalize(m.mesh);
-        m.index = shapes::build_mesh_index(m.mesh);
-        w.meshes.push_back(std::move(m));
-      } else if (type == "plane") {
-        wall.kind = WallKind::Plane;
-        const Vec3 n = r.vec3("normal", std::nullopt);
-        if (!(norm(n) > 0)) r.fail("normal", "must not be zero");
-        wall.normal = normalized(n);
-      } else if (type == "cylinder") {
-        wall.kind = WallKind::Cylinder;
-        const Vec3 ax = r.vec3("axis", Vec3{0, 0, 1});
-        if (!(norm(ax) > 0)) r.fail("axis", "must not be zero");
-        wall.normal = normalized(ax);
-        wall.radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-        wall.length = r.number("length", std::nullopt, 1e-300, kBig, "[m], > 0");
-        wall.inside = r.boolean("inside", true);
-        extend(wall.point, wall.radius);
-        extend(wall.point + wall.length * wall.normal, wall.radius);
-      }
-      r.finish();
-      if (w.dimension == 2) {  // lines and circles of the plane
-        if (wall.kind == WallKind::Mesh) r.fail("type", "mesh walls are 3D; a 2D run takes planes (lines) and cylinders about z (circles)");
-        if (wall.kind == WallKind::Plane && std::fabs(wall.normal.z) > 1e-12)
-          r.fail("normal", "must lie in the x-y plane in a 2D run (z component 0)");
-        if (wall.kind == WallKind::Cylinder && std::fabs(std::fabs(wall.normal.z) - 1) > 1e-12)
-          r.fail("axis", "a cylinder in a 2D run is a circle: its axis must be z");
-        if (wall.velocity.z != 0 || wall.angular_velocity.x != 0 || wall.angular_velocity.y != 0)
-          r.fail("velocity", "a wall in a 2D run moves in the x-y plane and turns about z");
-      }
-      for (int k = 0; k < 3; ++k)
-        if (w.periodic.axis[k] && wall.kind == WallKind::Plane && std::fabs(wall.normal[k]) > 1e-9)
-          r.fail("normal", std::string("a plane wall must lie along the periodic axis ") + "xyz"[k] +
-                               " (its normal must have no " + "xyz"[k] + " component): the cell repeats across it");
-      w.walls.push_back(wall);
-    }
-  }
-
-  // [triaxial] (after walls and materials, which it names)
-  if (w.dimension == 2 && top.has("triaxial")) top.fail("triaxial", "the triaxial test is 3D (simulation.dimension = 3)");
-  if (w.dimension == 2 && top.has("template"))
-    top.fail("template", "level-set grains are 3D shapes; a 2D run takes discs and [[clump]]s of discs");
-  if (const toml::table* t = top.table("triaxial")) {
-    TableReader r(*t, "triaxial", name);
-    sc.triaxial = read_triaxial_table(r, w);
-    try {
-      (void)protocols::start_triaxial(w, *sc.triaxial);
-    } catch (const InputError& e) {
-      r.fail("bottom_platen", e.what());
-    }
-  }
-
-  // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
-  TemplateCatalog catalog;
-  const std::vector<shapes::LevelSetShape>* saved = restart && !restart->templates.empty() ? &restart->templates : nullptr;
-  if (const toml::array* a = top.array("template")) catalog.read(*a, name, base_dir, w.templates, saved);
-  // One template named by key `key` of r (a group name is refused: it means several).
-  auto single_template = [&](const TableReader& r, const std::string& key, const std::string& tn) {
-    const auto& ks = catalog.find(r, key, tn);
-    if (ks.size() != 1)
-      r.fail(key, "\"" + tn + "\" is a group of " + std::to_string(ks.size()) + " templates; name one member, e.g. \"" +
-                      w.templates[ks.front()].name + "\"");
-    return ks.front();
-  };
-
-  // [[clump]]: rigid bodies of several member spheres.
-  std::map<std::string, std::uint32_t> clump_index;
-  std::string clump_names;
-  if (const toml::array* a = top.array("clump")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("clump", "must be an array of tables: write [[clump]]");
-      TableReader r(*t, ordinal_path("clump", i), name);
-      ClumpShape cs = read_clump_table(r, w.dimension, w.thickness);
-      if (clump_index.count(cs.name)) r.fail("name", "clump \"" + cs.name + "\" is defined twice");
-      r.finish();
-      clump_index[cs.name] = std::uint32_t(w.clump_shapes.size());
-      clump_names += (clump_names.empty() ? "\"" : ", \"") + cs.name + "\"";
-      w.clump_shapes.push_back(std::move(cs));
-    }
-  }
-  auto clump_of = [&](TableReader& r, const std::string& key, const std::string& cn) -> std::uint32_t {
-    auto it = clump_index.find(cn);
-    if (it == clump_index.end())
-      r.fail(key, "unknown clump \"" + cn + "\"; defined: " + (clump_names.empty() ? "none (add a [[clump]] table)" : clump_names));
-    return it->second;
-  };
-
-  // Particles: explicit, generated, loaded.
-  ParticleStore& ps = w.particles;
-  std::vector<scenarios::GenerateDef> generates;
-  if (const toml::array* a = top.array("particle")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("particle", "must be an array of tables: write [[particle]]");
-      TableReader r(*t, ordinal_path("particle", i), name);
-      const std::uint32_t m = material_of(r);
-      const Vec3 x = r.vec3("position", std::nullopt);
-      const Quat q = r.quat("orientation", Quat{});
-      std::uint32_t k;
-      double radius;
-      if (r.has("clump")) {
-        // A clump placed by the coordinates its members were given in: member p goes to x + q p.
-        for (const char* other : {"radius", "template"})
-          if (r.has(other)) r.fail(other, "give clump, template or radius, not several");
-        r.known({"radius", "template"});
-        const std::uint32_t ci = clump_of(r, "clump", r.string("clump", std::nullopt));
-        const ClumpShape& cs = w.clump_shapes[ci];
-        const Vec3 xc = x + rotate(q, cs.source_centroid);
-        const std::uint32_t c = w.clumps.add(ps, cs, ci, xc, normalized(q * cs.source_frame), w.materials[m].density, m);
-        w.clumps.body.vel[c] = r.vec3("velocity", Vec3{});
-        w.clumps.body.omega[c] = r.vec3("angular_velocity", Vec3{});
-        w.clumps.body.fixed[c] = parse_fixed(r);
-        r.finish();
-        extend(xc, cs.bounding_radius);
-        continue;
-      }
-      r.known({"clump"});
-      if (r.has("template")) {
-        if (r.has("radius")) r.fail("radius", "give radius (a sphere) or template (a level-set grain), not both");
-        r.known({"radius"});
-        const std::uint32_t ti = single_template(r, "template", r.string("template", std::nullopt));
-        const shapes::LevelSetShape& s = w.templates[ti];
-        radius = s.bounding_radius;
-        k = ps.add_grain(x, q, ti, s.bounding_radius, s.volume, s.inertia_per_density, w.materials[m].density, m);
-      } else {
-        r.known({"template"});
-        radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0 (or give template = a [[template]] name)");
-        k = ps.add_sphere(x, radius, w.materials[m].density, m);
-        ps.ori[k] = q;
-      }
-      ps.vel[k] = r.vec3("velocity", Vec3{});
-      ps.omega[k] = r.vec3("angular_velocity", Vec3{});
-      ps.fixed[k] = parse_fixed(r);
-      r.finish();
-      extend(x, radius);
-    }
-  }
-  if (const toml::array* a = top.array("generate")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("generate", "must be an array of tables: write [[generate]]");
-      TableReader r(*t, ordinal_path("generate", i), name);
-      scenarios::GenerateDef g;
-      g.where = r.where();
-      g.count = std::size_t(r.integer("count", std::nullopt, 0, 100'000'000));
-      g.material = material_of(r);
-      g.density = w.materials[g.material].density;
-      // template = "name" | ["a", "b", ...]: level-set grains of these templates (drawn at random)
-      // instead of spheres. Without size keys they keep the templates' size; with them the
-      // radius is the equivalent-volume radius, drawn like a sphere's and met by scaled copies
-      // of the templates, one per size class.
-      std::vector<std::string> tnames;
-      std::vector<std::uint32_t> bases;
-      if (r.has("clump")) {
-        // clump = "name" | ["a", "b", ...]: clumps of these shapes at their own size, drawn at
-        // random, kept apart by their bounding spheres, uniformly random orientations.
-        if (r.has("template")) r.fail("template", "give template (level-set grains) or clump, not both");
-        for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution", "size_classes"})
-          if (r.has(k)) r.fail(k, "clumps are generated at the size of their [[clump]] shape; remove this key");
-        std::vector<std::string> cnames;
-        if (t->get("clump")->is_array()) cnames = r.strings("clump");
-        else cnames.push_back(r.string("clump", std::nullopt));
-        if (cnames.empty()) r.fail("clump", "give at least one [[clump]] name");
-        for (const std::string& cn : cnames) {
-          const std::uint32_t ci = clump_of(r, "clump", cn);
-          const ClumpShape& cs = w.clump_shapes[ci];
-          g.grains.push_back({ci, cs.bounding_radius, cs.volume, cs.inertia_per_density});
-          g.placement_radius_max = std::max(g.placement_radius_max, cs.bounding_radius);
-        }
-        g.clumps = true;
-        r.known({"template"});
-      }
-      r.known({"clump"});
-      if (!g.clumps && r.has("template")) {
-        if (t->get("template")->is_array()) tnames = r.strings("template");
-        else tnames.push_back(r.string("template", std::nullopt));
-        if (tnames.empty()) r.fail("template", "give at least one [[template]] name");
-        for (const std::string& tn : tnames)
-          for (std::uint32_t ti : catalog.find(r, "template", tn)) bases.push_back(ti);
-      }
-      r.known({"template"});
-      if (g.clumps) {
-        g.radius_max = g.placement_radius_max;
-      } else {
-        const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
-        const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
-        r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
-        if (bases.empty() || sized) {
-          if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
-          if (dist == "lognormal" && r.has("radius"))
-            r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");
-          if (r.has("radius")) {
-            g.radius_min = g.radius_max = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-          } else if (r.has("radius_range")) {
-            const auto rr = r.numbers("radius_range", 2);
-            if (!(rr[0] > 0 && rr[1] >= rr[0])) r.fail("radius_range", "needs 0 < min <= max [m]");
-            g.radius_min = rr[0]; g.radius_max = rr[1];
-          } else if (dist != "lognormal") {
-            r.fail("radius", "missing; give radius [m] or radius_range = [min, max] [m]");
-          }
-          if (dist == "lognormal") {
-            g.distribution = scenarios::SizeDistribution::LogNormal;
-            g.radius_median = r.number("radius_median", std::nullopt, 1e-300, kBig, "[m], > 0");
-            g.radius_sigma = r.number("radius_sigma", std::nullopt, 0.0, 3.0, "standard deviation of ln r");
-            if (!r.has("radius_range")) {  // clip at 3 sigma so that sizes (and region checks) are bounded
-              g.radius_min = g.radius_median * std::exp(-3.0 * g.radius_sigma);
-              g.radius_max = g.radius_median * std::exp(3.0 * g.radius_sigma);
-            } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
-              r.fail("radius_median", "must lie inside radius_range");
-            }
-          } else if (r.has("radius_median") || r.has("radius_sigma")) {
-            r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
-          }
-        } else if (r.has("distribution") || r.has("radius_sigma")) {
-          r.fail(r.has("distribution") ? "distribution" : "radius_sigma",
-                 "a size distribution of templates needs radius, radius_range or radius_median (equivalent radius [m])");
-        }
-        const auto classes = std::size_t(r.integer("size_classes", 15, 1, 1000));
-        if (!bases.empty() && !sized) {
-          if (r.has("size_classes")) r.fail("size_classes", "needs a size distribution (radius, radius_range or radius_median)");
-          for (std::uint32_t ti : bases) {
-            const shapes::LevelSetShape& s = w.templates[ti];
-            g.grains.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
-            g.radius_max = std::max(g.radius_max, s.bounding_radius);
-          }
-        } else if (!bases.empty()) {
-          // Size classes log-spaced over [radius_min, radius_max]; class c holds scaled copies
-          // of every template with the class's geometric-mean equivalent radius.
-          g.size_classes = g.radius_max > g.radius_min ? classes : 1;
-          const double ratio = g.radius_max / g.radius_min;
-          double reach = 0;
-          for (std::uint32_t ti : bases)
-            for (std::size_t c = 0; c < g.size_classes; ++c) {
-              const double r_c = g.radius_min * std::pow(ratio, (c + 0.5) / double(g.size_classes));
-              const shapes::LevelSetShape& base = w.templates[ti];
-              char label[64];
-              std::snprintf(label, sizeof label, "@%.4g", r_c);
-              w.templates.push_back(shapes::scaled(base, r_c / base.equivalent_radius, base.name + label));
-              const shapes::LevelSetShape& s = w.templates.back();
-              g.grains.push_back({std::uint32_t(w.templates.size() - 1), s.bounding_radius, s.volume, s.inertia_per_density});
-              reach = std::max(reach, s.bounding_radius);
-            }
-          g.placement_radius_max = reach;
-        } else if (r.has("size_classes")) {
-          r.fail("size_classes", "only for level-set grains (with template = ...)");
-        }
-      }
-      const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
-      const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
-      if (region == "box") {
-        g.region = scenarios::Region::Box;
-        g.box_min = r.vec3("min", std::nullopt);
-        g.box_max = r.vec3("max", std::nullopt);
-        for (int k = 0; k < (w.dimension == 2 ? 2 : 3); ++k)  // (2D: a rectangle; z is not used)
-          if (!(g.box_max[k] - g.box_min[k] > 2 * r_place))
-            r.fail("max", "box must be wider than the largest particle (bounding sphere) on every axis");
-        extend(g.box_min, 0); extend(g.box_max, 0);
-      } else {
-        if (w.dimension == 2) r.fail("region", "a 2D run fills rectangles: region = \"box\" (min, max in x-y)");
-        g.region = scenarios::Region::Cylinder;
-        g.cylinder_base = r.vec3("base_center", std::nullopt);
-        g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-        g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig, "[m], > 0");
-        if (!(g.cylinder_radius > r_place))
-          r.fail("cylinder_radius", "the cylinder radius must exceed the largest particle radius (bounding sphere)");
-        if (!(g.cylinder_height > 2 * r_place))
-          r.fail("height", "the cylinder height must exceed the largest particle diameter (bounding sphere)");
-        extend(g.cylinder_base, g.cylinder_radius);
-        extend(g.cylinder_base + Vec3{0, 0, g.cylinder_height}, g.cylinder_radius);
-      }
-      g.velocity = r.vec3("velocity", Vec3{});
-      g.max_attempts = std::size_t(r.integer("max_attempts", 0, 0, std::int64_t(1) << 40));
-      g.planar = w.dimension == 2;
-      g.seed = sc.seed * 1000003ULL + i;
-      r.finish();
-      generates.push_back(g);
-    }
-  }
-  if (const toml::array* a = top.array("load")) {
-    for (std::size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) top.fail("load", "must be an array of tables: write [[load]]");
-      TableReader r(*t, ordinal_path("load", i), name);
-      std::string file = r.string("file", std::nullopt);
-      const std::string format = r.choice("format", "xyzr", {"xyzr", "grains"});
-      // grains: "body" poses place the template's centroid and principal frame; "source" poses
-      // map the template's source coordinates (the CT volume, the mesh file, the analytic
-      // shape's own axes) to the world: x + q s, so the grain's centroid lands at x + q c.
-      const std::string frame =
-          format == "grains" ? r.choice("frame", "body", {"body", "source"}) : (r.known({"frame"}), std::string("body"));
-      if (format != "grains" && r.has("frame")) r.fail("frame", "only for format = \"grains\"");
-      const std::uint32_t m = material_of(r);
-      const Vec3 v = r.vec3("velocity", Vec3{});
-      const double scale = r.number("scale", 1.0, 1e-300, kBig, "length factor applied to the file's positions and radii");
-      r.finish();
-      if (!build_particles) continue;
-      if (std::filesystem::path(file).is_relative()) file = (std::filesystem::path(base_dir) / file).string();
-      std::ifstream f(file);
-      if (!f) r.fail("file", "cannot open \"" + file + "\"");
-      std::string line;
-      std::size_t lineno = 0;
-      std::vector<Vec3> xs;
-      std::vector<double> rs;
-      std::vector<Quat> qs;
-      std::vector<std::size_t> kind;           // index into kinds
-      std::vector<scenarios::GrainKind> kinds;  // the templates met so far
-      std::map<std::uint32_t, std::size_t> kind_of;
-      while (std::getline(f, line)) {
-        ++lineno;
-        const auto hash = line.find('#');
-        if (hash != std::string::npos && format == "xyzr") line.resize(hash);
-        std::istringstream ls(line);
-        const std::string at = file + ":" + std::to_string(lineno) + ": ";
-        if (format == "xyzr") {
-          double x, y, z, rad;
-          if (!(ls >> x)) continue;
-          if (!(ls >> y >> z >> rad) || !(rad > 0) || !std::isfinite(x + y + z + rad))
-            throw InputError(at + "expected 'x y z r' with r > 0 [m] (from " + r.where() + ")");
-          xs.push_back(scale * Vec3{x, y, z});
-          rs.push_back(scale * rad);
-          extend(xs.back(), rs.back());
-          continue;
-        }
-        // grains: x y z qw qx qy qz template (template names may contain '#': comments are
-        // whole lines starting with '#').
-        std::string first;
-        if (!(ls >> first) || first[0] == '#') continue;
-        double x = 0, y = 0, z = 0;
-        Quat q;
-        std::string tn;
-        std::size_t used = 0;
-        try {
-          x = std::stod(first, &used);
-        } catch (...) {
-          used = 0;
-        }
-        std::string extra;
-        if (used != first.size() || !(ls >> y >> z >> q.w >> q.x >> q.y >> q.z >> tn) || (ls >> extra) ||
-            !std::isfinite(x + y + z + q.w + q.x + q.y + q.z))
-          throw InputError(at + "expected 'x y z qw qx qy qz template' (position [m], unit quaternion, [[template]] name)");
-        const double qn = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-        if (std::fabs(qn - 1.0) > 1e-3)
-          throw InputError(at + "the orientation quaternion has norm " + std::to_string(qn) + "; give a unit quaternion (w x y z)");
-        const auto* ks = catalog.lookup(tn);
-        if (!ks)
-          throw InputError(at + "unknown template \"" + tn + "\"; defined: " + (catalog.listed().empty() ? "none" : catalog.listed()));
-        if (ks->size() != 1)
-          throw InputError(at + "\"" + tn + "\" is a group of " + std::to_string(ks->size()) +
-                           " templates; name one member, e.g. \"" + w.templates[ks->front()].name + "\"");
-        const std::uint32_t ti = ks->front();
-        auto [it, fresh] = kind_of.emplace(ti, kinds.size());
-        if (fresh) {
-          const shapes::LevelSetShape& s = w.templates[ti];
-          kinds.push_back({ti, s.bounding_radius, s.volume, s.inertia_per_density});
-        }
-        const shapes::LevelSetShape& tpl = w.templates[ti];
-        Vec3 pos = scale * Vec3{x, y, z};
-        q = normalized(q);
-        if (frame == "source") {
-          pos += rotate(q, tpl.source_centroid);
-          q = normalized(q * tpl.source_frame);
-        }
-        xs.push_back(pos);
-        qs.push_back(q);
-        kind.push_back(it->second);
-        extend(xs.back(), kinds[it->second].bounding_radius);
-      }
-      if (format == "xyzr") scenarios::append_spheres(ps, xs, rs, w.materials[m].density, m, v);
-      else scenarios::append_grains(ps, xs, qs, kind, kinds, w.materials[m].density, m, v);
-    }
-  }
-
-  // [output] (read after the step count is known, below)
-  const toml::table* out_table = top.table("output");
-  top.finish();
-
-  if (build_particles) {
-    for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
-  } else {
-    ps = restart->particles;
-    // Templates made during the run come after the scenario's in the checkpoint's library.
-    if (restart->templates.size() > w.templates.size()) {
-      bool prefix = true;
-      for (std::size_t k = 0; k < w.templates.size(); ++k) prefix = prefix && restart->templates[k].name == w.templates[k].name;
-      if (prefix) w.templates.insert(w.templates.end(), restart->templates.begin() + std::ptrdiff_t(w.templates.size()),
-                                     restart->templates.end());
-    }
-    for (std::uint32_t m : ps.material)
-      if (m >= w.materials.size()) throw InputError(name + ": the checkpoint refers to more materials than the scenario has");
-    for (std::uint32_t s : ps.shape)
-      if (s != ParticleStore::kSphere && s >= w.templates.size())
-        throw InputError(name + ": the checkpoint refers to more [[template]] shapes than the scenario has");
-    if (restart->templates_hash != 0 && shapes::template_library_hash(w.templates) != restart->templates_hash)
-      throw InputError(name + ": the level-set templates " +
-                       (restart->templates.empty() ? std::string("rebuilt from the scenario") : std::string("of the scenario")) +
-                       " differ from those the checkpoint was made with (a source file or a [[template]] key changed?); "
-                       "keep checkpoints/templates*.gllib next to the checkpoint, or restart with the original scenario");
-  }
-  if (ps.size() == 0)
-    throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
-  if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
-
-  // Domain: the extent of everything, grown by its size on each side (a particle leaving
-  // it means the run went wrong).
-  if (restart) {
-    w.domain_lo = restart->domain_lo;
-    w.domain_hi = restart->domain_hi;
-  } else if (domain_min) {
-    w.domain_lo = *domain_min;
-    w.domain_hi = *domain_max;
-  } else {
-    if (!(hi.x >= lo.x)) { lo = {-1, -1, -1}; hi = {1, 1, 1}; }
-    const Vec3 size = hi - lo;
-    const double pad = std::max({size.x, size.y, size.z, 1e-6});
-    w.domain_lo = lo - Vec3{pad, pad, pad};
-    w.domain_hi = hi + Vec3{pad, pad, pad};
-  }
-
-  // Skin: 0.4 x median radius unless given.
-  if (skin) {
-    w.neighbors.skin = *skin;
-  } else if (ps.size() > 0) {
-    std::vector<double> r(ps.radius);
-    std::nth_element(r.begin(), r.begin() + r.size() / 2, r.end());
-    w.neighbors.skin = 0.4 * r[r.size() / 2];
-  }
-
-  // A periodic axis must hold 3 neighbour cells: then a pair has one image within reach.
-  if (w.periodic.any()) {
-    if (sc.triaxial) top.fail("triaxial", "a triaxial test cannot run in a periodic cell (simulation.periodic)");
-    double r_max = 0;
-    for (double r : ps.radius) r_max = std::max(r_max, r);
-    const double need = 3 * (2 * r_max + w.neighbors.skin);
-    TableReader r(*root["simulation"].as_table(), "simulation", name);
-    for (int k = 0; k < 3; ++k)
-      if (w.periodic.axis[k] && w.periodic.length(k) < need)
-        r.fail("periodic", std::string("the periodic box is ") + std::to_string(w.periodic.length(k)) + " m long along " +
-                               "xyz"[k] + "; it must be at least 3 x (largest diameter + skin) = " + std::to_string(need) +
-                               " m (widen domain_min / domain_max, or a smaller simulation.skin)");
-  }
-
-  // Time step.
-  w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-  {
-    sc.time_step = time_step_report(w, reference_speed(w));
-    const double crit = sc.time_step.critical;
-    TableReader r(*root["simulation"].as_table(), "simulation", name);
-    if (restart) {
-      w.dt = restart->dt;  // the run continues with its own step (a dt in the file is not used)
-      sc.dt_from_file = false;
-    } else if (dt) {
-      if (crit > 0 && *dt > crit) {
-        std::ostringstream s;
-        s << "time step " << *dt << " s is above the critical time step " << crit << " s of the stiffest contact ("
-          << sc.time_step.stiffest << "); use dt <= " << crit * dt_fraction.value_or(0.15)
-          << " s (simulation.dt_fraction of it), or omit dt to get that one";
-        r.fail("dt", s.str());
-      }
-      w.dt = *dt;
-      sc.dt_from_file = true;
-    } else {
-      double d = dt_fraction.value_or(0.15) * crit;
-      if (sc.time_step.contact_time > 0) d = std::min(d, sc.time_step.contact_time / 30.0);
-      if (!(d > 0)) r.fail("dt", "cannot derive a time step (no contact stiffness); give dt [s]");
-      w.dt = d;
-    }
-    sc.total_steps = steps ? std::uint64_t(*steps) : std::uint64_t(std::ceil(*duration / w.dt - 1e-9));
-  }
-
-  {
-    static const toml::table empty;
-    TableReader r(out_table ? *out_table : empty, "output", name);
-    const std::int64_t n = std::int64_t(std::max<std::uint64_t>(sc.total_steps, 1));
-    auto& o = sc.output;
-    o.history_every = std::uint64_t(r.integer("history_every", std::max<std::int64_t>(1, n / 1000), 1, std::int64_t(1) << 50));
-    o.frame_every = std::uint64_t(r.integer("frame_every", std::max<std::int64_t>(1, n / 50), 0, std::int64_t(1) << 50));
-    o.checkpoint_every = std::uint64_t(r.integer("checkpoint_every", std::max<std::int64_t>(1, n / 10), 0, std::int64_t(1) << 50));
-    o.checkpoints_kept = int(r.integer("checkpoints_kept", 3, 1, 1000));
-    o.contacts = r.boolean("contacts", true);
-    o.log_every = r.number("log_every", 10.0, 0.0, kBig, "[s] of wall time");
-    r.finish();
-  }
+  ScenarioReader(sc, root, top, name, base_dir, restart).read_all();
   return sc;
 }
 
