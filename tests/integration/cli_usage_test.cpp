@@ -3,6 +3,8 @@
 // valid uses keep their exit codes. Runs the built binary (GRAINLAB_BINARY, from CMake).
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -36,7 +38,7 @@ Result grainlab(const std::string& args) {
   const fs::path dir = fs::temp_directory_path() / ("grainlab_cli_usage_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd = "'" + bin.string() + "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+  const std::string cmd = fmt::format("'{}' {} > '{}' 2> '{}'", bin.string(), args, out.string(), err.string());
   const int rc = std::system(cmd.c_str());
   Result r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
