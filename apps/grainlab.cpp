@@ -269,6 +269,8 @@ int main(int argc, char** argv) {
   check->add_option("scenario", file, "scenario file (TOML); omit for the built-in default");
   check->add_option("--set", sets, "override a scenario key")->allow_extra_args(false);
 
+  auto* def = app.add_subcommand("default", "print the built-in scenario (the main job) as TOML, to copy and edit");
+
   std::string library;
   auto* tpl = app.add_subcommand("templates", "build the scenario's level-set templates, list them, save a library");
   tpl->add_option("scenario", file, "file with [[template]] tables (other tables are not read)")->required();
@@ -312,6 +314,10 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmd_run(file, out, threads, sets, restart, quiet, stop_after);
     if (*check) return cmd_check(file, sets);
+    if (*def) {
+      std::fputs(app::default_scenario_text(), stdout);
+      return 0;
+    }
     if (*tpl) return cmd_templates(file, sets, library);
     if (*exp) return cmd_export(out, frame, format, dest, orientation);
     if (*ana) {

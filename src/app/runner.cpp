@@ -347,7 +347,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       if (want_ckpt || stop) checkpoint();
       if (stop) {
         res.status = RunStatus::Interrupted;
-        res.message = fmt::format("interrupted at step {}; checkpoint written; continue with --restart", s);
+        res.message = fmt::format("interrupted at step {}; checkpoint written to {}; continue with: grainlab run --restart {}",
+                                  s, kept_checkpoints.back(), kept_checkpoints.back());
         break;
       }
       if (opt.progress) {

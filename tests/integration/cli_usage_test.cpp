@@ -51,7 +51,7 @@ Result grainlab(const std::string& args) {
 TEST(CliUsage, UnknownCommandExits2AndNamesItAndTheCommands) {
   const Result r = grainlab("nonsense");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("grainlab: unknown command 'nonsense' (commands: run, check, templates, export, analyze; "
+  EXPECT_NE(r.err.find("grainlab: unknown command 'nonsense' (commands: run, check, default, templates, export, analyze; "
                        "see grainlab --help)"),
             std::string::npos)
       << r.err;
@@ -111,6 +111,17 @@ TEST(CliUsage, ValidUsesAndOtherUsageErrorsAreUnchanged) {
   EXPECT_EQ(grainlab("").status, 106);
   EXPECT_EQ(grainlab("run a.toml b.toml").status, 109);
   EXPECT_EQ(grainlab("export out --format pdf").status, 105);
+}
+
+TEST(CliUsage, DefaultPrintsTheBuiltInScenarioWhichChecks) {
+  const Result r = grainlab("default");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("[triaxial]"), std::string::npos) << r.out;
+  const fs::path toml = fs::temp_directory_path() / ("grainlab_default_" + std::to_string(::getpid()) + ".toml");
+  { std::ofstream(toml) << r.out; }
+  const Result c = grainlab("check '" + toml.string() + "'");
+  EXPECT_EQ(c.status, 0) << c.err;
+  fs::remove(toml);
 }
 
 }  // namespace

@@ -251,6 +251,9 @@ material = "m"
         cks = sorted(os.listdir(os.path.join(out3, "checkpoints")))[1:]  # [0] is the one at step 0
         self.assertEqual(len(cks), 1)
         step = int(cks[0][5:17])
+        # The message names the checkpoint and the command that continues the run.
+        path = os.path.join(out3, "checkpoints", cks[0])
+        self.assertIn("checkpoint written to %s; continue with: grainlab run --restart %s" % (path, path), err)
         rows = read_csv(os.path.join(out3, "history.csv"))  # readable, complete rows
         self.assertLessEqual(int(rows[-1]["step"]), step)
         r = run("run", "--restart", os.path.join(out3, "checkpoints", cks[0]), "-o", out3, "-q",
