@@ -457,6 +457,16 @@ class ScenarioReader {
         w.material_pairs.push_back(o);
       }
     }
+    // A rolling law with no rolling friction anywhere never resists: say so instead of
+    // running a silent no-op.
+    if (std::holds_alternative<contact::rolling::Epsd>(w.law.rolling)) {
+      bool any = false;
+      for (const Material& m : w.materials) any = any || m.rolling_friction > 0;
+      for (const MaterialPairOverride& o : w.material_pairs) any = any || o.rolling_friction.value_or(0.0) > 0;
+      if (!any)
+        top.fail("contact", "rolling = \"epsd\" needs rolling_friction > 0 in a [[material]] (or a [[material_pair]]); "
+                            "with none the rolling spring never resists: give rolling_friction, or rolling = \"none\"");
+    }
   }
 
   // [[wall]]

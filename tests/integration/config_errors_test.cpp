@@ -70,6 +70,12 @@ TEST(ConfigErrors, OutOfRangeAndWrongType) {
   expect_error(replace(kBase, "position = [0, 0, 0.01]", "position = [0, 0]"), {"position", "array of 3 numbers"});
 }
 
+TEST(ConfigErrors, RollingLawWithoutRollingFrictionIsRefused) {
+  const std::string epsd = replace(kBase, "[[material]]", "[contact]\nrolling = \"epsd\"\n[[material]]");
+  expect_error(epsd, {"rolling = \"epsd\" needs rolling_friction > 0", "rolling = \"none\""});
+  EXPECT_NO_THROW(app::load_scenario(replace(epsd, "density = 2500", "density = 2500\nrolling_friction = 0.1"), "case.toml", {}));
+}
+
 TEST(ConfigErrors, UnknownChoicesAndReferences) {
   expect_error(kBase + "[contact]\nnormal = \"jkr\"\n", {"contact.normal", "unknown value \"jkr\"", "\"hertz\", \"linear\""});
   expect_error(replace(kBase, "material = \"glass\"", "material = \"steel\""),
