@@ -312,7 +312,14 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*run) return cmd_run(file, out, threads, sets, restart, quiet, stop_after);
+    if (*run) {
+      // A restart without -o continues in the checkpoint's own output folder (OUT/checkpoints/…).
+      if (!restart.empty() && run->count("--out") == 0) {
+        const std::filesystem::path dir = std::filesystem::path(restart).parent_path();
+        if (dir.filename() == "checkpoints") out = dir.parent_path().empty() ? "." : dir.parent_path().string();
+      }
+      return cmd_run(file, out, threads, sets, restart, quiet, stop_after);
+    }
     if (*check) return cmd_check(file, sets);
     if (*def) {
       std::fputs(app::default_scenario_text(), stdout);

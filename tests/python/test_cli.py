@@ -256,8 +256,9 @@ material = "m"
         self.assertIn("checkpoint written to %s; continue with: grainlab run --restart %s" % (path, path), err)
         rows = read_csv(os.path.join(out3, "history.csv"))  # readable, complete rows
         self.assertLessEqual(int(rows[-1]["step"]), step)
-        r = run("run", "--restart", os.path.join(out3, "checkpoints", cks[0]), "-o", out3, "-q",
-                "--set", "simulation.steps=%d" % (step + 100))
+        # Without -o a restart continues in the checkpoint's own output folder.
+        r = run("run", "--restart", os.path.join(out3, "checkpoints", cks[0]), "-q",
+                "--set", "simulation.steps=%d" % (step + 100), cwd=self.tmp)
         self.assertEqual(r.returncode, 0, r.stderr)
         rows = read_csv(os.path.join(out3, "history.csv"))
         steps = [int(r["step"]) for r in rows]
