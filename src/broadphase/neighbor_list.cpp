@@ -278,15 +278,13 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
                        std::uint32_t(q)};
     if (!std::is_sorted(wall_keys_.begin(), wall_keys_.end())) {
       std::sort(wall_keys_.begin(), wall_keys_.end());
-      auto permute = [&](std::vector<std::uint32_t>& v) {
-        scratch_.resize(nwc);
-        for (std::size_t q = 0; q < nwc; ++q) scratch_[q] = v[wall_keys_[q].second];
-        v.swap(scratch_);
+      auto permute = [&](auto& v) {
+        std::remove_reference_t<decltype(v)> out(nwc);
+        for (std::size_t q = 0; q < nwc; ++q) out[q] = v[wall_keys_[q].second];
+        v.swap(out);
       };
-      permute(next_walls_.particle); permute(next_walls_.wall); permute(next_walls_.tri_begin); permute(next_walls_.tri_end);
-      std::vector<std::uint8_t> slots(nwc);
-      for (std::size_t q = 0; q < nwc; ++q) slots[q] = next_walls_.slot[wall_keys_[q].second];
-      next_walls_.slot.swap(slots);
+      permute(next_walls_.particle); permute(next_walls_.wall); permute(next_walls_.slot);
+      permute(next_walls_.tri_begin); permute(next_walls_.tri_end);
     }
   }
   next_pairs_.history.clear_all();

@@ -63,7 +63,6 @@ class NeighborList {
   std::vector<std::vector<std::uint32_t>> pair_a_, pair_b_, wall_p_, wall_w_;
   std::vector<std::vector<std::uint64_t>> cand_;  // (b's id << 32) | b's slot
   std::vector<std::pair<std::uint64_t, std::uint32_t>> wall_keys_, saved_keys_;  // (merge key, row)
-  std::vector<std::uint32_t> scratch_;
   std::vector<std::vector<std::uint32_t>> wall_tb_, wall_te_, tris_;  // mesh rows: candidate triangles
   std::vector<std::vector<std::uint8_t>> wall_s_;
   std::vector<shapes::MeshQueryScratch> mesh_scratch_;

@@ -26,12 +26,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::uint8_t kStateVersion = 4;  // 4: membrane rows by stable id  // of save_triaxial's bytes
 
-// The load on a platen: the membrane's spheres (contact group `membrane`, if not 0) are not
-// the specimen's (an outer-layer membrane's spheres touch the platens too).
-BoundaryLoad platen_load(const World& w, std::uint32_t wall, std::uint32_t membrane) {
-  return plane_load(w, wall, membrane);
-}
-
+// Platen loads leave out the membrane's spheres (contact group st.membrane.group): an
+// outer-layer membrane's spheres touch the platens too.
 Servo servo_of(const TriaxialDef& def) { return {def.servo_factor, def.max_platen_speed}; }
 
 }  // namespace
@@ -208,14 +204,14 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   const double p = def.cell_pressure;
   double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
   auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
-    return servo_velocity(servo_of(def), p * area, platen_load(w, def.top_platen, st.membrane.group), w.dt);
+    return servo_velocity(servo_of(def), p * area, plane_load(w, def.top_platen, st.membrane.group), w.dt);
   };
   if (st.stage == TriaxialStage::Compaction) {
     apply_compaction_friction(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);
-    const bool settled = std::fabs(platen_load(w, def.top_platen, 0).force / (p * area) - 1) < def.tolerance;
+    const bool settled = std::fabs(plane_load(w, def.top_platen, 0).force / (p * area) - 1) < def.tolerance;
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
     if (st.settled_checks >= def.settle_steps && def.target_porosity > 0) {
       const double n = measure_triaxial(w, def, st).porosity;
@@ -300,7 +296,7 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     m.volume = area * m.height;
-    m.sigma_axial = platen_load(w, def.top_platen, 0).force / area;
+    m.sigma_axial = plane_load(w, def.top_platen, 0).force / area;
     m.sigma_radial = radial_load(w, def.mould).force / (2 * kPi * mould.radius * m.height);
   } else {
     measure_membrane(w, def, st, m);
@@ -330,7 +326,7 @@ static void measure_membrane(const World& w, const TriaxialDef& def, const Triax
   const double r_in = std::sqrt(ac / kPi) - rm;
   const double area = kPi * r_in * r_in;
   m.volume = area * m.height;
-  m.sigma_axial = platen_load(w, def.top_platen, st.membrane.group).force / area;
+  m.sigma_axial = plane_load(w, def.top_platen, st.membrane.group).force / area;
   // Radial stress: the grains' radial push on the membrane spheres over the lateral area.
   const std::uint32_t g = st.membrane.group;
   double radial = 0;
