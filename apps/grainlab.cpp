@@ -1,4 +1,5 @@
-// The grainlab command: run, check, templates, export, analyze.
+// The grainlab command: run, check, default, keys, templates, export, analyze.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,10 +12,13 @@
 #include "analysis/analyze.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "app/keys.hpp"
+#include "app/preflight.hpp"
 #include "app/runner.hpp"
 #include "app/scenario.hpp"
 #include "io/vtu.hpp"
 #include "shapes/level_set.hpp"
+#include "sim/step.hpp"
 
 namespace fs = std::filesystem;
 using namespace grainlab;
@@ -67,9 +71,12 @@ int cmd_run(const std::string& file, const std::string& out, int threads, const 
 int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
   app::Scenario sc = file.empty() ? app::load_scenario(app::default_scenario_text(), "<built-in default>", sets)
                                  : app::load_scenario_file(file, sets);
+  prepare(sc.world);  // contacts at the start, for the overlap test
+  const std::vector<app::Finding> findings = app::preflight(sc);
   const auto& t = sc.time_step;
   const World& w = sc.world;
-  std::printf("%s: valid\n", sc.name.c_str());
+  const bool refused = std::any_of(findings.begin(), findings.end(), [](const app::Finding& f) { return f.error; });
+  std::printf("%s: %s\n", sc.name.c_str(), refused ? "refused (see the errors below)" : "valid");
   std::printf("  particles              %zu\n", w.particles.size());
   if (w.dimension == 2) std::printf("  dimension              2 (discs of thickness %g m, motion in x-y)\n", w.thickness);
   if (w.clumps.size() > 0)
@@ -98,7 +105,8 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     std::printf("  level-set grains       %zu (templates shared; per grain %zu bytes of state)\n", grains,
                 std::size_t(sizeof(Vec3) * 6 + sizeof(Quat) + sizeof(double) * 3 + sizeof(std::uint32_t) * 3 + 1));
   }
-  return 0;
+  for (const app::Finding& f : findings) std::printf("%s: %s\n", f.error ? "error" : "warning", f.message.c_str());
+  return refused ? 2 : 0;
 }
 
 // Builds the [[template]] shapes of a file (nothing else in it is read), prints one line each
@@ -170,7 +178,10 @@ int cmd_export(const std::string& out, const std::string& frame, const std::stri
     const std::vector<double>* q = a.data.count("orientation") ? &a.data.at("orientation") : nullptr;
     const std::vector<double>* req = a.data.count("equivalent_radius") ? &a.data.at("equivalent_radius") : nullptr;
     if (orientation && (!q || !req)) throw InputError(chosen.string() + ": frame lacks orientation / equivalent_radius");
-    std::fprintf(f, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius%s\n", orientation ? ",qw,qx,qy,qz,equivalent_radius" : "");
+    // Units in the names, "x [m]" (pandas keeps them, numpy's names=True reads x_m); `analyze
+    // --tables` reads the names without them.
+    std::fprintf(f, "id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],wz [rad/s],radius [m]%s\n",
+                 orientation ? ",qw,qx,qy,qz,equivalent_radius [m]" : "");
     for (std::size_t i = 0; i < a.n_points; ++i) {
       std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", (long long)id[i], x[3 * i],
                    x[3 * i + 1], x[3 * i + 2], v[3 * i], v[3 * i + 1], v[3 * i + 2], wv[3 * i], wv[3 * i + 1],
@@ -271,6 +282,10 @@ int main(int argc, char** argv) {
 
   auto* def = app.add_subcommand("default", "print the built-in scenario (the main job) as TOML, to copy and edit");
 
+  std::string keys_table;
+  auto* keys = app.add_subcommand("keys", "list the scenario tables, or one table's keys with types, defaults, ranges, units");
+  keys->add_option("table", keys_table, "a table: simulation, output, material, wall, triaxial.membrane, ...");
+
   std::string library;
   auto* tpl = app.add_subcommand("templates", "build the scenario's level-set templates, list them, save a library");
   tpl->add_option("scenario", file, "file with [[template]] tables (other tables are not read)")->required();
@@ -323,6 +338,10 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(file, sets);
     if (*def) {
       std::fputs(app::default_scenario_text(), stdout);
+      return 0;
+    }
+    if (*keys) {
+      std::fputs(app::describe_keys(app::scenario_key_tables(), keys_table).c_str(), stdout);
       return 0;
     }
     if (*tpl) return cmd_templates(file, sets, library);

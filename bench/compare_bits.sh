@@ -14,7 +14,8 @@ cd "$ROOT"
 digest() {  # bin out args...
   local bin=$1 out=$2; shift 2
   "$bin" run "$@" -o "$out" -j 2 -q >/dev/null 2>&1 || { echo "run-failed"; return; }
-  echo "$(md5sum < "$out/history.csv" | cut -c1-12)/$(cat "$out"/frames/*.vtu | md5sum | cut -c1-12)"
+  # (rows and header; the "# units" comment line of older versions is left out)
+  echo "$(grep -v '^#' "$out/history.csv" | md5sum | cut -c1-12)/$(cat "$out"/frames/*.vtu | md5sum | cut -c1-12)"
 }
 while read -r name args; do
   b=$(digest "$BASE" "$WORK/$name.base" $args)

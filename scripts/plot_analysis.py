@@ -14,6 +14,10 @@ Over all increments:
   inclination.png        band inclination against axial strain, with the Mohr-Coulomb, Roscoe
                          and Arthur angles of the macroscopic response
   porosity.png           porosity in the measurement spheres against axial strain
+
+Strains are shown in %, lengths in mm for a run's frames (metres) and in the input's own unit
+for grain tables (analyze does not record it). Each figure comes from a function that returns
+it, so tests can inspect it; main() saves them.
 """
 import csv
 import json
@@ -26,12 +30,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+EPS_S = "incremental deviatoric strain $\\varepsilon_s$ [%]"
 
 
 def read_csv(path):
     with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return rows
+        return list(csv.DictReader(l for l in f if not l.startswith("#")))
 
 
 def col(rows, name):
@@ -43,42 +49,78 @@ def band_rows(bands, tag):
     return [b for b in bands if b["from"] == f and b["to"] == t]
 
 
+def tags_of(bands):
+    return list(dict.fromkeys(f"{b['from']}_{b['to']}" for b in bands))
+
+
+def length_unit(d):
+    """(label, factor from the tables' lengths to it), from macroscopic.json: a run's frames are
+    in metres (shown in mm); grain tables keep their own unit, which analyze cannot know."""
+    try:
+        with open(os.path.join(d, "macroscopic.json")) as f:
+            unit = json.load(f).get("length_unit")
+    except (OSError, ValueError):
+        unit = None
+    return ("mm", 1e3) if unit == "m" else ("input length unit", 1.0)
+
+
+def strain_range(row):
+    a, b = (float(row[k]) if row[k] != "" else math.nan for k in ("axial_strain_from", "axial_strain_to"))
+    n = 2 if abs(b - a) < 0.001 else 1  # increments below 0.1 % need the second decimal
+    if math.isfinite(a) and math.isfinite(b):
+        return f"axial strain {100 * a:.{n}f}–{100 * b:.{n}f} %"
+    if math.isfinite(b):  # the increment starts before shearing
+        return f"axial strain up to {100 * b:.1f} %"
+    return "axial strain n/a"
+
+
+def title(row):
+    return f"increment {row['from']} → {row['to']}, {strain_range(row)}"
+
+
+def band_trace(ax, row, u, scale):
+    """The band plane's trace in the section (its u origin is on the plane)."""
+    if row["kind"] in ("single", "x") and row["nz"] != "":
+        nh, nz, cz = math.hypot(float(row["nx"]), float(row["ny"])), float(row["nz"]), float(row["cz"]) * scale
+        if nz > 1e-9:
+            uu = np.array([np.nanmin(u), np.nanmax(u)])
+            ax.plot(uu, cz - nh / nz * uu, "r--", lw=1, label="band plane")
+            ax.legend(loc="upper right")
+
+
 def section(d, tag, bands):
+    unit, s = length_unit(d)
     g = read_csv(os.path.join(d, f"grains_{tag}.csv"))
-    rows = band_rows(bands, tag)
-    d50 = float(rows[0]["d50"])
-    u, z, sd = col(g, "section_u"), col(g, "z"), col(g, "section_d")
+    row = band_rows(bands, tag)[0]
+    d50 = float(row["d50"])
+    u, z, sd = col(g, "section_u") * s, col(g, "z") * s, col(g, "section_d")
     keep = np.abs(sd) < d50
-    fields = [("eps_s", "incremental deviatoric strain $\\varepsilon_s$"), ("rotation_deg", "incremental rotation [deg]"),
-              ("porosity", "Laguerre cell porosity")]
+    fields = [("eps_s", 100, EPS_S), ("rotation_deg", 1, "incremental rotation [deg]"),
+              ("porosity", 1, "Laguerre cell porosity [-]")]
     fig, axes = plt.subplots(1, 3, figsize=(15, 6), constrained_layout=True)
-    for ax, (name, label) in zip(axes, fields):
-        v = col(g, name)[keep]
+    for ax, (name, f, label) in zip(axes, fields):
+        v = col(g, name)[keep] * f
         if np.all(np.isnan(v)):
             ax.set_axis_off()
             continue
         lo, hi = (np.nanpercentile(v, 1), np.nanpercentile(v, 99)) if name == "porosity" else (0, np.nanpercentile(v, 99))
         sc = ax.scatter(u[keep], z[keep], c=v, s=12, cmap="viridis", vmin=lo, vmax=hi)
         fig.colorbar(sc, ax=ax, label=label)
-        b = rows[0]
-        if b["kind"] in ("single", "x") and b["nz"] != "":
-            nh, nz, cz = math.hypot(float(b["nx"]), float(b["ny"])), float(b["nz"]), float(b["cz"])
-            if nz > 1e-9:
-                uu = np.array([np.nanmin(u[keep]), np.nanmax(u[keep])])
-                ax.plot(uu, cz - nh / nz * uu, "r--", lw=1, label="band plane")
-                ax.legend(loc="upper right")
+        band_trace(ax, row, u[keep], s)
         ax.set_aspect("equal")
-        ax.set_xlabel("distance along the dip direction [length]")
-        ax.set_ylabel("z [length]")
-    fig.suptitle(f"increment {tag}: band-aligned vertical section (|d| < D50), band: {rows[0]['kind']}")
-    fig.savefig(os.path.join(d, f"section_{tag}.png"), dpi=110)
-    plt.close(fig)
+        ax.locator_params(axis="x", nbins=5)  # long tick labels of unscaled table lengths collide
+        ax.set_xlabel(f"distance along the dip direction [{unit}]")
+        ax.set_ylabel(f"z [{unit}]")
+    fig.suptitle(f"{title(row)}: band-aligned vertical section (|d| < D50 = {d50 * s:.3g} {unit}), band: {row['kind']}")
+    return fig
 
 
 def horizontal(d, tag, bands):
+    unit, s = length_unit(d)
     g = read_csv(os.path.join(d, f"grains_{tag}.csv"))
-    d50 = float(band_rows(bands, tag)[0]["d50"])
-    x, y, z, e = col(g, "x"), col(g, "y"), col(g, "z"), col(g, "eps_s")
+    row = band_rows(bands, tag)[0]
+    d50 = float(row["d50"]) * s
+    x, y, z, e = col(g, "x") * s, col(g, "y") * s, col(g, "z") * s, col(g, "eps_s") * 100
     lo, hi = np.nanmin(z), np.nanmax(z)
     vmax = np.nanpercentile(e, 99)
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.5), constrained_layout=True)
@@ -87,46 +129,49 @@ def horizontal(d, tag, bands):
         keep = np.abs(z - h) < d50 / 2
         sc = ax.scatter(x[keep], y[keep], c=e[keep], s=16, cmap="viridis", vmin=0, vmax=vmax)
         ax.set_aspect("equal")
-        ax.set_title(f"z = {h:.4g} ({f:.2f} H)")
-        ax.set_xlabel("x")
-        ax.set_ylabel("y")
-    fig.colorbar(sc, ax=axes, label="$\\varepsilon_s$")
-    fig.suptitle(f"increment {tag}: horizontal sections")
-    fig.savefig(os.path.join(d, f"horizontal_{tag}.png"), dpi=110)
-    plt.close(fig)
+        ax.set_title(f"z = {h:.4g} {unit} ({f:.2f} H)")
+        ax.set_xlabel(f"x [{unit}]")
+        ax.set_ylabel(f"y [{unit}]")
+    fig.colorbar(sc, ax=axes, label=EPS_S)
+    fig.suptitle(f"{title(row)}: horizontal sections (|z - h| < D50 / 2)")
+    return fig
 
 
-def profiles(d, tag):
+def profiles(d, tag, bands):
     p = read_csv(os.path.join(d, f"profiles_{tag}.csv"))
-    if not p:
-        return
+    if not p:  # no band
+        return None
+    unit, s = length_unit(d)
+    row = band_rows(bands, tag)[0]
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for band in sorted(set(r["band"] for r in p)):
         rows = [r for r in p if r["band"] == band]
         x = col(rows, "distance_d50")
-        axes[0].plot(x, col(rows, "eps_s"), "o-", ms=3, label=f"band {band}")
+        axes[0].plot(x, col(rows, "eps_s") * 100, "o-", ms=3, label=f"band {band}")
         axes[1].plot(x, col(rows, "rotation_deg"), "o-", ms=3, label=f"band {band}")
-    axes[0].set_ylabel("mean $\\varepsilon_s$")
+    axes[0].set_ylabel("mean $\\varepsilon_s$ [%]")
     axes[1].set_ylabel("mean rotation [deg]")
     for ax in axes:
         ax.set_xlabel("distance from the band's centre surface [D50]")
         ax.legend()
-    fig.suptitle(f"increment {tag}: profiles across the band")
-    fig.savefig(os.path.join(d, f"profiles_{tag}.png"), dpi=110)
-    plt.close(fig)
+    fig.suptitle(f"{title(row)}: profiles across the band (D50 = {float(row['d50']) * s:.3g} {unit})")
+    return fig
 
 
-def rose(d, tag):
+def rose(d, tag, bands):
     path = os.path.join(d, f"rose_{tag}.csv")
-    if not os.path.exists(path):
-        return
+    if not os.path.exists(path):  # no contact frames
+        return None
+    unit, s = length_unit(d)
+    # Force per unit volume and solid angle; contacts come only from a run's frames (newtons).
+    fu = f"N {unit}$^{{-3}}$ sr$^{{-1}}$" if unit == "mm" else "force / (input length unit$^3$ sr)"
     r = read_csv(path)
     fig, axes = plt.subplots(1, 2, figsize=(10, 5), subplot_kw={"projection": "polar"}, constrained_layout=True)
     for region, style in (("band", "r"), ("outside", "b")):
         rows = [x for x in r if x["region"] == region]
         if not rows:
             continue
-        th, ph, fd = col(rows, "theta_deg"), col(rows, "phi_deg"), col(rows, "force_density")
+        th, ph, fd = col(rows, "theta_deg"), col(rows, "phi_deg"), col(rows, "force_density") / s**3
         # Against the angle from the vertical (mean over azimuth), drawn as a rose in a vertical plane.
         ths = np.unique(th)
         m = np.array([np.nanmean(fd[th == t]) for t in ths])
@@ -136,102 +181,115 @@ def rose(d, tag):
         a = np.array([np.nansum(fd[ph == q]) for q in phs])
         axes[1].plot(np.radians(np.append(phs, phs[0])), np.append(a, a[0]), style, label=region)
     axes[0].set_theta_zero_location("N")
-    axes[0].set_title("force density vs angle from vertical")
-    axes[1].set_title("force density vs azimuth (from +x)")
+    axes[0].set_title(f"mean over azimuth against angle from vertical\nradius: force density [{fu}]", fontsize=10)
+    axes[1].set_title(f"sum over polar bins against azimuth (from +x)\nradius: force density [{fu}]", fontsize=10)
     for ax in axes:
         ax.legend(loc="lower right")
-    fig.suptitle(f"increment {tag}: contact force directions per unit volume and solid angle")
-    fig.savefig(os.path.join(d, f"rose_{tag}.png"), dpi=110)
-    plt.close(fig)
+    fig.suptitle(f"{title(band_rows(bands, tag)[0])}: contact force directions")
+    return fig
 
 
-def strong(d, tag):
+def strong(d, tag, bands):
     path = os.path.join(d, f"strong_section_{tag}.csv")
     if not os.path.exists(path):
-        return
-    s = read_csv(path)
-    if not s:
-        return
+        return None
+    st = read_csv(path)
+    if not st:
+        return None
+    unit, s = length_unit(d)
     fig, ax = plt.subplots(figsize=(5, 8), constrained_layout=True)
-    f = col(s, "force")
-    for r, w in zip(s, f):
-        ax.plot([float(r["ua"]), float(r["ub"])], [float(r["za"]), float(r["zb"])], "r-" if r["in_band"] == "1" else "k-",
-                lw=0.6 * w, solid_capstyle="round")
+    for r in st:
+        ax.plot([float(r["ua"]) * s, float(r["ub"]) * s], [float(r["za"]) * s, float(r["zb"]) * s],
+                "r-" if r["in_band"] == "1" else "k-", lw=0.6 * float(r["force"]), solid_capstyle="round")
     ax.set_aspect("equal")
-    ax.set_xlabel("distance along the dip direction")
-    ax.set_ylabel("z")
-    ax.set_title(f"{tag}\nstrong chains (> mean force) in the section\nwidth ~ force, red: in the band", fontsize=10)
-    fig.savefig(os.path.join(d, f"strong_{tag}.png"), dpi=110)
-    plt.close(fig)
+    ax.set_xlabel(f"distance along the dip direction [{unit}]")
+    ax.set_ylabel(f"z [{unit}]")
+    ax.set_title(f"{title(band_rows(bands, tag)[0])}\nstrong chains (> mean force) in the section\n"
+                 "line width ∝ force / mean force, red: in the band", fontsize=10)
+    return fig
 
 
 def inclination(d, bands):
-    e = col(bands, "axial_strain_to")
+    e = col(bands, "axial_strain_to") * 100
     if np.all(np.isnan(e)):
-        e = np.arange(len(bands), dtype=float)
-        xl = "increment"
+        tags = tags_of(bands)
+        e = np.array([float(tags.index(f"{b['from']}_{b['to']}")) for b in bands])
+        xl = "increment [number, from 0]"
     else:
-        xl = "axial strain at the end of the increment"
+        xl = "axial strain at the end of the increment [%]"
     inc = col(bands, "inclination_deg")
-    kinds = [b["kind"] for b in bands]
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    kinds = np.array([b["kind"] for b in bands])
+    fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
     for kind, mk in (("single", "o"), ("x", "^"), ("cone", "s")):
-        k = np.array([q == kind for q in kinds])
+        k = kinds == kind
         if k.any():
             ax.plot(e[k], inc[k], mk, label=kind)
+    # Increments without a band have no inclination; a mark on the axis keeps them in sight.
+    k = kinds == "none"
+    if k.any():
+        ax.plot(e[k], np.zeros(k.sum()), "x", color="0.4", ms=8, mew=2, clip_on=False, label="no band")
     mpath = os.path.join(d, "macroscopic.json")
     if os.path.exists(mpath):
-        m = json.load(open(mpath))
-        for key, name, ls in (("mohr_coulomb_band_deg", "Mohr-Coulomb 45 + phi/2", "--"),
-                              ("roscoe_band_deg", "Roscoe 45 + psi/2", ":"), ("arthur_band_deg", "Arthur", "-.")):
+        with open(mpath) as f:
+            m = json.load(f)
+        for key, name, ls in (("mohr_coulomb_band_deg", "Mohr-Coulomb 45° + φ/2", "--"),
+                              ("roscoe_band_deg", "Roscoe 45° + ψ/2", ":"), ("arthur_band_deg", "Arthur 45° + (φ + ψ)/4", "-.")):
             if m.get(key) is not None:
-                ax.axhline(m[key], ls=ls, color="k", lw=1, label=f"{name} = {m[key]:.1f}")
+                ax.axhline(m[key], ls=ls, color="k", lw=1, label=f"{name} = {m[key]:.1f}°")
     ax.set_xlabel(xl)
+    if "number" in xl:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("band inclination from horizontal [deg]")
     ax.set_ylim(0, 90)
-    ax.legend(fontsize=8)
-    fig.savefig(os.path.join(d, "inclination.png"), dpi=110)
-    plt.close(fig)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))  # outside: clear of the baseline marks
+    ax.set_title("band inclination per increment")
+    return fig
 
 
 def porosity(d):
     path = os.path.join(d, "porosity.csv")
     if not os.path.exists(path):
-        return
+        return None
     p = read_csv(path)
     if not p:
-        return
+        return None
+    unit, s = length_unit(d)
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
-    for s in sorted(set(r["sphere"] for r in p), key=int):
-        rows = [r for r in p if r["sphere"] == s]
-        x = col(rows, "axial_strain")
+    strains = True
+    for sp in sorted(set(r["sphere"] for r in p), key=int):
+        rows = [r for r in p if r["sphere"] == sp]
+        x = col(rows, "axial_strain") * 100
         if np.all(np.isnan(x)):
-            x = np.arange(len(rows), dtype=float)
-        ax.plot(x, col(rows, "porosity"), "o-", ms=3, label=f"sphere {s} (z = {float(rows[0]['z']):.3g})")
-    ax.set_xlabel("axial strain")
-    ax.set_ylabel("porosity in the measurement sphere")
-    ax.legend(fontsize=8)
-    fig.savefig(os.path.join(d, "porosity.png"), dpi=110)
-    plt.close(fig)
+            x, strains = np.arange(len(rows), dtype=float), False
+        r0 = rows[0]
+        ax.plot(x, col(rows, "porosity"), "o-", ms=3,
+                label=f"sphere {sp}: z = {float(r0['z']) * s:.3g} {unit}, radius {float(r0['radius']) * s:.3g} {unit}")
+    ax.set_xlabel("axial strain [%]" if strains else "frame [number, from 0]")
+    if not strains:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_ylabel("porosity in the measurement sphere [-]")
+    ax.legend(fontsize=8, title="measurement spheres (fixed in space)", title_fontsize=8)
+    ax.set_title("porosity in the measurement spheres")
+    return fig
+
+
+def save(fig, path):
+    if fig is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
 
 
 def main():
     d = sys.argv[1]
     which = sys.argv[2] if len(sys.argv) > 2 else "last"
     bands = read_csv(os.path.join(d, "bands.csv"))
-    tags = []
-    for b in bands:
-        t = f"{b['from']}_{b['to']}"
-        if t not in tags:
-            tags.append(t)
+    tags = tags_of(bands)
     for tag in (tags if which == "all" else tags[-1:]):
-        section(d, tag, bands)
-        horizontal(d, tag, bands)
-        profiles(d, tag)
-        rose(d, tag)
-        strong(d, tag)
-    inclination(d, bands)
-    porosity(d)
+        for name, make in (("section", section), ("horizontal", horizontal), ("profiles", profiles), ("rose", rose),
+                           ("strong", strong)):
+            save(make(d, tag, bands), os.path.join(d, f"{name}_{tag}.png"))
+    save(inclination(d, bands), os.path.join(d, "inclination.png"))
+    save(porosity(d), os.path.join(d, "porosity.png"))
 
 
 if __name__ == "__main__":

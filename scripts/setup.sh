@@ -8,7 +8,7 @@ PACKAGES=(
   libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtiff-dev libcgal-dev
-  python3-vtk9 python3-numpy python3-matplotlib
+  python3-vtk9 python3-numpy python3-matplotlib python3-pandas
 )
 missing=()
 for p in "${PACKAGES[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

@@ -33,14 +33,14 @@ add_library(grainlab_integrate STATIC integrate/verlet.cpp integrate/clumps.cpp)
 target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 
 add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp sim/topology.cpp)
-target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds)
+target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds PRIVATE fmt::fmt)
 
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
             scenarios/membrane_layer.cpp scenarios/planar.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
 # Lab tests as controllers of a run (protocol.hpp), and the boundary servos they share.
-add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/triaxial.cpp)
+add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/triaxial.cpp protocols/settle.cpp)
 target_link_libraries(grainlab_protocols PUBLIC grainlab_scenarios PRIVATE fmt::fmt)
 target_compile_definitions(grainlab_protocols PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
@@ -52,10 +52,11 @@ target_link_libraries(grainlab_io PUBLIC grainlab_core PRIVATE fmt::fmt)
 
 # The application: scenario files into a World, the run loop with its outputs, frames.
 add_library(grainlab_app STATIC app/templates.cpp app/triaxial_table.cpp app/clump_table.cpp app/scenario.cpp
-            app/frames.cpp app/runner.cpp)
+            app/frames.cpp app/runner.cpp app/preflight.cpp app/keys.cpp)
 target_link_libraries(grainlab_app PUBLIC grainlab_io grainlab_protocols grainlab_scenarios grainlab_shapes
                       grainlab_narrowphase nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(grainlab_app PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(grainlab_app PRIVATE GRAINLAB_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 # Analysis of frames and grain tables (simulated or measured): depends on core and on io's
 # frame reader and writer, never on the time-step loop.

@@ -15,6 +15,9 @@ find_program(SYSTEM_PYTHON /usr/bin/python3)
 add_test(NAME cli.end_to_end
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_cli.py $<TARGET_FILE:grainlab>)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 900)
+# The analysis figures' labels, units and data, on a synthetic analysis folder.
+add_test(NAME analysis.plots COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plots.py)
+set_tests_properties(analysis.plots PROPERTIES TIMEOUT 120)
 
 # Every example scenario and the built-in default validate.
 file(GLOB EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.toml)

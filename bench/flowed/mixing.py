@@ -20,7 +20,7 @@ import sys
 def read(path):
     rows = {}
     with open(path) as f:
-        head = f.readline().strip().split(",")
+        head = [h.split(" [")[0] for h in f.readline().strip().split(",")]  # names without units
         ix, iy, iz, ir, iid = (head.index(k) for k in ("x", "y", "z", "radius", "id"))
         for line in f:
             p = line.split(",")

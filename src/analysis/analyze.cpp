@@ -105,12 +105,14 @@ struct Increment {
   Source from, to;
 };
 
-void write_macroscopic(const fs::path& p, const Macroscopic& m) {
+// With what the analysis read: a run's frames (lengths in metres) or grain tables (in their
+// own unit, not known here: null), for the figures' axes.
+void write_macroscopic(const fs::path& p, const Macroscopic& m, bool tables) {
   auto j = [](double v) { return std::isfinite(v) ? fmt::format("{:.8g}", v) : std::string("null"); };
-  write_text(p, fmt::format("{{\n  \"triaxial\": {},\n  \"peak_stress_ratio\": {},\n  \"axial_strain_at_peak\": {},\n"
+  write_text(p, fmt::format("{{\n  \"input\": \"{}\",\n  \"length_unit\": {},\n  \"triaxial\": {},\n  \"peak_stress_ratio\": {},\n  \"axial_strain_at_peak\": {},\n"
                             "  \"friction_angle_deg\": {},\n  \"dilatancy_angle_deg\": {},\n  \"axial_strain_at_max_dilatancy\": {},\n"
                             "  \"mohr_coulomb_band_deg\": {},\n  \"roscoe_band_deg\": {},\n  \"arthur_band_deg\": {}\n}}\n",
-                            m.triaxial ? "true" : "false", j(m.peak_ratio), j(m.peak_strain), j(m.phi_deg), j(m.psi_deg),
+                            tables ? "tables" : "frames", tables ? "null" : "\"m\"", m.triaxial ? "true" : "false", j(m.peak_ratio), j(m.peak_strain), j(m.phi_deg), j(m.psi_deg),
                             j(m.psi_strain), j(m.mohr_coulomb_deg()), j(m.roscoe_deg()), j(m.arthur_deg())));
 }
 
@@ -521,7 +523,7 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   }
   fs::create_directories(dest);
   const Macroscopic macro = macroscopic_response(history);
-  write_macroscopic(dest / "macroscopic.json", macro);
+  write_macroscopic(dest / "macroscopic.json", macro, !opt.tables.empty());
 
   Tables tables;
   AnalyzeSummary sum;

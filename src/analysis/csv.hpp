@@ -29,6 +29,16 @@ inline std::vector<std::string_view> split_csv(std::string_view line) {
   return out;
 }
 
+// A header field without a trailing unit: "x [m]" -> "x" (grainlab export writes units so).
+inline std::string_view csv_column_name(std::string_view field) {
+  if (!field.empty() && field.back() == ']')
+    if (const auto open = field.rfind('['); open != std::string_view::npos) {
+      field = field.substr(0, open);
+      while (!field.empty() && (field.back() == ' ' || field.back() == '\t')) field.remove_suffix(1);
+    }
+  return field;
+}
+
 // A blank line or a '#' comment.
 inline bool skip_csv_line(std::string_view line) {
   return line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string_view::npos;

@@ -35,7 +35,7 @@ GrainSet read_grain_table(const std::string& path) {
   while (std::getline(f, line)) {
     ++lineno;
     if (skip_csv_line(line)) continue;
-    for (auto c : split_csv(line)) names.emplace_back(c);
+    for (auto c : split_csv(line)) names.emplace_back(csv_column_name(c));
     break;
   }
   if (names.empty()) throw InputError(path + ": empty grain table (expected a header line id,x,y,z[,qw,qx,qy,qz][,volume])");

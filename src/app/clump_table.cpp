@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 #include "shapes/clump.hpp"
 
@@ -18,8 +20,8 @@ ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const double radius = rows[k].back();
     if (!(radius > 0))
-      r.fail("members", "row " + std::to_string(k + 1) + ": the radius (last number) must be > 0 [m]; rows are " +
-                            (planar ? "[x, y, r] (2D)" : "[x, y, z, r]"));
+      r.fail("members", "row " + std::to_string(k + 1) + ": the radius (last number) must be > 0 [m]; got " +
+                            fmt::format("{}", radius) + "; rows are " + (planar ? "[x, y, r] (2D)" : "[x, y, z, r]"));
     centres.push_back({rows[k][0], rows[k][1], planar ? 0.0 : rows[k][2]});
     radii.push_back(radius);
   }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -26,6 +27,7 @@
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "app/frames.hpp"
+#include "app/preflight.hpp"
 #include "io/vtu.hpp"
 #include "sim/step.hpp"
 
@@ -39,25 +41,54 @@ namespace {
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
-std::string history_header(const World& w, const protocols::Protocol* test) {
-  std::string units = "# units: step [-], time [s], energies [J], n_contacts [-], max_overlap [m]";
-  std::string h = "step,time,kinetic_energy,rotational_energy,potential_energy,n_contacts,max_overlap";
-  if (!w.walls.empty()) units += ", wall forces <name>_fx.. [N], wall torques about the wall point <name>_tx.. [N m]";
-  for (const Wall& wall : w.walls)
-    for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) h += "," + wall.name + "_" + c;
+// The columns of history.csv with their units: the engine's, the 2D or periodic cell's, then
+// the lab test's (same order as history_row).
+std::vector<protocols::HistoryColumn> history_columns(const World& w, const protocols::Protocol* test) {
+  std::vector<protocols::HistoryColumn> c = {
+      {"step", "-", "time step number"},
+      {"time", "s", "simulated time"},
+      {"kinetic_energy", "J", "translational kinetic energy of the bodies"},
+      {"rotational_energy", "J", "rotational kinetic energy of the bodies"},
+      {"potential_energy", "J", "gravitational potential energy relative to the origin"},
+      {"n_contacts", "-", "touching pairs and wall contacts"},
+      {"max_overlap", "m", "largest contact overlap"}};
+  const char* axes[3] = {"x", "y", "z"};
+  for (const Wall& wall : w.walls) {
+    for (int k = 0; k < 3; ++k)
+      c.push_back({wall.name + "_f" + axes[k], "N", "force of the particles on wall " + wall.name + ", " + axes[k]});
+    for (int k = 0; k < 3; ++k)
+      c.push_back({wall.name + "_t" + axes[k], "N m", "torque on wall " + wall.name + " about its point, " + axes[k]});
+  }
+  const char* love = "Love-Weber stress of the cell, compression positive, ";
   if (w.dimension == 2) {
-    units += "; 2D cell: cell_area [m^2], porosity [-], cell_stress_xx.. [Pa] (Love-Weber over area x thickness, "
-             "compression positive)";
-    h += ",cell_area,porosity,cell_stress_xx,cell_stress_yy,cell_stress_xy";
+    c.push_back({"cell_area", "m^2", "area of the 2D cell (x and y extents)"});
+    c.push_back({"porosity", "-", "1 - area of the discs and clumps / cell area"});
+    for (const char* k : {"xx", "yy", "xy"}) c.push_back({std::string("cell_stress_") + k, "Pa", love + std::string(k)});
   } else if (w.periodic.any()) {
-    units += "; periodic cell: cell_volume [m^3], cell_stress_xx.. [Pa] (Love-Weber over the cell, compression positive)";
-    h += ",cell_volume,cell_stress_xx,cell_stress_yy,cell_stress_zz,cell_stress_xy,cell_stress_yz,cell_stress_zx";
+    c.push_back({"cell_volume", "m^3", "volume of the periodic cell"});
+    for (const char* k : {"xx", "yy", "zz", "xy", "yz", "zx"})
+      c.push_back({std::string("cell_stress_") + k, "Pa", love + std::string(k)});
   }
-  if (test) {  // the lab test's own columns (docs/outputs.md)
-    units += "; " + test->history_units();
-    h += test->history_columns();
-  }
-  return units + "\n" + h + "\n";
+  if (test)
+    for (auto& t : test->history_columns()) c.push_back(std::move(t));
+  return c;
+}
+
+std::string history_header(const std::vector<protocols::HistoryColumn>& columns) {
+  std::string h;
+  for (const auto& c : columns) h += (h.empty() ? "" : ",") + c.name;
+  return h + "\n";
+}
+
+// history_units.csv: column,unit,meaning (no commas inside a field: none are quoted).
+void write_history_units(const fs::path& path, const std::vector<protocols::HistoryColumn>& columns) {
+  std::ofstream f(path, std::ios::trunc);
+  auto plain = [](std::string s) {
+    std::replace(s.begin(), s.end(), ',', ';');
+    return s;
+  };
+  f << "column,unit,meaning\n";
+  for (const auto& c : columns) f << c.name << "," << (c.unit.empty() ? "text" : c.unit) << "," << plain(c.meaning) << "\n";
 }
 
 std::string history_row(const World& w, const Diagnostics& d, const protocols::Protocol* test) {
@@ -81,9 +112,9 @@ std::string history_row(const World& w, const Diagnostics& d, const protocols::P
 void truncate_history(const std::string& path, std::uint64_t step, const std::string& header) {
   std::ifstream f(path);
   std::string kept = header, line;
-  int n = 0;
   while (std::getline(f, line)) {
-    if (++n <= 2) continue;
+    // Rows start with their step; the header (and the "# units" line of older versions) not.
+    if (line.empty() || !std::isdigit(static_cast<unsigned char>(line[0]))) continue;
     const auto comma = line.find(',');
     if (comma == std::string::npos) continue;
     if (std::stoull(line.substr(0, comma)) > step) break;
@@ -127,9 +158,26 @@ std::string format_duration(double s) {
 
 }  // namespace
 
+void EtaClock::add(double elapsed, double fraction) {
+  samples_.emplace_back(elapsed, fraction);
+  const double window = std::clamp(0.25 * elapsed, 5.0, 300.0);
+  // Keep the newest sample at least a window old as the base.
+  while (samples_.size() > 2 && elapsed - samples_[1].first >= window) samples_.pop_front();
+}
+
+double EtaClock::eta() const {
+  if (samples_.size() < 2) return -1;
+  const auto& [t0, f0] = samples_.front();
+  const auto& [t1, f1] = samples_.back();
+  if (f1 >= 1) return 0;
+  if (!(f1 > f0) || !(t1 > t0)) return -1;
+  return (1 - f1) * (t1 - t0) / (f1 - f0);
+}
+
 std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const World& w, const Checkpoint* restart) {
   if (sc.triaxial)
     return std::make_unique<protocols::TriaxialProtocol>(w, *sc.triaxial, restart ? restart->controller : std::string());
+  if (sc.settle) return std::make_unique<protocols::SettleProtocol>(*sc.settle, restart ? restart->controller : std::string());
   return nullptr;
 }
 
@@ -143,8 +191,6 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   World& w = sc.world;
   if (opt.threads > 0) set_threads(opt.threads);
   const fs::path out(opt.out_dir);
-  fs::create_directories(out / "frames");
-  fs::create_directories(out / "checkpoints");
 
   std::uint64_t start_step = 0;
   if (opt.restart) {
@@ -153,11 +199,20 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   } else {
     prepare(w);
   }
+  // What `grainlab check` reports: warnings are printed, errors refuse the run before any output.
+  for (const Finding& f : preflight(sc, !opt.restart)) {
+    if (f.error) throw InputError(sc.name + ": " + f.message);
+    std::fprintf(stderr, "warning: %s\n", f.message.c_str());
+  }
+  fs::create_directories(out / "frames");
+  fs::create_directories(out / "checkpoints");
   const std::uint64_t end_step = sc.total_steps;
   // A lab test: its controller runs before every step.
   std::unique_ptr<protocols::Protocol> test = make_protocol(sc, w, opt.restart ? &*opt.restart : nullptr);
-  const std::string header = history_header(w, test.get());
+  const auto columns = history_columns(w, test.get());
+  const std::string header = history_header(columns);
   const std::string history_path = (out / "history.csv").string();
+  write_history_units(out / "history_units.csv", columns);
   if (opt.restart && fs::exists(history_path)) truncate_history(history_path, start_step, header);
   else { std::ofstream(history_path, std::ios::trunc) << header; }
   std::FILE* history = std::fopen(history_path.c_str(), "a");
@@ -193,6 +248,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     info["configuration"] = nlohmann::json::parse(js.str());
   }
   info["seed"] = sc.seed;
+  info["history"] = {{"file", "history.csv"}, {"units", "history_units.csv"}};
   for (const auto& [slot_name, choice] : contact::describe(w.law)) info["contact_law"][slot_name] = choice;
   info["threads"] = max_threads();
   info["particles"] = w.particles.size();
@@ -305,17 +361,21 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   };
   g_signal.store(0);
   const std::size_t n = w.particles.size();
-  // The ETA of a lab test follows its own progress: the rate of its fraction since the
-  // stage's first report in this run.
+  // The ETA follows the recent rate of the test's own progress (restarted with each stage),
+  // or of the steps.
   std::string eta_stage;
-  double eta_f0 = 0, eta_t0 = 0;
+  EtaClock eta_clock;
+  // frame_interval: the multiple of it that the last frame's time reached.
+  double frame_slot = sc.output.frame_interval > 0 ? std::floor(w.time / sc.output.frame_interval + 1e-9) : 0;
+  Diagnostics shown;  // the last diagnostics, for the progress line
   try {
     {
       const Diagnostics d = diagnose(w);
       check_sanity(w, d);
+      shown = d;
       if (!opt.restart) {
         record(d);
-        if (sc.output.frame_every > 0) frame();
+        if (sc.output.frame_every > 0 || sc.output.frame_interval > 0) frame();
         checkpoint();  // a restart point exists from the start
       }
     }
@@ -335,12 +395,18 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       const bool last = s == end_step || done;
       const bool want_history = s % sc.output.history_every == 0 || last;
       bool want_frame = sc.output.frame_every > 0 && (s % sc.output.frame_every == 0 || last);
+      if (sc.output.frame_interval > 0) {  // each multiple of the interval crossed by this step, and the last
+        const double slot = std::floor(w.time / sc.output.frame_interval + 1e-9);
+        want_frame |= slot > frame_slot || last;
+        frame_slot = slot;
+      }
       if (test) want_frame |= test->wants_frame(w, last);
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
         const Diagnostics d = diagnose(w);
         check_sanity(w, d);
+        shown = d;
         if (want_history) record(d);
       }
       if (want_frame) frame();
@@ -359,25 +425,29 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
           const double el = std::chrono::duration<double>(now - t0).count();
           const double rate = double(s - start_step) / std::max(el, 1e-9);
           const double bound = double(end_step - s) / std::max(rate, 1e-9);  // by the step limit
-          std::string head, eta;
+          std::string head;
+          double fraction = 0;
           if (test) {
             const protocols::Progress p = test->progress(w);
-            if (p.stage != eta_stage) { eta_stage = p.stage; eta_f0 = p.fraction; eta_t0 = el; }
-            const double f = std::max(p.fraction, 0.0);
+            if (p.stage != eta_stage) { eta_stage = p.stage; eta_clock.reset(); }
             head = fmt::format("{} {}: ", test->name(), p.stage);
             if (!p.measure.empty()) head += fmt::format("{} {:.4g} / {:.4g}, ", p.measure, p.value, p.target);
-            head += fmt::format("{:.1f} %  step {}", 100.0 * f, s);
-            const double gained = p.fraction - eta_f0;
-            eta = p.fraction >= 1  ? format_duration(0)
-                  : gained > 0 ? format_duration((1.0 - p.fraction) * (el - eta_t0) / gained)
-                               : "<= " + format_duration(bound);
+            head += fmt::format("{:.1f} %  step {}", 100.0 * std::max(p.fraction, 0.0), s);
+            fraction = p.fraction;
           } else {
             head = fmt::format("step {}/{} ({:.1f} %)", s, end_step,
                                100.0 * double(s) / double(std::max<std::uint64_t>(end_step, 1)));
-            eta = format_duration(bound);
+            fraction = double(s - start_step) / double(std::max<std::uint64_t>(end_step - start_step, 1));
           }
-          const std::string line = fmt::format("{}  t = {:.6g} s  {:.3g} particle-steps/s  elapsed {}  ETA {}", head,
-                                               w.time, rate * double(n), format_duration(el), eta);
+          if (fraction >= 0) eta_clock.add(el, fraction);
+          const double left = eta_clock.eta();
+          const std::string eta = last || fraction >= 1 ? format_duration(0)
+                                  : left >= 0          ? format_duration(left)
+                                                       : "<= " + format_duration(bound);
+          const std::string line =
+              fmt::format("{}  t = {:.6g} s  KE {:.3g} J  {} contacts  {:.3g} particle-steps/s  elapsed {}  ETA {}", head,
+                          w.time, shown.kinetic_energy + shown.rotational_energy, shown.n_contacts, rate * double(n),
+                          format_duration(el), eta);
           if (tty) std::fprintf(stderr, "\r%s   ", line.c_str());
           else std::fprintf(stderr, "%s\n", line.c_str());
           std::fflush(stderr);
@@ -390,8 +460,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     }
   } catch (const BlowUpError& e) {
     res.status = RunStatus::BlownUp;
-    res.message = std::string("simulation blew up: ") + e.what() + "; the last good checkpoint is in " +
-                  (out / "checkpoints").string();
+    res.message = std::string("simulation blew up: ") + e.what() +
+                  (kept_checkpoints.empty() ? std::string("; no checkpoint was written (it blew up before the first)")
+                                            : "; the last good checkpoint is " + kept_checkpoints.back());
   } catch (const std::exception& e) {
     std::fclose(history);
     info["message"] = e.what();
@@ -402,7 +473,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   std::fclose(history);
   if (test) {
     close_stage_clock(test->stage());  // the reports below are no stage's
-    test->finish(out.string());
+    test->finish(out.string(), res.status == RunStatus::Completed);
   }
   res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   res.steps_done = w.step - start_step;

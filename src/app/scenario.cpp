@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 #include "contact/registry.hpp"
 #include "app/clump_table.hpp"
@@ -29,40 +31,56 @@ namespace {
 constexpr double kBig = 1e300;
 
 // --set a.b.c=value: the value is parsed as TOML ("0.5", "[0,0,-1]", "\"hertz\"", or a bare
-// word taken as a string). Numeric path segments index arrays of tables.
+// word taken as a string). In an array of tables a segment picks an entry by index (digits) or
+// by its name key: material.0 or material.glass. A missing table on the way is created; it and
+// the value carry the assignment (io::override_*), so that errors about them name this --set.
 void apply_override(toml::table& root, const std::string& assignment) {
+  const auto fail = [&](const std::string& why) { throw InputError("--set " + assignment + ": " + why); };
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError("--set " + assignment + ": expected key.path=value, e.g. --set simulation.duration=0.01");
-  const std::string path = assignment.substr(0, eq), raw = assignment.substr(eq + 1);
-  toml::table parsed;
-  try {
-    parsed = toml::parse("v = " + raw);
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{{"v", raw}};  // a bare word: a string
-  }
+  if (eq == std::string::npos || eq == 0) fail("expected key.path=value, e.g. --set simulation.duration=0.01");
+  const std::string path = assignment.substr(0, eq);
+  toml::table parsed = io::override_value(assignment, assignment.substr(eq + 1));
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  if (path.back() == '.' || std::count(parts.begin(), parts.end(), "")) fail("empty segment in the key path");
   toml::node* cur = &root;
+  std::string at;  // the path walked so far
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::string& p = parts[i];
     if (auto* t = cur->as_table()) {
-      if (!t->contains(parts[i])) t->insert(parts[i], toml::table{});
-      cur = t->get(parts[i]);
+      if (!t->contains(p)) t->insert(p, io::override_table(assignment));
+      cur = t->get(p);
     } else if (auto* a = cur->as_array()) {
-      std::size_t idx = 0;
-      try { idx = std::stoul(parts[i]); } catch (...) { idx = a->size(); }
-      if (idx >= a->size())
-        throw InputError("--set " + assignment + ": '" + parts[i] + "' is not an index of the array (size " +
-                         std::to_string(a->size()) + ")");
-      cur = a->get(idx);
+      const std::string size = " (size " + std::to_string(a->size()) + ")";
+      if (std::all_of(p.begin(), p.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        std::size_t k = a->size();
+        try { k = std::stoul(p); } catch (const std::out_of_range&) {}  // k stays out of range
+        if (k >= a->size()) fail("'" + p + "' is not an index of the array '" + at + "'" + size);
+        cur = a->get(k);
+      } else {
+        std::string names;
+        cur = nullptr;
+        for (auto& e : *a) {
+          const auto* n = e.is_table() ? e.as_table()->get_as<std::string>("name") : nullptr;
+          if (!n) continue;
+          if (!cur && n->get() == p) cur = &e;
+          names += (names.empty() ? "\"" : ", \"") + n->get() + "\"";
+        }
+        if (!cur)
+          fail("no [[" + at + "]] has name = \"" + p + "\"; " +
+               (names.empty() ? "no entry has a name: give an index" + size : "names: " + names));
+      }
     } else {
-      throw InputError("--set " + assignment + ": '" + parts[i] + "' is not a table");
+      fail("'" + at + "' is not a table");
     }
+    at += (at.empty() ? "" : ".") + p;
   }
   auto* t = cur->as_table();
-  if (!t) throw InputError("--set " + assignment + ": the parent of '" + parts.back() + "' is not a table");
-  t->insert_or_assign(parts.back(), *parsed.get("v"));
+  if (!t)
+    fail("'" + at + "' is not a table" +
+         (cur->is_array() ? "; name an entry and its key, e.g. " + at + ".0." + parts.back() : std::string()));
+  t->insert_or_assign(parts.back(), std::move(*parsed.get("v")));  // moved: a copy would drop the source
 }
 
 std::uint8_t parse_fixed(TableReader& r) {
@@ -108,13 +126,14 @@ WallMesh read_mesh_wall(TableReader& r, const std::string& base_dir) {
       const double length = r.number("length", std::nullopt, 1e-300, 1e300, "[m], > 0");
       const auto seg = r.numbers("segments", 2);
       if (!(seg[0] >= 3 && seg[1] >= 1 && seg[0] == std::floor(seg[0]) && seg[1] == std::floor(seg[1])))
-        r.fail("segments", "[around, along]: integers, around >= 3, along >= 1");
+        r.fail("segments", fmt::format("[around, along]: integers, around >= 3, along >= 1; got [{}, {}]", seg[0], seg[1]));
       m.mesh = shapes::make_cylinder_mesh(radius, length, int(seg[0]), int(seg[1]), r.boolean("caps", true), true);
       r.known({"min", "max"});
     } else {
       const Vec3 lo = r.vec3("min", std::nullopt), hi = r.vec3("max", std::nullopt);
       for (int k = 0; k < 3; ++k)
-        if (!(hi[k] > lo[k])) r.fail("max", "must exceed min on every axis");
+        if (!(hi[k] > lo[k]))
+          r.fail("max", fmt::format("must exceed min on every axis; got {} <= {} along {}", hi[k], lo[k], "xyz"[k]));
       m.mesh = shapes::make_box_mesh(lo, hi, true);
       r.known({"radius", "length", "segments", "caps"});
     }
@@ -237,6 +256,7 @@ class ScenarioReader {
     material_pairs();
     walls();
     triaxial();
+    settle();
     templates();
     clumps();
     particles();
@@ -326,7 +346,8 @@ class ScenarioReader {
           r.fail("periodic", "needs domain_min and domain_max: along a periodic axis they are the period's box [m]");
         for (int k = 0; k < 3; ++k)
           if (w.periodic.axis[k] && !((*domain_max)[k] > (*domain_min)[k]))
-            r.fail("domain_max", "must exceed domain_min along the periodic axes");
+            r.fail("domain_max", fmt::format("must exceed domain_min along the periodic axes; got {} <= {} along {}",
+                                             (*domain_max)[k], (*domain_min)[k], "xyz"[k]));
         w.periodic.lo = *domain_min;
         w.periodic.hi = *domain_max;
       }
@@ -552,6 +573,26 @@ class ScenarioReader {
     }
   }
 
+  // [settle]: run until the packing is at rest (protocols/settle.hpp).
+  void settle() {
+    const toml::table* t = top.table("settle");
+    if (!t) return;
+    TableReader r(*t, "settle", name);
+    if (sc.triaxial) top.fail("settle", "a [triaxial] test settles its specimen itself; remove [settle]");
+    protocols::SettleDef d;
+    d.unbalanced_force = r.number("unbalanced_force", 0.0, 0.0, 1e3,
+                                  "[-], >= 0: settled when YADE's unbalanced-force ratio is below it (0: not a criterion)");
+    d.kinetic_energy = r.number("kinetic_energy", 0.0, 0.0, 1e300,
+                                "[J], >= 0: settled when the kinetic energy is below it (0: not a criterion)");
+    if (!(d.unbalanced_force > 0) && !(d.kinetic_energy > 0))
+      r.fail("unbalanced_force", "give unbalanced_force [-] or kinetic_energy [J] (or both), > 0");
+    d.check_every = std::uint64_t(r.integer("check_every", 100, 1, std::int64_t(1) << 40));
+    d.confirm = std::uint64_t(r.integer("confirm", 3, 1, 1'000'000));
+    d.min_steps = std::uint64_t(r.integer("min_steps", 0, 0, std::int64_t(1) << 50));
+    r.finish();
+    sc.settle = d;
+  }
+
   // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
   void templates() {
     const std::vector<shapes::LevelSetShape>* saved = restart && !restart->templates.empty() ? &restart->templates : nullptr;
@@ -686,7 +727,8 @@ class ScenarioReader {
               g.radius_min = g.radius_max = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0");
             } else if (r.has("radius_range")) {
               const auto rr = r.numbers("radius_range", 2);
-              if (!(rr[0] > 0 && rr[1] >= rr[0])) r.fail("radius_range", "needs 0 < min <= max [m]");
+              if (!(rr[0] > 0 && rr[1] >= rr[0]))
+                r.fail("radius_range", fmt::format("needs 0 < min <= max [m]; got [{}, {}]", rr[0], rr[1]));
               g.radius_min = rr[0]; g.radius_max = rr[1];
             } else if (dist != "lognormal") {
               r.fail("radius", "missing; give radius [m] or radius_range = [min, max] [m]");
@@ -699,7 +741,8 @@ class ScenarioReader {
                 g.radius_min = g.radius_median * std::exp(-3.0 * g.radius_sigma);
                 g.radius_max = g.radius_median * std::exp(3.0 * g.radius_sigma);
               } else if (!(g.radius_median > g.radius_min && g.radius_median < g.radius_max)) {
-                r.fail("radius_median", "must lie inside radius_range");
+                r.fail("radius_median", fmt::format("must lie inside radius_range; got {} outside [{}, {}]", g.radius_median,
+                                                    g.radius_min, g.radius_max));
               }
             } else if (r.has("radius_median") || r.has("radius_sigma")) {
               r.fail("radius_median", "radius_median and radius_sigma need distribution = \"lognormal\"");
@@ -755,9 +798,11 @@ class ScenarioReader {
           g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
           g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig, "[m], > 0");
           if (!(g.cylinder_radius > r_place))
-            r.fail("cylinder_radius", "the cylinder radius must exceed the largest particle radius (bounding sphere)");
+            r.fail("cylinder_radius", fmt::format("the cylinder radius must exceed the largest particle radius (bounding "
+                                                  "sphere); got {} <= {} [m]", g.cylinder_radius, r_place));
           if (!(g.cylinder_height > 2 * r_place))
-            r.fail("height", "the cylinder height must exceed the largest particle diameter (bounding sphere)");
+            r.fail("height", fmt::format("the cylinder height must exceed the largest particle diameter (bounding sphere); "
+                                         "got {} <= {} [m]", g.cylinder_height, 2 * r_place));
           extend(g.cylinder_base, g.cylinder_radius);
           extend(g.cylinder_base + Vec3{0, 0, g.cylinder_height}, g.cylinder_radius);
         }
@@ -973,7 +1018,12 @@ class ScenarioReader {
       const std::int64_t n = std::int64_t(std::max<std::uint64_t>(sc.total_steps, 1));
       auto& o = sc.output;
       o.history_every = std::uint64_t(r.integer("history_every", std::max<std::int64_t>(1, n / 1000), 1, std::int64_t(1) << 50));
-      o.frame_every = std::uint64_t(r.integer("frame_every", std::max<std::int64_t>(1, n / 50), 0, std::int64_t(1) << 50));
+      // Frames by steps or by simulated time, one of them.
+      if (r.has("frame_every") && r.has("frame_interval"))
+        r.fail("frame_interval", "give frame_every [steps] or frame_interval [s], not both");
+      o.frame_interval = r.number("frame_interval", 0.0, 0.0, kBig, "[s] of simulated time, >= 0 (0: frames by frame_every)");
+      o.frame_every = std::uint64_t(
+          r.integer("frame_every", o.frame_interval > 0 ? 0 : std::max<std::int64_t>(1, n / 50), 0, std::int64_t(1) << 50));
       o.checkpoint_every = std::uint64_t(r.integer("checkpoint_every", std::max<std::int64_t>(1, n / 10), 0, std::int64_t(1) << 50));
       o.checkpoints_kept = int(r.integer("checkpoints_kept", 3, 1, 1000));
       o.contacts = r.boolean("contacts", true);

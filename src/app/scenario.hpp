@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "protocols/settle.hpp"
 #include "protocols/triaxial.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/timestep.hpp"
@@ -17,7 +18,8 @@ namespace grainlab::app {
 // Filled by load_scenario; its defaults depend on the run length (docs/scenario.md).
 struct OutputSettings {
   std::uint64_t history_every = 1;     // [steps]
-  std::uint64_t frame_every = 0;       // [steps], 0 = no frames
+  std::uint64_t frame_every = 0;       // [steps], 0 = no frames by steps
+  double frame_interval = 0;           // [s] of simulated time, 0 = no frames by time
   std::uint64_t checkpoint_every = 0;  // [steps], 0 = only at the start and the end
   int checkpoints_kept = 3;
   bool contacts = true;                // write contact-force frames
@@ -34,6 +36,7 @@ struct Scenario {
   TimeStepReport time_step;
   bool dt_from_file = false;
   std::optional<protocols::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
+  std::optional<protocols::SettleDef> settle;      // [settle]: the run ends when the packing is at rest
 };
 
 // Parses, applies "key.path=value" overrides, validates and builds the world. With a

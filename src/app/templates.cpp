@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 #include "imaging/label_volume.hpp"
 #include "shapes/sources.hpp"
@@ -46,7 +48,7 @@ NodeTarget node_count(TableReader& r) {
 Vec3 semi_axes(TableReader& r) {
   const auto s = r.numbers("semi_axes", 3);
   for (double v : s)
-    if (!(v > 0)) r.fail("semi_axes", "needs three semi-axes > 0 [m]");
+    if (!(v > 0)) r.fail("semi_axes", fmt::format("needs three semi-axes > 0 [m]; got [{}, {}, {}]", s[0], s[1], s[2]));
   return {s[0], s[1], s[2]};
 }
 

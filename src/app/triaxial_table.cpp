@@ -58,7 +58,8 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   } else {
     if (m.has("layer_thickness")) m.fail("layer_thickness", "only for method = \"outer_layer\"; remove it");
     d.membrane_spheres = std::size_t(m.integer("spheres", 0, 0, 10'000'000));
-    if (d.membrane_spheres > 0 && d.membrane_spheres < 60) m.fail("spheres", "at least 60 (or 0: neighbours touching)");
+    if (d.membrane_spheres > 0 && d.membrane_spheres < 60)
+      m.fail("spheres", "at least 60 (or 0: neighbours touching); got " + std::to_string(d.membrane_spheres));
     d.membrane_sphere_radius = m.number("sphere_radius", 0.0, 0.0, 1e3, "[m], >= 0 (0: 0.044 x the mould radius)");
     d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
   }

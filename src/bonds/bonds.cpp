@@ -186,11 +186,13 @@ void add_forces(const BondStore& bs, const MembraneFaces& mf, ParticleStore& ps)
   }
 }
 
-double enclosed_volume(const MembraneFaces& mf, const ParticleStore& ps) {
-  // Divergence theorem: V = 1/6 sum x0 . (x1 x x2) over a closed, outward-oriented surface;
-  // the caps are fans about the rings' centroids (bottom seen from below, top from above).
-  double six_v = 0;
-  for (const auto& t : mf.vertex) six_v += dot(ps.pos[t[0]], cross(ps.pos[t[1]], ps.pos[t[2]]));
+namespace {
+
+// Calls f(x0, x1, x2) for every outward triangle of the closed surface: the faces and the
+// caps, fans about the rings' centroids (the platens).
+template <class F>
+void for_each_closed_triangle(const MembraneFaces& mf, const ParticleStore& ps, F&& f) {
+  for (const auto& t : mf.vertex) f(ps.pos[t[0]], ps.pos[t[1]], ps.pos[t[2]]);
   auto cap = [&](const std::vector<std::uint32_t>& ring, bool top) {
     if (ring.size() < 3) return;
     Vec3 c;
@@ -200,12 +202,53 @@ double enclosed_volume(const MembraneFaces& mf, const ParticleStore& ps) {
     // outward normal is +z (c, x_k, x_k+1), the bottom's -z (c, x_k+1, x_k).
     for (std::size_t k = 0; k < ring.size(); ++k) {
       const Vec3 p = ps.pos[ring[k]], q = ps.pos[ring[(k + 1) % ring.size()]];
-      six_v += top ? dot(c, cross(p, q)) : dot(c, cross(q, p));
+      top ? f(c, p, q) : f(c, q, p);
     }
   };
   cap(mf.bottom_ring, false);
   cap(mf.top_ring, true);
+}
+
+}  // namespace
+
+double enclosed_volume(const MembraneFaces& mf, const ParticleStore& ps) {
+  // Divergence theorem: V = 1/6 sum x0 . (x1 x x2) over a closed, outward-oriented surface.
+  double six_v = 0;
+  for_each_closed_triangle(mf, ps, [&](const Vec3& a, const Vec3& b, const Vec3& c) { six_v += dot(a, cross(b, c)); });
   return six_v / 6.0;
+}
+
+bool inside_membrane(const MembraneFaces& mf, const ParticleStore& ps, const Vec3& x) {
+  // Winding number: the solid angle the closed surface subtends at x over 4 pi (Van Oosterom
+  // & Strackee's formula per triangle); 1 inside, 0 outside.
+  double omega = 0;
+  for_each_closed_triangle(mf, ps, [&](const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+    const Vec3 a = p0 - x, b = p1 - x, c = p2 - x;
+    const double la = norm(a), lb = norm(b), lc = norm(c);
+    omega += 2.0 * std::atan2(dot(a, cross(b, c)), la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb);
+  });
+  return omega > 2.0 * M_PI;  // (winding number > 1/2)
+}
+
+MembraneStability membrane_stability(const BondStore& bonds, const MembraneFaces& mf, const ParticleStore& ps) {
+  MembraneStability s;
+  s.pressure = mf.pressure;
+  std::vector<std::uint8_t> vertex(ps.size(), 0);
+  for (const auto& t : mf.vertex)
+    for (std::uint32_t v : t) vertex[v] = 1;
+  double length = 0;
+  std::size_t n = 0;
+  s.bond_stiffness = 0;
+  for (std::size_t q = 0; q < bonds.size(); ++q) {
+    if (bonds.broken[q] || !vertex[bonds.a[q]] || !vertex[bonds.b[q]]) continue;
+    length += bonds.rest_length[q];
+    s.bond_stiffness = n == 0 ? bonds.kn[q] : std::min(s.bond_stiffness, bonds.kn[q]);
+    ++n;
+  }
+  if (n == 0) return s;
+  s.spacing = length / double(n);
+  s.needed = membrane_bond_stiffness_needed(s.pressure, s.spacing);
+  return s;
 }
 
 double total_face_area(const MembraneFaces& mf, const ParticleStore& ps) {

@@ -15,6 +15,7 @@
 // depend on the thread count.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -89,5 +90,25 @@ void add_forces(const BondStore& bonds, const MembraneFaces& faces, ParticleStor
 double enclosed_volume(const MembraneFaces& faces, const ParticleStore& ps);
 // Total current area of the faces [m^2].
 double total_face_area(const MembraneFaces& faces, const ParticleStore& ps);
+// Whether x lies inside that closed surface (winding number).
+bool inside_membrane(const MembraneFaces& faces, const ParticleStore& ps, const Vec3& x);
+
+// Stability under the cell pressure (docs/models/membrane.md#stability). The pressure follows
+// the faces as they turn and stretch, which acts in the sheet like a negative stiffness of
+// about p x spacing: membranes with bonds softer than that blew up (grains pushed through
+// the wrinkles), stiffer ones held, lattice and outer layer alike. The rule keeps a margin:
+// k_n >= kMembraneStiffnessRule x p x spacing.
+constexpr double kMembraneStiffnessRule = 1.25;
+inline double membrane_bond_stiffness_needed(double pressure, double spacing) {
+  return kMembraneStiffnessRule * std::fabs(pressure) * spacing;
+}
+struct MembraneStability {
+  double pressure = 0;        // [Pa]
+  double spacing = 0;         // mean rest length of the bonds between face vertices [m]
+  double bond_stiffness = 0;  // smallest k_n of those bonds [N/m]
+  double needed = 0;          // by the rule [N/m]
+  bool stable() const { return bond_stiffness >= needed; }
+};
+MembraneStability membrane_stability(const BondStore& bonds, const MembraneFaces& faces, const ParticleStore& ps);
 
 }  // namespace grainlab::bonds

@@ -43,15 +43,26 @@ class TableReader {
   // Throws for a key that was never asked for, listing the accepted ones.
   void finish() const;
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
-  std::string where(const std::string& key = {}) const;  // "file:line:col"
+  std::string where(const std::string& key = {}) const;  // "file:line:col", or "file (--set a.b=v)"
   const std::string& path() const { return path_; }
   const std::string& file() const { return file_; }
 
  private:
   const toml::node* get(const std::string& key);
+  std::string locate(const toml::node& n) const;
+  std::string report(const toml::node& n, const std::string& name, const std::string& text) const;
   const toml::table& t_;
   std::string path_, file_;
   std::vector<std::string> seen_;
 };
+
+// --set (apply_override in src/app/scenario.cpp): the nodes it inserts carry the assignment as
+// their source, so that an error about such a value names the --set instead of a line of the
+// file, and an error in a table that a --set created on its way says which one (the path is
+// then most likely wrong).
+// The value of `raw` as key "v": TOML, or else a bare word taken as a string.
+toml::table override_value(const std::string& assignment, const std::string& raw);
+// An empty table marked as created by this assignment.
+toml::table override_table(const std::string& assignment);
 
 }  // namespace grainlab::io

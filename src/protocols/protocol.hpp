@@ -5,6 +5,7 @@
 // The calls are per step, never per contact: a virtual call costs nothing here.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "sim/world.hpp"
 
@@ -20,6 +21,12 @@ struct Progress {
   double fraction = -1;  // of the whole test, in [0, 1]; < 0: unknown yet (the ETA is then a bound from the step limit)
 };
 
+// A column of history.csv: its name, unit ("-": dimensionless, "": text) and meaning, as
+// listed in history_units.csv.
+struct HistoryColumn {
+  std::string name, unit, meaning;
+};
+
 class Protocol {
  public:
   virtual ~Protocol() = default;
@@ -32,10 +39,9 @@ class Protocol {
   // The test has ended: the run stops after this step is recorded.
   virtual bool done() const = 0;
   virtual std::string stage() const = 0;
-  // Extra history.csv columns, each name with a leading comma; a units note for the header's
-  // comment line; the values of the current state, each with a leading comma.
-  virtual std::string history_columns() const = 0;
-  virtual std::string history_units() const = 0;
+  // Extra history.csv columns after the engine's, and their values in the current state (in
+  // the same order, each with a leading comma).
+  virtual std::vector<HistoryColumn> history_columns() const = 0;
   virtual std::string history_values(const World& w) const = 0;
   // Called after every step: true for a frame by the test's own rule (e.g. at each 1 % of
   // strain), on top of output.frame_every. `last`: the run's last step.
@@ -45,8 +51,9 @@ class Protocol {
   virtual std::string save() const = 0;
   // After done(): one line for the log and run.json.
   virtual std::string summary(const World& w) const = 0;
-  // After the run: reports (plots) into the output folder; warnings on stderr.
-  virtual void finish(const std::string& /*out_dir*/) const {}
+  // After the run: reports (plots) into the output folder; warnings on stderr. `completed`:
+  // the run reached its end (done() or the step limit), not interrupted or blown up.
+  virtual void finish(const std::string& /*out_dir*/, bool /*completed*/) const {}
 };
 
 }  // namespace grainlab::protocols

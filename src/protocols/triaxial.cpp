@@ -76,6 +76,35 @@ double solid_volume(const World& w, std::uint32_t skip) {
   }
   return v;
 }
+
+// Method (a)'s lattice for platens `gap` apart. By default the LS-DEM study's proportions:
+// spheres of 0.044 x the mould radius (0.22 mm for its 10 mm specimen), neighbours touching.
+MembraneDef lattice_def(const World& w, const TriaxialDef& def, double gap) {
+  const Wall& bottom = w.walls[def.bottom_platen];
+  const Wall& mould = w.walls[def.mould];
+  const double rm = def.membrane_sphere_radius > 0 ? def.membrane_sphere_radius : 0.044 * mould.radius;
+  MembraneDef md;
+  md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
+  md.radius = mould.radius + rm;
+  md.height = gap - 2 * rm;
+  if (!(md.height > 4 * rm)) throw InputError("triaxial: the platens are too close for a membrane");
+  md.sphere_radius = rm;
+  md.density = def.membrane_density;
+  md.material = def.membrane_material;
+  md.bond_kn = def.bond_kn;
+  md.bond_ks = def.bond_ks;
+  choose_membrane_counts(md, def.membrane_spheres);
+  return md;
+}
+
+// Mean radius of the free spheres (0 if none) [m].
+double mean_sphere_radius(const World& w) {
+  double r = 0;
+  std::size_t n = 0;
+  for (const std::uint32_t i : w.particles.by_id)
+    if (w.particles.shape[i] == ParticleStore::kSphere && w.particles.fixed[i] != kFixAll) { r += w.particles.radius[i]; ++n; }
+  return n == 0 ? 0.0 : r / double(n);
+}
 }  // namespace
 
 const char* stage_name(TriaxialStage s) {
@@ -114,6 +143,39 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
   return st;
 }
 
+double estimated_membrane_spacing(const World& w, const TriaxialDef& def) {
+  if (def.outer_layer) return 2 * mean_sphere_radius(w);
+  const Wall& mould = w.walls[def.mould];
+  const double porosity = def.target_porosity > 0 ? def.target_porosity : 0.4;
+  const double gap = solid_volume(w, 0) / (kPi * mould.radius * mould.radius * (1 - porosity));
+  try {
+    const MembraneDef md = lattice_def(w, def, gap);
+    // The mean bond length: one bond around per sphere, two to the row above (not from the top row).
+    const double n = double(md.around), rows = double(md.rows), dz = md.height / (rows - 1);
+    const double around = 2 * md.radius * std::sin(kPi / n), half = 2 * md.radius * std::sin(kPi / (2 * n));  // chords
+    return (rows * around + 2 * (rows - 1) * std::sqrt(half * half + dz * dz)) / (3 * rows - 2);
+  } catch (const InputError&) {
+    return 0;  // (a specimen too low for a membrane: the run says so when it builds one)
+  }
+}
+
+MembraneVerdict judge_membrane(const bonds::MembraneStability& s, bool estimated) {
+  MembraneVerdict v;
+  if (!(s.spacing > 0) || s.bond_stiffness >= s.needed) return v;
+  const double ps = std::fabs(s.pressure) * s.spacing;
+  v.error = s.bond_stiffness < ps;
+  v.message = fmt::format(
+      "the membrane is {}: bond stiffness {:.3g} N/m {} cell pressure x sphere spacing = {:.3g} Pa x {:.3g} m{} = {:.3g} N/m; "
+      "the rule (docs/models/membrane.md#stability) asks for k_n >= {} x p x spacing = {:.3g} N/m: set "
+      "triaxial.membrane.bond_normal_stiffness (and bond_shear_stiffness) to {:.3g} or more, or lower the cell pressure",
+      v.error ? "too soft to hold the cell pressure (it would wrinkle and let grains through)"
+              : "close to its stability limit",
+      s.bond_stiffness, v.error ? "<" : fmt::format("is within {:.0f} % of", 100 * (bonds::kMembraneStiffnessRule - 1)),
+      s.pressure, s.spacing, estimated ? " (estimated)" : "", ps,
+      bonds::kMembraneStiffnessRule, s.needed, s.needed);
+  return v;
+}
+
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
   restore_own_friction(w, st);
   if (def.rigid_confinement) {  // the mould stays, its radius becomes servo-controlled
@@ -135,12 +197,8 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
     ld.radius = mould.radius;
     ld.thickness = def.layer_thickness;
     if (!(ld.thickness > 0)) {  // the spheres' mean radius
-      double r = 0;
-      std::size_t n = 0;
-      for (const std::uint32_t i : w.particles.by_id)
-        if (w.particles.shape[i] == ParticleStore::kSphere && w.particles.fixed[i] != kFixAll) { r += w.particles.radius[i]; ++n; }
-      if (n == 0) throw InputError("triaxial: membrane method \"outer_layer\" needs a specimen of spheres");
-      ld.thickness = r / double(n);
+      ld.thickness = mean_sphere_radius(w);
+      if (!(ld.thickness > 0)) throw InputError("triaxial: membrane method \"outer_layer\" needs a specimen of spheres");
     }
     ld.material = def.membrane_material;
     ld.group = group + 1;
@@ -152,21 +210,8 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
     st.solid_volume = solid_volume(w, st.membrane.group);
     w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
   } else {  // method (a)
-    // By default the LS-DEM study's proportions: spheres of 0.044 x the mould radius (0.22 mm
-    // for its 10 mm specimen), neighbours touching.
-    const double rm = def.membrane_sphere_radius > 0 ? def.membrane_sphere_radius : 0.044 * mould.radius;
-    MembraneDef md;
-    md.base_center = {mould.point.x, mould.point.y, bottom.point.z + rm};
-    md.radius = mould.radius + rm;
-    md.height = top.point.z - bottom.point.z - 2 * rm;
-    if (!(md.height > 4 * rm)) throw InputError("triaxial: the platens are too close for a membrane");
-    md.sphere_radius = rm;
-    md.density = def.membrane_density;
-    md.material = def.membrane_material;
+    MembraneDef md = lattice_def(w, def, top.point.z - bottom.point.z);
     md.group = group + 1;
-    md.bond_kn = def.bond_kn;
-    md.bond_ks = def.bond_ks;
-    choose_membrane_counts(md, def.membrane_spheres);
     st.membrane = build_membrane(md, w.particles, w.bonds, w.membrane);
     if (def.bond_tensile_strength > 0 || def.bond_shear_strength > 0)
       for (std::size_t q = 0; q < w.bonds.size(); ++q) {
@@ -182,6 +227,12 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   w.membrane.pressure = def.cell_pressure;
   mould.active = false;
   update_derived(w);
+  // The rule on the built membrane: refused if it would surely fail, else a warning below it.
+  if (const MembraneVerdict v = judge_membrane(bonds::membrane_stability(w.bonds, w.membrane, w.particles), false);
+      v.error)
+    throw InputError(v.message);
+  else if (!v.message.empty())
+    std::fprintf(stderr, "\nwarning: %s\n", v.message.c_str());
   w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts);  // history carried by key
   st.stage = TriaxialStage::Isotropic;
   st.settled_checks = 0;
@@ -419,15 +470,22 @@ TriaxialProtocol::TriaxialProtocol(const World& w, const TriaxialDef& def, const
   framed_stage_ = st_.stage;
 }
 
-std::string TriaxialProtocol::history_columns() const {
-  return ",stage,axial_strain,volumetric_strain,sigma_axial,sigma_radial,q,p,stress_ratio,platen_tilt,platen_lateral_x,"
-         "platen_lateral_y,inertial_number,porosity";
-}
-
-std::string TriaxialProtocol::history_units() const {
-  return "triaxial: strains [-] and stresses [Pa] positive in compression (dilation: negative volumetric_strain), "
-         "strains from the start of the stage (shear: of shearing), platen_tilt [rad], platen_lateral_x/y [m], "
-         "inertial_number [-], porosity [-]";
+std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
+  // Strains and stresses positive in compression; strains from the start of the stage
+  // (shear: of shearing).
+  return {{"stage", "", "triaxial stage: compaction, isotropic, shear, done"},
+          {"axial_strain", "-", "axial strain of the stage, compression positive"},
+          {"volumetric_strain", "-", "volumetric strain of the stage, compression positive (dilation negative)"},
+          {"sigma_axial", "Pa", "axial stress on the top platen, compression positive"},
+          {"sigma_radial", "Pa", "radial stress from the membrane or mould, compression positive"},
+          {"q", "Pa", "deviator stress sigma_axial - sigma_radial"},
+          {"p", "Pa", "mean stress (sigma_axial + 2 sigma_radial) / 3"},
+          {"stress_ratio", "-", "sigma_axial / sigma_radial"},
+          {"platen_tilt", "rad", "angle of the top platen's normal from the vertical"},
+          {"platen_lateral_x", "m", "horizontal travel of the top platen's point since the start, x"},
+          {"platen_lateral_y", "m", "horizontal travel of the top platen's point since the start, y"},
+          {"inertial_number", "-", "inertial number of the shear stage (0 before)"},
+          {"porosity", "-", "porosity of the specimen"}};
 }
 
 std::string TriaxialProtocol::history_values(const World& w) const {
@@ -476,7 +534,7 @@ std::string TriaxialProtocol::summary(const World& w) const {
   return fmt::format("triaxial test done at step {} (axial strain {:.4g})", w.step, measure_triaxial(w, def_, st_).axial_strain);
 }
 
-void TriaxialProtocol::finish(const std::string& out_dir) const {
+void TriaxialProtocol::finish(const std::string& out_dir, bool /*completed*/) const {
   // The summary plot (matplotlib from Debian; a missing one costs a warning).
   if (st_.stage == TriaxialStage::Compaction || st_.stage == TriaxialStage::Isotropic) return;
   const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" + out_dir +

@@ -102,6 +102,17 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def);
 // Builds the membrane around the specimen (at the mould, from platen to platen), switches
 // the mould off and starts the isotropic stage (called by control_triaxial after compaction).
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st);
+// The sphere spacing the membrane will have, before it is built [m]: method (a) from its
+// lattice on the mould over the height of the specimen compacted to target_porosity (0.4 if
+// none is set), method (b) the mean diameter of the spheres; 0 if it cannot be told.
+double estimated_membrane_spacing(const World& w, const TriaxialDef& def);
+// The membrane rule (bonds::membrane_stability) as a message, empty if it holds: an error
+// when the bonds are softer than p x spacing (such membranes blew up), else a warning.
+struct MembraneVerdict {
+  bool error = false;
+  std::string message;
+};
+MembraneVerdict judge_membrane(const bonds::MembraneStability& s, bool estimated);
 // Before each step: the stage's platen velocity (servo or strain rate), the membrane's end
 // rows moving with their platens, the cell pressure; stage changes.
 void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st);
@@ -128,14 +139,13 @@ class TriaxialProtocol final : public Protocol {
   void before_step(World& w) override { control_triaxial(w, def_, st_); }
   bool done() const override { return st_.stage == TriaxialStage::Done; }
   std::string stage() const override { return stage_name(st_.stage); }
-  std::string history_columns() const override;
-  std::string history_units() const override;
+  std::vector<HistoryColumn> history_columns() const override;
   std::string history_values(const World& w) const override;
   bool wants_frame(const World& w, bool last) override;
   Progress progress(const World& w) const override;
   std::string save() const override { return save_triaxial(st_); }
   std::string summary(const World& w) const override;
-  void finish(const std::string& out_dir) const override;
+  void finish(const std::string& out_dir, bool completed) const override;
 
   const TriaxialDef& def() const { return def_; }
   const TriaxialState& state() const { return st_; }

@@ -4,7 +4,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "contact/evaluate.hpp"
 #include "core/error.hpp"
@@ -233,23 +236,117 @@ CellStress cell_stress(const World& w) {
   return r;
 }
 
+double unbalanced_force(const World& w) {
+  // Serial, in id order: the same bits for any storage order and thread count.
+  auto net = [&](const ParticleStore& ps, bool skip_members, double& sum, std::size_t& n) {
+    for (const std::uint32_t i : ps.by_id) {
+      const std::uint8_t held = ps.fixed[i];
+      if ((skip_members && ps.body[i] != ParticleStore::kNoBody) || (held & kFixTranslation) == kFixTranslation) continue;
+      Vec3 f = ps.force[i] + ps.mass[i] * w.integration.gravity;
+      if (held & kFixX) f.x = 0;  // (a held direction carries a reaction, not an imbalance: 2D, end rows)
+      if (held & kFixY) f.y = 0;
+      if (held & kFixZ) f.z = 0;
+      sum += norm(f);
+      ++n;
+    }
+  };
+  double net_sum = 0, contact_sum = 0;
+  std::size_t bodies = 0, touching = 0;
+  net(w.particles, w.clumps.size() > 0, net_sum, bodies);
+  if (w.clumps.size() > 0) net(w.clumps.body, false, net_sum, bodies);
+  for (std::size_t q = 0; q < w.contacts.size(); ++q)
+    if (w.contacts.overlap[q] > 0) { contact_sum += norm(w.contacts.force[q]); ++touching; }
+  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)
+    if (w.wall_contacts.overlap[q] > 0) { contact_sum += norm(w.wall_contacts.force[q]); ++touching; }
+  if (bodies == 0) return 0;
+  if (touching == 0 || !(contact_sum > 0)) return std::numeric_limits<double>::infinity();
+  return (net_sum / double(bodies)) / (contact_sum / double(touching));
+}
+
+WorstOverlap worst_overlap(const World& w) {
+  const ParticleStore& ps = w.particles;
+  WorstOverlap r;
+  auto consider = [&](double o, double radius, std::uint32_t id, std::uint32_t partner, bool wall) {
+    if (!(o > 0)) return;
+    ++r.touching;
+    const double ratio = o / radius;
+    if (ratio > r.ratio || (ratio == r.ratio && r.overlap > 0 && (id < r.id || (id == r.id && partner < r.partner)))) {
+      r.overlap = o;
+      r.ratio = ratio;
+      r.id = id;
+      r.partner = partner;
+      r.wall = wall;
+    }
+  };
+  const PairContacts& c = w.contacts;
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    const std::uint32_t a = c.a[q], b = c.b[q];
+    consider(c.overlap[q], std::min(ps.radius[a], ps.radius[b]), std::min(ps.id[a], ps.id[b]), std::max(ps.id[a], ps.id[b]),
+             false);
+  }
+  const WallContacts& wc = w.wall_contacts;
+  for (std::size_t q = 0; q < wc.size(); ++q)
+    consider(wc.overlap[q], ps.radius[wc.particle[q]], ps.id[wc.particle[q]], wc.wall[q], true);
+  return r;
+}
+
+std::string describe_overlap(const World& w, const WorstOverlap& o) {
+  if (!(o.overlap > 0)) return "no contact overlaps";
+  if (o.wall)
+    return fmt::format("particle {} overlaps wall \"{}\" by {:.3g} m ({:.3g} % of its radius)", o.id, w.walls[o.partner].name,
+                       o.overlap, 100.0 * o.ratio);
+  return fmt::format("particles {} and {} overlap by {:.3g} m ({:.3g} % of the smaller radius)", o.id, o.partner, o.overlap,
+                     100.0 * o.ratio);
+}
+
+namespace {
+
+// For a particle that left the domain or overlaps too far in a run with a membrane: whether
+// it passed through the membrane, and the membrane's stability rule.
+std::string membrane_diagnosis(const World& w, std::uint32_t slot) {
+  const bonds::MembraneFaces& mf = w.membrane;
+  if (mf.size() == 0) return {};
+  const ParticleStore& ps = w.particles;
+  bool on_membrane = false;
+  for (const auto& t : mf.vertex) on_membrane |= t[0] == slot || t[1] == slot || t[2] == slot;
+  const bonds::MembraneStability st = bonds::membrane_stability(w.bonds, mf, ps);
+  std::string what;
+  if (on_membrane) what = fmt::format("; it is a membrane sphere: the membrane tore or wrinkled");
+  else if (isfinite(ps.pos[slot]) && !bonds::inside_membrane(mf, ps, ps.pos[slot]))
+    what = fmt::format("; it passed through the membrane (it is outside the membrane's surface)");
+  else return {};
+  return what + fmt::format(". Membrane rule (docs/models/membrane.md#stability): bond stiffness k_n >= {} x cell pressure x "
+                            "sphere spacing = {} x {:.3g} Pa x {:.3g} m = {:.3g} N/m; the bonds have {:.3g} N/m{}",
+                            bonds::kMembraneStiffnessRule, bonds::kMembraneStiffnessRule, st.pressure, st.spacing,
+                            st.needed, st.bond_stiffness,
+                            st.stable() ? " (the rule holds: check the time step and the membrane-grain stiffness)"
+                                        : ": raise bond_normal_stiffness and bond_shear_stiffness in [triaxial.membrane]");
+}
+
+}  // namespace
+
 void check_sanity(const World& w, const Diagnostics& d) {
+  const ParticleStore& ps = w.particles;
   if (!std::isfinite(d.kinetic_energy) || !std::isfinite(d.rotational_energy))
     throw BlowUpError("kinetic energy became NaN or infinite at step " + std::to_string(w.step) +
                       ": the time step is too large for the contact stiffness (try a smaller simulation.dt)");
-  if (d.max_overlap_ratio > w.max_overlap_ratio)
-    throw BlowUpError("a contact overlap reached " + std::to_string(d.max_overlap_ratio * 100.0) +
-                      " % of the particle radius at step " + std::to_string(w.step) +
-                      ": the time step is too large or the stiffness too low for the loads");
-  const ParticleStore& ps = w.particles;
+  if (d.max_overlap_ratio > w.max_overlap_ratio) {
+    const WorstOverlap o = worst_overlap(w);
+    const std::string membrane = membrane_diagnosis(w, ps.find(o.id));
+    throw BlowUpError(fmt::format("at step {} {}, beyond simulation.max_overlap_ratio = {:.3g}{}", w.step, describe_overlap(w, o),
+                                  w.max_overlap_ratio,
+                                  membrane.empty() ? ": the time step is too large or the stiffness too low for the loads" : membrane));
+  }
   for (const std::uint32_t i : ps.by_id) {  // (the first by id is named)
     const Vec3& x = ps.pos[i];
     bool outside = false;  // (periodic axes wrap instead)
     for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (x[k] < w.domain_lo[k] || x[k] > w.domain_hi[k]);
-    if (outside || !isfinite(x))
-      throw BlowUpError("particle " + std::to_string(ps.id[i]) + " left the domain at step " + std::to_string(w.step) +
-                        " (position " + std::to_string(x.x) + ", " + std::to_string(x.y) + ", " +
-                        std::to_string(x.z) + " m); enlarge simulation.domain_min / domain_max or check walls and time step");
+    if (!outside && isfinite(x)) continue;
+    const std::string membrane = membrane_diagnosis(w, i);
+    throw BlowUpError(fmt::format("particle {} left the domain at step {} (position {:.6g}, {:.6g}, {:.6g} m){}", ps.id[i], w.step,
+                                  x.x, x.y, x.z,
+                                  membrane.empty() ? "; enlarge simulation.domain_min / domain_max or check walls and time step"
+                                                   : membrane));
   }
 }
 

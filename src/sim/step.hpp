@@ -1,6 +1,7 @@
 // The time step, stage by stage, and the set-up it needs.
 #pragma once
 #include <span>
+#include <string>
 
 #include "sim/world.hpp"
 
@@ -48,6 +49,26 @@ struct CellStress {
   double xx = 0, yy = 0, zz = 0, xy = 0, yz = 0, zx = 0;  // [Pa]
 };
 CellStress cell_stress(const World& w);
+
+// YADE's unbalanced-force ratio: the mean magnitude of the net force on the free bodies
+// (contacts, bonds, membrane pressure and gravity; translation not held) over the mean
+// magnitude of the touching contacts' forces. ~0 at rest in equilibrium; infinite without a
+// touching contact.
+double unbalanced_force(const World& w);
+
+// The contact that overlaps most relative to the smaller radius (ties: the smallest ids),
+// and how many contacts touch: to name a contact in messages.
+struct WorstOverlap {
+  bool wall = false;          // partner is a wall index, else a particle id
+  std::uint32_t id = 0;       // the particle (the smaller id of a pair)
+  std::uint32_t partner = 0;
+  double overlap = 0;         // [m]
+  double ratio = 0;           // overlap / smaller radius [-]
+  std::size_t touching = 0;
+};
+WorstOverlap worst_overlap(const World& w);
+// "particle 12 overlaps wall "mould" by 6.1e-04 m (122 % of its radius)".
+std::string describe_overlap(const World& w, const WorstOverlap& o);
 
 // Throws BlowUpError if the state is non-physical (non-finite values, overlap beyond
 // w.max_overlap_ratio, particles outside the domain).

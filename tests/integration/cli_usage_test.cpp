@@ -51,7 +51,7 @@ Result grainlab(const std::string& args) {
 TEST(CliUsage, UnknownCommandExits2AndNamesItAndTheCommands) {
   const Result r = grainlab("nonsense");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("grainlab: unknown command 'nonsense' (commands: run, check, default, templates, export, analyze; "
+  EXPECT_NE(r.err.find("grainlab: unknown command 'nonsense' (commands: run, check, default, keys, templates, export, analyze; "
                        "see grainlab --help)"),
             std::string::npos)
       << r.err;
@@ -122,6 +122,29 @@ TEST(CliUsage, DefaultPrintsTheBuiltInScenarioWhichChecks) {
   const Result c = grainlab("check '" + toml.string() + "'");
   EXPECT_EQ(c.status, 0) << c.err;
   fs::remove(toml);
+}
+
+}  // namespace
+}  // namespace grainlab::test
+
+namespace grainlab::test {
+namespace {
+
+TEST(CliUsage, KeysListsTheTablesAndOneTablesKeys) {
+  const Result all = grainlab("keys");
+  EXPECT_EQ(all.status, 0) << all.err;
+  for (const char* t : {"  simulation\n", "  output\n", "  material\n", "  triaxial.membrane\n", "  settle\n"})
+    EXPECT_NE(all.out.find(t), std::string::npos) << t << " in\n" << all.out;
+  const Result out = grainlab("keys output");
+  EXPECT_EQ(out.status, 0) << out.err;
+  EXPECT_EQ(out.out.rfind("[output]\nKey ", 0), 0u) << out.out;
+  const auto row = out.out.find("\nframe_interval ");
+  ASSERT_NE(row, std::string::npos) << out.out;
+  EXPECT_NE(out.out.find("s (simulated)", row), std::string::npos) << out.out;
+  const Result bad = grainlab("keys materials");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("error: keys: no table [materials] in docs/scenario.md; tables: simulation, output, "), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace

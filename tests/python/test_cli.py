@@ -2,6 +2,7 @@
 """End-to-end tests of the grainlab command: outputs read back by VTK's own reader, export,
 interruption and restart, blow-up handling, check, error exits. Usage: test_cli.py GRAINLAB"""
 import csv
+import glob
 import json
 import os
 import signal
@@ -10,8 +11,11 @@ import sys
 import tempfile
 import time
 import unittest
+import warnings
 import xml.etree.ElementTree as ET
 
+import numpy
+import pandas
 import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
@@ -57,8 +61,28 @@ velocity = [0, 0, -1]
 """
 
 
+# Commands run in a scratch folder unless told otherwise: defaults such as analyze's
+# ./analysis must not land in the source tree.
+SCRATCH = tempfile.mkdtemp(prefix="grainlab_cwd_")
+
+
 def run(*args, **kw):
+    kw.setdefault("cwd", SCRATCH)
     return subprocess.run([GRAINLAB, *args], capture_output=True, text=True, **kw)
+
+
+def assert_tables_load(test, files):
+    """Every CSV loads with numpy.genfromtxt(names=True, delimiter=",") and pandas.read_csv with
+    no other options (no warnings either), to the same columns and rows."""
+    test.assertTrue(files)
+    for f in files:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            a = numpy.atleast_1d(numpy.genfromtxt(f, names=True, delimiter=","))
+            d = pandas.read_csv(f)
+        test.assertEqual(len(a.dtype.names), len(d.columns), f)
+        test.assertEqual(len(a), len(d), f)
+        test.assertFalse([c for c in d.columns if str(c).startswith("Unnamed")], f)
 
 
 def read_json(path):
@@ -95,6 +119,8 @@ class Cli(unittest.TestCase):
         self.assertIn("triaxial done: axial strain", lines[-1])
         self.assertIn("/ 0.01, 100.0 %", lines[-1])
         self.assertIn("ETA 00:00:00", lines[-1])
+        # Kinetic energy and touching contacts of the last diagnostics.
+        self.assertRegex(lines[-1], r"  KE [0-9.e+-]+ J  [0-9]{4,} contacts  ")
         info = read_json(os.path.join(out, "run.json"))
         self.assertEqual(info["particles"], 4000)
         self.assertEqual(info["status"], "completed")
@@ -142,7 +168,8 @@ material = "m"
         r = run("export", out, "--orientation")
         self.assertEqual(r.returncode, 0, r.stderr)
         lines = r.stdout.splitlines()
-        self.assertEqual(lines[0], "id,x,y,z,vx,vy,vz,wx,wy,wz,radius,qw,qx,qy,qz,equivalent_radius")
+        self.assertEqual(lines[0], "id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],wz [rad/s],"
+                                   "radius [m],qw,qx,qy,qz,equivalent_radius [m]")
         for line in lines[1:]:
             v = [float(t) for t in line.split(",")]
             self.assertAlmostEqual(sum(c * c for c in v[11:15]), 1.0, places=12)
@@ -169,6 +196,26 @@ material = "m"
             self.assertIn(col, rows[0])
         self.assertEqual([int(r["step"]) for r in rows], list(range(0, 6001, 500)))
         self.assertGreater(int(rows[-1]["n_contacts"]), 100)
+
+    def test_tables_load_without_options(self):
+        # history.csv, its units sidecar (named in run.json) and an export load in numpy and
+        # pandas as they are; the export's names carry units.
+        exported = os.path.join(self.tmp, "exported.csv")
+        r = run("export", self.out, "-o", exported)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        files = glob.glob(os.path.join(self.out, "**", "*.csv"), recursive=True)
+        self.assertIn(os.path.join(self.out, "history.csv"), files)
+        assert_tables_load(self, files + [exported])
+        info = read_json(os.path.join(self.out, "run.json"))
+        self.assertEqual(info["history"], {"file": "history.csv", "units": "history_units.csv"})
+        units = pandas.read_csv(os.path.join(self.out, info["history"]["units"]))
+        history = pandas.read_csv(os.path.join(self.out, "history.csv"))
+        self.assertEqual(list(units["column"]), list(history.columns))
+        unit = dict(zip(units["column"], units["unit"]))
+        self.assertEqual((unit["time"], unit["max_overlap"], unit["floor_fz"], unit["tube_tz"]), ("s", "m", "N", "N m"))
+        self.assertEqual(list(history["step"]), list(range(0, 6001, 500)))
+        self.assertIn("x [m]", pandas.read_csv(exported).columns)
+        self.assertIn("vx_ms", numpy.genfromtxt(exported, names=True, delimiter=",").dtype.names)
 
     def test_frames_read_by_vtk(self):
         pvd = ET.parse(os.path.join(self.out, "frames.pvd")).getroot()
@@ -203,7 +250,8 @@ material = "m"
         r = run("export", self.out, "--frame", "last", "--format", "csv")
         self.assertEqual(r.returncode, 0, r.stderr)
         lines = r.stdout.splitlines()
-        self.assertEqual(lines[0], "id,x,y,z,vx,vy,vz,wx,wy,wz,radius")
+        self.assertEqual(lines[0], "id,x [m],y [m],z [m],vx [m/s],vy [m/s],vz [m/s],wx [rad/s],wy [rad/s],wz [rad/s],"
+                                   "radius [m]")
         self.assertEqual(len(lines), 401)
         reader = vtk.vtkXMLUnstructuredGridReader()
         reader.SetFileName(os.path.join(self.out, "frames", "particles_000000006000.vtu"))
@@ -435,6 +483,9 @@ class Triaxial(unittest.TestCase):
                     "strong_%s.png" % tag, "inclination.png", "porosity.png"):
             with open(os.path.join(dest, png), "rb") as f:
                 self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", png)
+        assert_tables_load(self, glob.glob(os.path.join(dest, "*.csv")) + [os.path.join(out, "history.csv")])
+        units = pandas.read_csv(os.path.join(out, "history_units.csv"))
+        self.assertEqual(dict(zip(units["column"], units["unit"]))["sigma_axial"], "Pa")
         macro = read_json(os.path.join(dest, "macroscopic.json"))
         self.assertGreater(macro["friction_angle_deg"], 20)
         self.assertAlmostEqual(macro["mohr_coulomb_band_deg"], 45 + macro["friction_angle_deg"] / 2, places=6)

@@ -382,3 +382,79 @@ TEST(Membrane, OuterLayerNeedsALayer) {
 
 }  // namespace
 }  // namespace grainlab::test
+
+namespace grainlab::test {
+namespace {
+
+TEST(Membrane, InsideTestStabilityRuleAndTheBlowUpMessage) {
+  // A lattice membrane (R 5 mm, H 10 mm, 100 N/m bonds) at 100 kPa: inside/outside by the
+  // winding number of the closed surface, its mean bond length and the rule's stiffness; a
+  // grain outside it that leaves the domain is reported as passing through the membrane.
+  auto sc = scenario(R"([simulation]
+steps = 1
+dt = 1e-7
+[[material]]
+name = "skin"
+density = 1000
+youngs_modulus = 1e7
+[[particle]]
+material = "skin"
+radius = 1e-4
+position = [0, 0, 0.005]
+)");
+  World& w = sc.world;
+  const auto d = membrane_def(2000);
+  scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
+  w.membrane.pressure = 1e5;
+  prepare(w);
+  const ParticleStore& ps = w.particles;
+  EXPECT_TRUE(bonds::inside_membrane(w.membrane, ps, {0, 0, 0.005}));
+  EXPECT_TRUE(bonds::inside_membrane(w.membrane, ps, {4.5e-3, 0, 0.001}));
+  EXPECT_FALSE(bonds::inside_membrane(w.membrane, ps, {5.5e-3, 0, 0.005}));
+  EXPECT_FALSE(bonds::inside_membrane(w.membrane, ps, {0, 0, 0.0101}));  // above the top ring's cap
+  EXPECT_FALSE(bonds::inside_membrane(w.membrane, ps, {0, 0, -1e-4}));
+
+  const bonds::MembraneStability st = bonds::membrane_stability(w.bonds, w.membrane, ps);
+  // Per sphere one bond around, two up (none from the top row), each a chord.
+  const double n = double(d.around), rows = double(d.rows), dz = d.height / (rows - 1);
+  const double around = 2 * d.radius * std::sin(M_PI / n), half = 2 * d.radius * std::sin(M_PI / (2 * n));
+  EXPECT_NEAR(st.spacing, (rows * around + 2 * (rows - 1) * std::sqrt(half * half + dz * dz)) / (3 * rows - 2), 1e-12);
+  EXPECT_EQ(st.bond_stiffness, 100);
+  EXPECT_NEAR(st.needed, 1.25 * 1e5 * st.spacing, 1e-9);
+  EXPECT_TRUE(st.stable());  // 100 N/m against 1.25 x 1e5 Pa x ~0.7 mm = ~85 N/m
+
+  // The grain leaves through the membrane and the domain.
+  w.particles.pos[ps.find(0)] = {1.0, 0, 0.005};
+  try {
+    check_sanity(w, diagnose(w));
+    ADD_FAILURE() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("particle 0 left the domain at step 0 (position 1, 0, 0.005 m); it passed through the membrane (it "
+                     "is outside the membrane's surface). Membrane rule (docs/models/membrane.md#stability): bond stiffness "
+                     "k_n >= 1.25 x cell pressure x sphere spacing"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("the bonds have 100 N/m (the rule holds: check the time step"), std::string::npos) << m;
+  }
+  // A membrane sphere flung out: the membrane tore or wrinkled; with softer bonds the fix.
+  w.particles.pos[ps.find(0)] = {0, 0, 0.005};
+  for (std::size_t q = 0; q < w.bonds.size(); ++q) w.bonds.kn[q] = 50;
+  w.particles.pos[ps.find(1)] = {0, 1.0, 0.005};
+  try {
+    check_sanity(w, diagnose(w));
+    ADD_FAILURE() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("particle 1 left the domain at step 0 (position 0, 1, 0.005 m); it is a membrane sphere: the membrane "
+                     "tore or wrinkled"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("the bonds have 50 N/m: raise bond_normal_stiffness and bond_shear_stiffness in [triaxial.membrane]"),
+              std::string::npos)
+        << m;
+  }
+}
+
+}  // namespace
+}  // namespace grainlab::test

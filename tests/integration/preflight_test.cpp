@@ -1,0 +1,208 @@
+// What `grainlab check` and the start of a run test beyond the keys' ranges (app/preflight):
+// the membrane rule with the stiffness it needs, contacts overlapping at the start named by
+// particle and wall or partner, particles outside the domain, and the plausibility warnings
+// (container size, density, contacts too soft for the loads). The exact messages are checked.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "app/preflight.hpp"
+#include "app/runner.hpp"
+#include "core/error.hpp"
+#include "protocols/triaxial.hpp"
+#include "sim/step.hpp"
+
+namespace grainlab::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Checked {
+  app::Scenario sc;
+  std::vector<app::Finding> findings;
+};
+
+Checked check(const std::string& text, const std::vector<std::string>& sets = {}) {
+  Checked c{app::load_scenario(text, "case.toml", sets), {}};
+  prepare(c.sc.world);
+  c.findings = app::preflight(c.sc);
+  return c;
+}
+
+// The one finding whose message contains `needle` (none or several: a failure).
+const app::Finding* find(const std::vector<app::Finding>& fs, const std::string& needle) {
+  const app::Finding* hit = nullptr;
+  int n = 0;
+  for (const auto& f : fs)
+    if (f.message.find(needle) != std::string::npos) { hit = &f; ++n; }
+  EXPECT_EQ(n, 1) << "findings with '" << needle << "'";
+  return n == 1 ? hit : nullptr;
+}
+
+std::string all(const std::vector<app::Finding>& fs) {
+  std::string s;
+  for (const auto& f : fs) s += (f.error ? "error: " : "warning: ") + f.message + "\n";
+  return s;
+}
+
+const std::string kDefault = app::default_scenario_text();
+
+TEST(Preflight, MembraneRuleNamesTheStiffnessNeeded) {
+  // The built-in job (100 N/m bonds, 0.25 mm spheres): fine at 100 kPa, close to the limit at
+  // 180 kPa (a warning), refused at 250 kPa with the stiffness it needs.
+  EXPECT_TRUE(check(kDefault).findings.empty()) << all(check(kDefault).findings);
+  const Checked near = check(kDefault, {"triaxial.cell_pressure=1.8e5"});
+  const app::Finding* w = find(near.findings, "membrane");
+  ASSERT_TRUE(w);
+  EXPECT_FALSE(w->error);
+  EXPECT_NE(w->message.find("close to its stability limit"), std::string::npos) << w->message;
+
+  const Checked soft = check(kDefault, {"triaxial.cell_pressure=2.5e5"});
+  const double s = protocols::estimated_membrane_spacing(soft.sc.world, *soft.sc.triaxial);
+  EXPECT_GT(s, 3.5e-4);  // a 6000-sphere lattice around a 13 mm specimen, ~21 mm high
+  EXPECT_LT(s, 5.5e-4);
+  const app::Finding* e = find(soft.findings, "membrane");
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(e->error);
+  const std::string needed = fmt::format("{:.3g}", 1.25 * 2.5e5 * s);
+  EXPECT_EQ(e->message,
+            fmt::format("the membrane is too soft to hold the cell pressure (it would wrinkle and let grains through): bond "
+                        "stiffness 100 N/m < cell pressure x sphere spacing = 2.5e+05 Pa x {:.3g} m (estimated) = {:.3g} N/m; "
+                        "the rule (docs/models/membrane.md#stability) asks for k_n >= 1.25 x p x spacing = {} N/m: set "
+                        "triaxial.membrane.bond_normal_stiffness (and bond_shear_stiffness) to {} or more, or lower the "
+                        "cell pressure",
+                        s, 2.5e5 * s, needed, needed));
+  // Stiffer bonds pass.
+  for (const auto& f : check(kDefault, {"triaxial.cell_pressure=2.5e5", "triaxial.membrane.bond_normal_stiffness=" + needed})
+                          .findings)
+    EXPECT_EQ(f.message.find("membrane"), std::string::npos) << f.message;
+}
+
+TEST(Preflight, RunStartRefusesTheRuleAndWritesNoCheckpoint) {
+  app::Scenario sc = app::load_scenario(kDefault, "case.toml", {"triaxial.cell_pressure=2.5e5"});
+  app::RunOptions opt;
+  opt.out_dir = (fs::temp_directory_path() / "grainlab_preflight_run").string();
+  fs::remove_all(opt.out_dir);
+  opt.progress = false;
+  try {
+    app::run_scenario(sc, opt);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("case.toml: the membrane is too soft"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(fs::path(opt.out_dir) / "checkpoints"));
+  fs::remove_all(opt.out_dir);
+}
+
+TEST(Preflight, GenerationWiderThanItsContainerNamesParticleAndWall) {
+  // The generation cylinder 1.5 mm wider than the mould: grains across the wall at step 0.
+  const Checked c = check(kDefault, {"generate.0.cylinder_radius=0.008"});
+  const app::Finding* f = find(c.findings, "at the start particle");
+  ASSERT_TRUE(f);
+  EXPECT_TRUE(f->error);
+  const WorstOverlap o = worst_overlap(c.sc.world);
+  ASSERT_TRUE(o.wall);
+  EXPECT_EQ(c.sc.world.walls[o.partner].name, "mould");
+  EXPECT_EQ(f->message.substr(0, f->message.find(", and ")),
+            fmt::format("at the start particle {} overlaps wall \"mould\" by {:.3g} m ({:.3g} % of its radius)", o.id,
+                        o.overlap, 100 * o.ratio));
+  EXPECT_NE(f->message.find("beyond simulation.max_overlap_ratio = 0.5, the run would blow up at once; keep [[generate]] "
+                            "regions and [[particle]] positions inside the walls"),
+            std::string::npos)
+      << f->message;
+}
+
+const char* kTwo = R"([simulation]
+steps = 10
+dt = 1e-7
+[[material]]
+name = "glass"
+density = 2500
+youngs_modulus = 5e7
+[[particle]]
+material = "glass"
+radius = 1e-3
+position = [0, 0, 0]
+[[particle]]
+material = "glass"
+radius = 1e-3
+position = [0.0012, 0, 0]
+)";
+
+TEST(Preflight, OverlappingParticlesAndParticlesOutsideTheDomainAreNamed) {
+  const Checked c = check(kTwo);
+  ASSERT_EQ(c.findings.size(), 1u) << all(c.findings);
+  EXPECT_TRUE(c.findings[0].error);
+  EXPECT_EQ(c.findings[0].message.substr(0, c.findings[0].message.find(':')),
+            "at the start particles 0 and 1 overlap by 0.0008 m (80 % of the smaller radius)");
+  // Overlapping by 10 % of the radius: a warning.
+  const Checked w = check(kTwo, {"particle.1.position=[0.0019, 0, 0]"});
+  ASSERT_EQ(w.findings.size(), 1u) << all(w.findings);
+  EXPECT_FALSE(w.findings[0].error);
+  EXPECT_NE(w.findings[0].message.find("the first steps will push them apart violently"), std::string::npos);
+  // Apart: nothing to say.
+  EXPECT_TRUE(check(kTwo, {"particle.1.position=[0.003, 0, 0]"}).findings.empty());
+  const Checked d = check(kTwo, {"particle.1.position=[0.003, 0, 0]", "simulation.domain_min=[-0.01, -0.01, -0.01]",
+                                 "simulation.domain_max=[0.002, 0.01, 0.01]"});
+  ASSERT_EQ(d.findings.size(), 1u) << all(d.findings);
+  EXPECT_TRUE(d.findings[0].error);
+  EXPECT_EQ(d.findings[0].message,
+            "at the start particle 1 is outside the domain (position 0.003, 0, 0 m; domain -0.01, -0.01, -0.01 to 0.002, "
+            "0.01, 0.01 m): enlarge simulation.domain_min / domain_max or move the particles");
+}
+
+const char* kBox = R"([simulation]
+steps = 10
+gravity = [0, 0, -9.81]
+[[material]]
+name = "sand"
+density = 2650
+youngs_modulus = 1e8
+[[wall]]
+name = "floor"
+type = "plane"
+normal = [0, 0, 1]
+material = "sand"
+[[wall]]
+name = "tube"
+type = "cylinder"
+radius = 0.005
+length = 0.02
+material = "sand"
+[[generate]]
+count = 200
+material = "sand"
+radius_range = [4e-4, 6e-4]
+region = "cylinder"
+base_center = [0, 0, 0]
+cylinder_radius = 0.005
+height = 0.02
+)";
+
+TEST(Preflight, UnitSlipsAreWarnedWithTheirValues) {
+  EXPECT_TRUE(check(kBox).findings.empty()) << all(check(kBox).findings);
+  // A wall radius of 10 m around 0.5 mm grains.
+  const Checked big = check(kBox, {"wall.tube.radius=10", "generate.0.cylinder_radius=0.005"});
+  const app::Finding* f = find(big.findings, "grain radii across");
+  ASSERT_TRUE(f);
+  EXPECT_FALSE(f->error);
+  EXPECT_EQ(f->message.rfind("wall \"tube\" is 3.", 0), 0u) << f->message;  // 20 m / ~0.5 mm
+  EXPECT_NE(f->message.find("e+04 grain radii across (radius 10 m; the grains' median radius is "), std::string::npos)
+      << f->message;
+  // A density in g/cm^3.
+  const Checked light = check(kBox, {"material.sand.density=2.5"});
+  const app::Finding* d = find(light.findings, "density");
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->message, "material \"sand\": density = 2.5 kg/m^3 is outside 100 to 25000 kg/m^3 (g/cm^3 for kg/m^3?)");
+  // A Young's modulus of 10 Pa: contacts far too soft for the column's weight.
+  const Checked soft = check(kBox, {"material.sand.youngs_modulus=10"});
+  const app::Finding* e = find(soft.findings, "too soft for the loads");
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->message.find("(the weight of the grains' column, "), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("with its Young's modulus 10 Pa"), std::string::npos) << e->message;
+}
+
+}  // namespace
+}  // namespace grainlab::test

@@ -1,0 +1,224 @@
+#!/usr/bin/python3
+"""Figures of scripts/plot_analysis.py on a small synthetic analysis folder: strains in %, lengths
+in mm (a run) or in the input's unit (grain tables), strain ranges in titles, units on every
+axis and colour bar, increments without a band kept in the inclination plot.
+Usage: test_plots.py (Debian's python3 with matplotlib)."""
+import csv
+import importlib.util
+import json
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "plot_analysis.py")
+spec = importlib.util.spec_from_file_location("plot_analysis", SCRIPT)
+pa = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pa)
+
+BANDS = ("from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,axial_strain_from,"
+         "axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished").split(",")
+D50 = 0.002  # metres, as in a run's frames
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def band_row(f, t, kind, inc, e0, e1):
+    """A bands.csv row; inc None and e0/e1 "" for a row without a band or without strains."""
+    plane = [inc, 0, 10, 40, 0.5, 0, 0.866, 0, 0, 0.02] if inc is not None else ["", "", "", 40, "", "", "", "", "", ""]
+    return [f, t, kind, *plane, e0, e1, 0.01, "", "", D50, 200, 0, 0]
+
+
+def make_folder(d, bands, tags, unit="m"):
+    """The files plot_analysis.py reads, for increments `tags` of rows `bands`, lengths in metres
+    (`unit` is what macroscopic.json records: "m" for a run's frames, None for grain tables)."""
+    os.makedirs(d)
+    kind = {f"{b[0]}_{b[1]}": b[2] for b in bands}
+    write_csv(os.path.join(d, "bands.csv"), BANDS, bands)
+    rng = np.random.default_rng(1)
+    n = 300
+    x, y, z = rng.uniform(-0.01, 0.01, n), rng.uniform(-0.01, 0.01, n), rng.uniform(0, 0.04, n)
+    for tag in tags:
+        write_csv(os.path.join(d, f"grains_{tag}.csv"),
+                  "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d".split(","),
+                  [[i, x[i], y[i], z[i], rng.uniform(0, 0.05), 0, 0, rng.uniform(0, 3), 0, 0, rng.uniform(0.3, 0.4), x[i],
+                    y[i] / 10] for i in range(n)])
+        write_csv(os.path.join(d, f"profiles_{tag}.csv"),
+                  "band,distance,distance_d50,count,eps_s,eps_v,effective_strain,rotation_deg".split(","),
+                  [[1, k * D50 / 2, k / 2, 10, 0.05 / (1 + k * k), 0, 0, 2 / (1 + k * k)] for k in range(-6, 7)
+                   if kind[tag] != "none"])
+        write_csv(os.path.join(d, f"rose_{tag}.csv"),
+                  "region,cos_theta_lo,cos_theta_hi,theta_deg,phi_deg,count,force_sum,count_density,force_density".split(","),
+                  [[r, c / 4, (c + 1) / 4, 30 + 15 * c, 45 + 90 * p, 5, 1, 1e6, 1e7] for r in ("band", "outside")
+                   for c in range(4) for p in range(4)])
+        write_csv(os.path.join(d, f"strong_section_{tag}.csv"), "ua,za,ub,zb,force,in_band".split(","),
+                  [[0, 0.01, 0.002, 0.012, 1.5, 1], [0.004, 0.02, 0.005, 0.022, 2, 0]])
+    write_csv(os.path.join(d, "porosity.csv"), "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains".split(","),
+              [[f, e, s, 0, 0, 0.01 * s, 0.004, 0.38 + e, 40] for f, e in (("100", 0.03), ("200", 0.04), ("300", 0.05))
+               for s in (1, 2, 3)])
+    with open(os.path.join(d, "macroscopic.json"), "w") as f:
+        json.dump({"input": "frames" if unit else "tables", "length_unit": unit, "mohr_coulomb_band_deg": 60.0,
+                   "roscoe_band_deg": 50.0, "arthur_band_deg": 55.0}, f)
+
+
+def band_rows_kind(bands, tag):
+    return next(b["kind"] for b in bands if f"{b['from']}_{b['to']}" == tag)
+
+
+def texts(fig):
+    """Every title, axis label (colour bars included) and legend entry of fig."""
+    out = [fig._suptitle.get_text()] if fig._suptitle else []
+    for ax in fig.axes:
+        out += [ax.get_title(), ax.get_xlabel(), ax.get_ylabel()]
+        if ax.get_legend():
+            out += [t.get_text() for t in ax.get_legend().get_texts()]
+    return [t for t in out if t]
+
+
+def colourbar_labels(fig):
+    return [c.colorbar.ax.get_ylabel() for ax in fig.axes for c in ax.collections if getattr(c, "colorbar", None)]
+
+
+class Plots(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="grainlab_plots_")
+        # A run: strains 3-4 %, 4-5 % (no band) and 5-6 % (an X: two rows).
+        cls.run_dir = os.path.join(cls.tmp, "run", "analysis")
+        cls.tags = ["100_200", "200_300", "300_400"]
+        cls.bands = [band_row("100", "200", "single", 55, 0.03, 0.04), band_row("200", "300", "none", None, 0.04, 0.05),
+                     band_row("300", "400", "x", 58, 0.05, 0.06), band_row("300", "400", "x", 62, 0.05, 0.06)]
+        make_folder(cls.run_dir, cls.bands, cls.tags)
+        # Grain tables: no strains, no frames, lengths in an unknown unit.
+        cls.scan = os.path.join(cls.tmp, "scan")
+        make_folder(cls.scan, [band_row("scan0", "scan1", "single", 50, "", "")], ["scan0_scan1"], unit=None)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp)
+
+    def figures(self, d, tag):
+        bands = pa.read_csv(os.path.join(d, "bands.csv"))
+        figs = {name: getattr(pa, name)(d, tag, bands) for name in ("section", "horizontal", "profiles", "rose", "strong")}
+        figs["inclination"] = pa.inclination(d, bands)
+        figs["porosity"] = pa.porosity(d)
+        for name, fig in figs.items():
+            if not (name == "profiles" and band_rows_kind(bands, tag) == "none"):  # no band, no profile
+                self.assertIsNotNone(fig, name)
+        self.addCleanup(plt.close, "all")
+        return {name: fig for name, fig in figs.items() if fig is not None}
+
+    def test_run_titles_give_strain_ranges_in_percent(self):
+        for tag, rng in zip(self.tags, ("3.0–4.0 %", "4.0–5.0 %", "5.0–6.0 %")):
+            for name, fig in self.figures(self.run_dir, tag).items():
+                if name in ("inclination", "porosity"):
+                    continue
+                title = " ".join(texts(fig)[:1] + [ax.get_title() for ax in fig.axes])
+                self.assertIn(f"axial strain {rng}", title, name)
+                self.assertNotRegex(title, r"increment \d+_\d+:", name)  # not the bare step numbers
+
+    def test_run_lengths_in_mm_strains_in_percent(self):
+        figs = self.figures(self.run_dir, "100_200")
+        for name, fig in figs.items():
+            for t in texts(fig) + colourbar_labels(fig):
+                self.assertNotIn("[length]", t, name)
+        for name in ("section", "horizontal", "strong"):
+            for ax in figs[name].axes:
+                if ax.get_xlabel():
+                    self.assertIn("[mm]", ax.get_xlabel(), name)
+                    self.assertIn("[mm]", ax.get_ylabel(), name)
+        # The data are converted, not only the labels: grains span +-0.01 m = +-10 mm, z up to 40 mm.
+        u = figs["section"].axes[0].collections[0].get_offsets()
+        self.assertGreater(np.max(np.abs(u[:, 0])), 5)
+        self.assertLess(np.max(np.abs(u[:, 0])), 10.001)
+        self.assertGreater(np.max(u[:, 1]), 30)
+        line = figs["strong"].axes[0].lines[0]
+        np.testing.assert_allclose(line.get_xdata(), [0, 2])
+        np.testing.assert_allclose(line.get_ydata(), [10, 12])
+        # eps_s up to 0.05 is shown as up to 5 %.
+        self.assertGreater(np.nanmax(figs["section"].axes[0].collections[0].get_array()), 1)
+        self.assertAlmostEqual(np.nanmax(figs["profiles"].axes[0].lines[0].get_ydata()), 5)
+        self.assertIn("[%]", figs["profiles"].axes[0].get_ylabel())
+
+    def test_colour_bars_have_units(self):
+        figs = self.figures(self.run_dir, "100_200")
+        labels = colourbar_labels(figs["section"]) + colourbar_labels(figs["horizontal"])
+        self.assertEqual(len(labels), 4)  # eps_s, rotation, porosity; eps_s
+        for label in labels:
+            self.assertRegex(label, r"\[(%|deg|-)\]$")
+        self.assertIn("[%]", labels[0])
+        self.assertIn("[%]", labels[-1])
+        self.assertIn("sr", figs["rose"].axes[0].get_title())  # force density per volume and solid angle
+
+    def test_inclination_in_percent_and_keeps_none(self):
+        fig = self.figures(self.run_dir, "100_200")["inclination"]
+        ax = fig.axes[0]
+        self.assertIn("[%]", ax.get_xlabel())
+        lines = {l.get_label(): l for l in ax.lines}
+        np.testing.assert_allclose(lines["single"].get_xdata(), [4])
+        np.testing.assert_allclose(lines["x"].get_xdata(), [6, 6])
+        self.assertIn("no band", lines)
+        np.testing.assert_allclose(lines["no band"].get_xdata(), [5])
+        self.assertTrue(np.all(np.isfinite(lines["no band"].get_ydata())))
+        self.assertIn("no band", [t.get_text() for t in ax.get_legend().get_texts()])
+
+    def test_porosity_legend_has_unit(self):
+        ax = self.figures(self.run_dir, "100_200")["porosity"].axes[0]
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        self.assertEqual(len(legend), 3)
+        for t, z in zip(legend, ("10", "20", "30")):
+            self.assertIn(f"z = {z} mm", t)
+        self.assertIn("[%]", ax.get_xlabel())
+        self.assertIn("[-]", ax.get_ylabel())
+        np.testing.assert_allclose(ax.lines[0].get_xdata(), [3, 4, 5])
+
+    def test_tables_length_unit_is_the_inputs(self):
+        figs = self.figures(self.scan, "scan0_scan1")
+        for name, fig in figs.items():
+            for t in texts(fig) + colourbar_labels(fig):
+                self.assertNotIn("[length]", t, name)
+                self.assertNotIn("mm", t, name)  # the unit of a table is not known
+        self.assertIn("[input length unit]", figs["section"].axes[0].get_xlabel())
+        self.assertIn("input length unit", " ".join(texts(figs["porosity"])))
+        self.assertIn("axial strain n/a", figs["section"]._suptitle.get_text())
+        # Lengths are left as they are.
+        self.assertLess(np.max(np.abs(figs["section"].axes[0].collections[0].get_offsets()[:, 0])), 0.011)
+
+    def test_length_unit_from_macroscopic_json(self):
+        # A run without strains (not triaxial) is still in metres: analyze records what it read.
+        out = os.path.join(self.tmp, "settle", "analysis")
+        make_folder(out, [band_row("0", "2000", "none", None, "", "")], ["0_2000"])
+        self.assertEqual(pa.length_unit(out), ("mm", 1e3))
+        self.assertEqual(pa.length_unit(self.scan), ("input length unit", 1.0))
+        os.remove(os.path.join(out, "macroscopic.json"))  # unknown: left as it is
+        self.assertEqual(pa.length_unit(out), ("input length unit", 1.0))
+
+    def test_main_writes_pngs(self):
+        argv = sys.argv
+        sys.argv = ["plot_analysis.py", self.run_dir, "all"]
+        try:
+            pa.main()
+        finally:
+            sys.argv = argv
+        for name in ("section", "horizontal", "profiles", "rose", "strong"):
+            for tag in self.tags:
+                made = os.path.exists(os.path.join(self.run_dir, f"{name}_{tag}.png"))
+                self.assertEqual(made, not (name == "profiles" and tag == "200_300"), (name, tag))
+        for name in ("inclination", "porosity"):
+            self.assertTrue(os.path.exists(os.path.join(self.run_dir, f"{name}.png")))
+
+
+if __name__ == "__main__":
+    unittest.main()
