@@ -206,3 +206,49 @@ TEST(Preflight, UnitSlipsAreWarnedWithTheirValues) {
 
 }  // namespace
 }  // namespace grainlab::test
+
+namespace grainlab::test {
+namespace {
+
+TEST(Preflight, MembraneVerdictOnMeasuredValues) {
+  // The verdict the triaxial test gives on its built membrane: refused below p x spacing,
+  // warned below 1.25 p x spacing, silent above.
+  auto verdict = [](double k) {
+    bonds::MembraneStability s;
+    s.pressure = 1e5;
+    s.spacing = 6e-4;  // p s = 60 N/m
+    s.bond_stiffness = k;
+    s.needed = bonds::membrane_bond_stiffness_needed(s.pressure, s.spacing);
+    return protocols::judge_membrane(s, false);
+  };
+  EXPECT_TRUE(verdict(59).error);
+  EXPECT_EQ(verdict(59).message.find(" (estimated)"), std::string::npos);
+  EXPECT_NE(verdict(59).message.find("bond stiffness 59 N/m < cell pressure x sphere spacing = 1e+05 Pa x 0.0006 m = 60 N/m; "
+                                     "the rule (docs/models/membrane.md#stability) asks for k_n >= 1.25 x p x spacing = 75 N/m"),
+            std::string::npos)
+      << verdict(59).message;
+  EXPECT_FALSE(verdict(61).error);
+  EXPECT_NE(verdict(61).message.find("close to its stability limit: bond stiffness 61 N/m is within 25 % of cell pressure"),
+            std::string::npos)
+      << verdict(61).message;
+  EXPECT_TRUE(verdict(75).message.empty());
+}
+
+TEST(Preflight, BlowUpByOverlapNamesTheContact) {
+  // Pushed into each other after the start: the blow-up names both particles and the overlap.
+  Checked c = check(kTwo, {"particle.1.position=[0.003, 0, 0]"});
+  World& w = c.sc.world;
+  w.particles.pos[w.particles.find(1)] = {0.0012, 0, 0};
+  prepare(w);
+  try {
+    check_sanity(w, diagnose(w));
+    ADD_FAILURE() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "at step 0 particles 0 and 1 overlap by 0.0008 m (80 % of the smaller radius), beyond "
+              "simulation.max_overlap_ratio = 0.5: the time step is too large or the stiffness too low for the loads");
+  }
+}
+
+}  // namespace
+}  // namespace grainlab::test
