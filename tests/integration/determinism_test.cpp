@@ -67,6 +67,7 @@ std::uint64_t run_hash(int threads, int steps, const char* extra = "") {
 }
 
 TEST(Determinism, IdenticalForAnyThreadCount) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   const int steps = 6000;
   const std::uint64_t h1 = run_hash(1, steps);
   EXPECT_EQ(run_hash(2, steps), h1);
@@ -90,6 +91,7 @@ TEST(Determinism, DiagnosticsIdenticalForAnyThreadCount) {
 }
 
 TEST(Determinism, IndependentOfNeighbourRebuildSchedule) {
+  GRAINLAB_SKIP_UNDER_SANITIZER();
   // A tiny skin rebuilds almost every step, a large one rarely; the result is the same bits.
   const int steps = 6000;
   EXPECT_EQ(run_hash(2, steps, "skin = 1e-6"), run_hash(2, steps, "skin = 4e-4"));
