@@ -463,6 +463,17 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     res.message = std::string("simulation blew up: ") + e.what() +
                   (kept_checkpoints.empty() ? std::string("; no checkpoint was written (it blew up before the first)")
                                             : "; the last good checkpoint is " + kept_checkpoints.back());
+  } catch (const InputError& e) {
+    // Bad input found by the lab test mid-run (e.g. a membrane too soft for its pressure):
+    // the run can go on from its last checkpoint once the input is fixed.
+    std::fclose(history);
+    const std::string m = kept_checkpoints.empty()
+                              ? std::string(e.what())
+                              : std::string(e.what()) + "; to go on from the last checkpoint with the fix: grainlab run --restart " +
+                                    kept_checkpoints.back() + " --set KEY=VALUE";
+    info["message"] = m;
+    write_info("failed");
+    throw InputError(m);
   } catch (const std::exception& e) {
     std::fclose(history);
     info["message"] = e.what();

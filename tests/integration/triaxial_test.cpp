@@ -230,6 +230,41 @@ TEST(Triaxial, CompactionToATargetPorosity) {
   }
 }
 
+TEST(Triaxial, BuiltMembraneSofterThanTheRuleIsRefused) {
+  // The rule on the membrane as built (its bonds' rest lengths; here around the loose
+  // specimen, 0.70 mm apart): 5 N/m bonds against 10 kPa x 0.70 mm is an error naming the
+  // stiffness needed; 8 N/m is within 25 % (a warning, the membrane is built); 10 N/m passes.
+  for (const double k : {5.0, 8.0, 10.0}) {
+    auto sc = scenario(kSpecimen);
+    World& w = sc.world;
+    protocols::TriaxialDef def = base_def();
+    def.membrane_spheres = 1200;
+    def.membrane_sphere_radius = 2.5e-4;
+    def.membrane_material = 1;
+    def.bond_kn = def.bond_ks = k;
+    protocols::TriaxialState st = protocols::start_triaxial(w, def);
+    prepare(w);
+    if (k == 5.0) {
+      try {
+        protocols::build_triaxial_membrane(w, def, st);
+        ADD_FAILURE() << "no error";
+      } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_EQ(m.rfind("the membrane is too soft to hold the cell pressure", 0), 0u) << m;
+        EXPECT_NE(m.find("bond stiffness 5 N/m < cell pressure x sphere spacing = 1e+04 Pa x 0.000703 m = 7.03 N/m"),
+                  std::string::npos)
+            << m;
+        EXPECT_EQ(m.find("(estimated)"), std::string::npos) << m;
+      }
+      continue;
+    }
+    protocols::build_triaxial_membrane(w, def, st);
+    const bonds::MembraneStability ms = bonds::membrane_stability(w.bonds, w.membrane, w.particles);
+    EXPECT_EQ(ms.stable(), k == 10.0) << ms.needed;
+    EXPECT_GT(ms.bond_stiffness, 1e4 * ms.spacing);
+  }
+}
+
 TEST(Triaxial, RigidServoCylinderReachesTheCellPressure) {
   // The comparison variant: no membrane; after compaction the mould's radius is servo-
   // controlled to sigma_radial = p (measured from its contacts), the platen to sigma_axial = p.
