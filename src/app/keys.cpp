@@ -78,17 +78,23 @@ std::string describe_keys(const std::vector<KeyTable>& tables, const std::string
   std::string s;
   for (const KeyTable& t : tables) {
     if (t.table != want) continue;
-    // Columns as wide as their cells, the last (the meaning) left to wrap on the terminal.
+    // Columns as wide as their cells (in characters: "≥" is one), the last (the meaning) left
+    // to wrap on the terminal.
+    auto chars = [](const std::string& c) {
+      return std::size_t(std::count_if(c.begin(), c.end(), [](char b) { return (static_cast<unsigned char>(b) & 0xC0) != 0x80; }));
+    };
     std::vector<std::size_t> width(t.columns.size(), 0);
     auto measure = [&](const std::vector<std::string>& r) {
-      for (std::size_t c = 0; c + 1 < r.size() && c < width.size(); ++c) width[c] = std::max(width[c], r[c].size());
+      for (std::size_t c = 0; c + 1 < r.size() && c < width.size(); ++c) width[c] = std::max(width[c], chars(r[c]));
     };
     measure(t.columns);
     for (const auto& r : t.rows) measure(r);
     auto print = [&](const std::vector<std::string>& r) {
       std::string l;
-      for (std::size_t c = 0; c < r.size() && c < width.size(); ++c)
-        l += c + 1 < width.size() ? fmt::format("{:<{}}  ", r[c], width[c]) : r[c];
+      for (std::size_t c = 0; c < r.size() && c < width.size(); ++c) {
+        l += r[c];
+        if (c + 1 < width.size()) l += std::string(width[c] - chars(r[c]) + 2, ' ');
+      }
       s += trim(l);
       s += '\n';
     };

@@ -76,6 +76,12 @@ void membrane(const Scenario& sc, std::vector<Finding>& out) {
     s.spacing = protocols::estimated_membrane_spacing(w, *sc.triaxial);
     s.bond_stiffness = sc.triaxial->bond_kn;
     s.needed = bonds::membrane_bond_stiffness_needed(s.pressure, s.spacing);
+    if (!(s.spacing > 0)) {
+      out.push_back({false, "the membrane's sphere spacing cannot be estimated before it is built (no spheres for "
+                            "method \"outer_layer\", or a specimen too low for a lattice); the run tests the membrane "
+                            "rule (docs/models/membrane.md#stability) when it builds the membrane"});
+      return;
+    }
   } else {
     return;
   }

@@ -79,7 +79,10 @@ void apply_override(toml::table& root, const std::string& assignment) {
   auto* t = cur->as_table();
   if (!t)
     fail("'" + at + "' is not a table" +
-         (cur->is_array() ? "; name an entry and its key, e.g. " + at + ".0." + parts.back() : std::string()));
+         (!cur->is_array() ? std::string()
+          : cur->as_array()->is_array_of_tables()
+              ? "; name an entry and its key, e.g. " + at + ".0." + parts.back()
+              : "; set the whole array, e.g. --set " + at + "=[...]"));
   t->insert_or_assign(parts.back(), std::move(*parsed.get("v")));  // moved: a copy would drop the source
 }
 
@@ -1018,12 +1021,13 @@ class ScenarioReader {
       const std::int64_t n = std::int64_t(std::max<std::uint64_t>(sc.total_steps, 1));
       auto& o = sc.output;
       o.history_every = std::uint64_t(r.integer("history_every", std::max<std::int64_t>(1, n / 1000), 1, std::int64_t(1) << 50));
-      // Frames by steps or by simulated time, one of them.
-      if (r.has("frame_every") && r.has("frame_interval"))
-        r.fail("frame_interval", "give frame_every [steps] or frame_interval [s], not both");
+      // Frames by steps or by simulated time, one of them (the other 0 or not given, so that a
+      // --set can switch a file's frame_every to frame_interval).
       o.frame_interval = r.number("frame_interval", 0.0, 0.0, kBig, "[s] of simulated time, >= 0 (0: frames by frame_every)");
       o.frame_every = std::uint64_t(
           r.integer("frame_every", o.frame_interval > 0 ? 0 : std::max<std::int64_t>(1, n / 50), 0, std::int64_t(1) << 50));
+      if (o.frame_every > 0 && o.frame_interval > 0 && r.has("frame_every"))
+        r.fail("frame_interval", "give frame_every [steps] or frame_interval [s], not both (set the other to 0)");
       o.checkpoint_every = std::uint64_t(r.integer("checkpoint_every", std::max<std::int64_t>(1, n / 10), 0, std::int64_t(1) << 50));
       o.checkpoints_kept = int(r.integer("checkpoints_kept", 3, 1, 1000));
       o.contacts = r.boolean("contacts", true);

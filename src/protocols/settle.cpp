@@ -75,6 +75,7 @@ Progress SettleProtocol::progress(const World& /*w*/) const {
   p.measure = by_force ? "unbalanced force" : "kinetic energy [J]";
   p.target = by_force ? def_.unbalanced_force : def_.kinetic_energy;
   p.value = measure(last_unbalanced_, last_energy_);
+  if (last_check_ == 0) p.measure.clear();  // nothing measured yet (0 would read as met)
   // On a log scale from the first check down to the target (the measure decays roughly
   // exponentially as the packing comes to rest).
   if (settled_) p.fraction = 1;
@@ -90,14 +91,18 @@ std::string SettleProtocol::summary(const World& w) const {
 }
 
 void SettleProtocol::finish(const std::string& /*out_dir*/, bool completed) const {
-  if (completed && !settled_)
-    std::fprintf(stderr,
-                 "warning: not settled within the step limit: at step %llu the unbalanced force was %.3g and the kinetic "
-                 "energy %.3g J (targets: %s); raise simulation.duration or steps, or continue with --restart\n",
-                 static_cast<unsigned long long>(last_check_), last_unbalanced_, last_energy_,
-                 (def_.unbalanced_force > 0 ? fmt::format("unbalanced_force < {:.3g}", def_.unbalanced_force)
-                                            : fmt::format("kinetic_energy < {:.3g} J", def_.kinetic_energy))
-                     .c_str());
+  if (!completed || settled_) return;
+  const std::string targets = def_.unbalanced_force > 0 ? fmt::format("unbalanced_force < {:.3g}", def_.unbalanced_force)
+                                                        : fmt::format("kinetic_energy < {:.3g} J", def_.kinetic_energy);
+  const std::string state =
+      last_check_ == 0 ? fmt::format("no check was made (settle.min_steps = {}, check_every = {})", def_.min_steps,
+                                     def_.check_every)
+                       : fmt::format("at step {} the unbalanced force was {:.3g} and the kinetic energy {:.3g} J", last_check_,
+                                     last_unbalanced_, last_energy_);
+  std::fprintf(stderr,
+               "warning: not settled within the step limit: %s (targets: %s); raise simulation.duration or steps, or "
+               "continue with --restart CKPT --set simulation.duration=<longer>\n",
+               state.c_str(), targets.c_str());
 }
 
 }  // namespace grainlab::protocols

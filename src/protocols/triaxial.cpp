@@ -64,11 +64,12 @@ void restore_own_friction(World& w, TriaxialState& st) {
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
 }
 
-// Volume of the grains outside contact group `skip` (if not 0) [m^3]; overlaps are not
-// subtracted.
+// Volume of the grains outside contact group `skip` (if not 0) [m^3], clumps included;
+// overlaps are not subtracted.
 double solid_volume(const World& w, std::uint32_t skip) {
   const ParticleStore& ps = w.particles;
   double v = 0;
+  for (double c : w.clumps.volume) v += c;  // (their members are held, kFixAll, and skipped below)
   for (const std::uint32_t i : ps.by_id) {  // (sums in id order: independent of the storage order)
     if (ps.fixed[i] == kFixAll || (skip != 0 && ps.group[i] == skip)) continue;
     const double r = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
@@ -482,8 +483,8 @@ std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
           {"p", "Pa", "mean stress (sigma_axial + 2 sigma_radial) / 3"},
           {"stress_ratio", "-", "sigma_axial / sigma_radial"},
           {"platen_tilt", "rad", "angle of the top platen's normal from the vertical"},
-          {"platen_lateral_x", "m", "horizontal travel of the top platen's point since the start, x"},
-          {"platen_lateral_y", "m", "horizontal travel of the top platen's point since the start, y"},
+          {"platen_lateral_x", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), x"},
+          {"platen_lateral_y", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), y"},
           {"inertial_number", "-", "inertial number of the shear stage (0 before)"},
           {"porosity", "-", "porosity of the specimen"}};
 }

@@ -237,7 +237,7 @@ CellStress cell_stress(const World& w) {
 }
 
 double unbalanced_force(const World& w) {
-  // Serial, in id order: the same bits for any storage order and thread count.
+  // Serial, in id order (pairs in key order): the same bits for any storage order and thread count.
   auto net = [&](const ParticleStore& ps, bool skip_members, double& sum, std::size_t& n) {
     for (const std::uint32_t i : ps.by_id) {
       const std::uint8_t held = ps.fixed[i];
@@ -254,9 +254,10 @@ double unbalanced_force(const World& w) {
   std::size_t bodies = 0, touching = 0;
   net(w.particles, w.clumps.size() > 0, net_sum, bodies);
   if (w.clumps.size() > 0) net(w.clumps.body, false, net_sum, bodies);
-  for (std::size_t q = 0; q < w.contacts.size(); ++q)
+  for_each_pair_in_key_order(w.contacts, w.particles, [&](std::uint32_t q) {
     if (w.contacts.overlap[q] > 0) { contact_sum += norm(w.contacts.force[q]); ++touching; }
-  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)
+  });
+  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)  // (rows in id order)
     if (w.wall_contacts.overlap[q] > 0) { contact_sum += norm(w.wall_contacts.force[q]); ++touching; }
   if (bodies == 0) return 0;
   if (touching == 0 || !(contact_sum > 0)) return std::numeric_limits<double>::infinity();
@@ -302,19 +303,21 @@ std::string describe_overlap(const World& w, const WorstOverlap& o) {
 namespace {
 
 // For a particle that left the domain or overlaps too far in a run with a membrane: whether
-// it passed through the membrane, and the membrane's stability rule.
-std::string membrane_diagnosis(const World& w, std::uint32_t slot) {
+// it is a membrane sphere or (`test_inside`) passed through the membrane, and the membrane's
+// stability rule; empty if neither. (A contact with a platen is not tested for inside: the
+// surface is closed by flat caps just inside the platens.)
+std::string membrane_diagnosis(const World& w, std::uint32_t slot, bool test_inside) {
   const bonds::MembraneFaces& mf = w.membrane;
-  if (mf.size() == 0) return {};
+  if (mf.size() == 0 || slot == ParticleStore::kNoSlot) return {};
   const ParticleStore& ps = w.particles;
   bool on_membrane = false;
   for (const auto& t : mf.vertex) on_membrane |= t[0] == slot || t[1] == slot || t[2] == slot;
-  const bonds::MembraneStability st = bonds::membrane_stability(w.bonds, mf, ps);
   std::string what;
-  if (on_membrane) what = fmt::format("; it is a membrane sphere: the membrane tore or wrinkled");
-  else if (isfinite(ps.pos[slot]) && !bonds::inside_membrane(mf, ps, ps.pos[slot]))
-    what = fmt::format("; it passed through the membrane (it is outside the membrane's surface)");
+  if (on_membrane) what = fmt::format("; particle {} is a membrane sphere: the membrane tore or wrinkled", ps.id[slot]);
+  else if (test_inside && isfinite(ps.pos[slot]) && !bonds::inside_membrane(mf, ps, ps.pos[slot]))
+    what = fmt::format("; particle {} passed through the membrane (it is outside the membrane's surface)", ps.id[slot]);
   else return {};
+  const bonds::MembraneStability st = bonds::membrane_stability(w.bonds, mf, ps);
   return what + fmt::format(". Membrane rule (docs/models/membrane.md#stability): bond stiffness k_n >= {} x cell pressure x "
                             "sphere spacing = {} x {:.3g} Pa x {:.3g} m = {:.3g} N/m; the bonds have {:.3g} N/m{}",
                             bonds::kMembraneStiffnessRule, bonds::kMembraneStiffnessRule, st.pressure, st.spacing,
@@ -332,7 +335,9 @@ void check_sanity(const World& w, const Diagnostics& d) {
                       ": the time step is too large for the contact stiffness (try a smaller simulation.dt)");
   if (d.max_overlap_ratio > w.max_overlap_ratio) {
     const WorstOverlap o = worst_overlap(w);
-    const std::string membrane = membrane_diagnosis(w, ps.find(o.id));
+    // A pair: either side may be the membrane's (its spheres come after the grains' ids).
+    std::string membrane = membrane_diagnosis(w, ps.find(o.id), !o.wall);
+    if (membrane.empty() && !o.wall) membrane = membrane_diagnosis(w, ps.find(o.partner), true);
     throw BlowUpError(fmt::format("at step {} {}, beyond simulation.max_overlap_ratio = {:.3g}{}", w.step, describe_overlap(w, o),
                                   w.max_overlap_ratio,
                                   membrane.empty() ? ": the time step is too large or the stiffness too low for the loads" : membrane));
@@ -342,7 +347,7 @@ void check_sanity(const World& w, const Diagnostics& d) {
     bool outside = false;  // (periodic axes wrap instead)
     for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (x[k] < w.domain_lo[k] || x[k] > w.domain_hi[k]);
     if (!outside && isfinite(x)) continue;
-    const std::string membrane = membrane_diagnosis(w, i);
+    const std::string membrane = membrane_diagnosis(w, i, true);
     throw BlowUpError(fmt::format("particle {} left the domain at step {} (position {:.6g}, {:.6g}, {:.6g} m){}", ps.id[i], w.step,
                                   x.x, x.y, x.z,
                                   membrane.empty() ? "; enlarge simulation.domain_min / domain_max or check walls and time step"

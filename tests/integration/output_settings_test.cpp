@@ -63,6 +63,13 @@ TEST(OutputSettings, FramesBySimulatedTime) {
         << e.what();
   }
   EXPECT_THROW(scenario(kDrop, {"output.frame_interval=-1"}), InputError);
+  // A file's frame_every switched to frames by time on the command line.
+  const std::string by_steps = std::string(kDrop).replace(std::string(kDrop).find("frame_interval = 2.5e-4"),
+                                                          std::string("frame_interval = 2.5e-4").size(), "frame_every = 100");
+  EXPECT_EQ(scenario(by_steps).output.frame_every, 100u);
+  const auto switched = scenario(by_steps, {"output.frame_every=0", "output.frame_interval=1e-4"});
+  EXPECT_EQ(switched.output.frame_every, 0u);
+  EXPECT_EQ(switched.output.frame_interval, 1e-4);
 }
 
 }  // namespace

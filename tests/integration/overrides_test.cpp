@@ -89,6 +89,10 @@ TEST(Overrides, BadPaths) {
   EXPECT_EQ(error_of(kBase, {"material.friction=0.3"}),
             "--set material.friction=0.3: 'material' is not a table; name an entry and its key, e.g. material.0.friction");
   EXPECT_EQ(error_of(kBase, {"simulation..steps=1"}), "--set simulation..steps=1: empty segment in the key path");
+  // An array of values (not of tables) is set whole.
+  EXPECT_EQ(error_of(kBase, {"simulation.gravity=[0, 0, -9.81]", "simulation.gravity.2=-1"}),
+            "--set simulation.gravity.2=-1: 'simulation.gravity' is not a table; set the whole array, e.g. --set "
+            "simulation.gravity=[...]");
 }
 
 // A table that --set created on its way to the key: errors inside it say which --set it was.

@@ -6,11 +6,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <random>
 
 #include "app/runner.hpp"
 #include "core/error.hpp"
 #include "helpers.hpp"
 #include "sim/step.hpp"
+#include "sim/topology.hpp"
 
 namespace grainlab::test {
 namespace {
@@ -168,8 +171,40 @@ TEST(Settle, KineticEnergyCriterionAndTheTablesErrors) {
               std::string::npos)
         << e.what();
   }
+  // The step limit before any check: the warning says so, and how to go on.
+  auto early = scenario(kPour, {"simulation.duration=0.001", "settle.min_steps=100000000"});
+  const std::string out_early = out_dir("grainlab_settle_early");
+  testing::internal::CaptureStderr();
+  ASSERT_EQ(run(early, out_early).status, app::RunStatus::Completed);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("warning: not settled within the step limit: no check was made (settle.min_steps = 100000000, "
+                     "check_every = 200) (targets: unbalanced_force < 0.01); raise simulation.duration or steps, or "
+                     "continue with --restart CKPT --set simulation.duration=<longer>"),
+            std::string::npos)
+      << err;
+  fs::remove_all(out_early);
   EXPECT_THROW(scenario(kPour, {"settle.check_every=0"}), InputError);
   EXPECT_THROW(scenario(kPour, {"settle.unbalanced=0.1"}), InputError);  // unknown key
+}
+
+TEST(Settle, UnbalancedForceIndependentOfTheStorageOrder) {
+  // The ratio sums in id and key order: storage shuffled, the same bits.
+  auto sc = scenario(kPour);
+  World& w = sc.world;
+  prepare(w);
+  for (int s = 0; s < 12000; ++s) step(w);
+  evaluate_forces_at_rest(w);  // forces of the current state, as after the re-sort below
+  const double u = unbalanced_force(w);
+  std::size_t touching = 0;
+  for (double o : w.contacts.overlap) touching += o > 0;
+  ASSERT_GT(touching, 100u);  // a sum long enough for its order to show in the bits
+  std::vector<std::uint32_t> order(w.particles.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::mt19937 rng(7);
+  std::shuffle(order.begin(), order.end(), rng);
+  reorder_storage(w, order);
+  evaluate_forces_at_rest(w);  // (the rebuilt lists hold no forces yet)
+  EXPECT_EQ(unbalanced_force(w), u);
 }
 
 TEST(Settle, EtaFollowsTheRecentRate) {

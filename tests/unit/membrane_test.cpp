@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "bonds/bonds.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -430,8 +432,8 @@ position = [0, 0, 0.005]
     ADD_FAILURE() << "no blow-up";
   } catch (const BlowUpError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("particle 0 left the domain at step 0 (position 1, 0, 0.005 m); it passed through the membrane (it "
-                     "is outside the membrane's surface). Membrane rule (docs/models/membrane.md#stability): bond stiffness "
+    EXPECT_NE(m.find("particle 0 left the domain at step 0 (position 1, 0, 0.005 m); particle 0 passed through the membrane "
+                     "(it is outside the membrane's surface). Membrane rule (docs/models/membrane.md#stability): bond stiffness "
                      "k_n >= 1.25 x cell pressure x sphere spacing"),
               std::string::npos)
         << m;
@@ -446,12 +448,28 @@ position = [0, 0, 0.005]
     ADD_FAILURE() << "no blow-up";
   } catch (const BlowUpError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("particle 1 left the domain at step 0 (position 0, 1, 0.005 m); it is a membrane sphere: the membrane "
-                     "tore or wrinkled"),
+    EXPECT_NE(m.find("particle 1 left the domain at step 0 (position 0, 1, 0.005 m); particle 1 is a membrane sphere: the "
+                     "membrane tore or wrinkled"),
               std::string::npos)
         << m;
     EXPECT_NE(m.find("the bonds have 50 N/m: raise bond_normal_stiffness and bond_shear_stiffness in [triaxial.membrane]"),
               std::string::npos)
+        << m;
+  }
+  // A grain pressed into a membrane sphere from inside: the pair names the membrane sphere
+  // (the larger id), not the grain.
+  w.particles.pos[ps.find(1)] = {d.radius, 0, 0};  // back on its ring
+  const std::uint32_t mid = std::uint32_t(1 + d.around * (d.rows / 2));
+  const Vec3 x = ps.pos[ps.find(mid)];
+  w.particles.pos[ps.find(0)] = (1 - 2e-4 / d.radius) * Vec3{x.x, x.y, 0} + Vec3{0, 0, x.z};  // 0.15 mm deep
+  prepare(w);
+  try {
+    check_sanity(w, diagnose(w));
+    ADD_FAILURE() << "no blow-up";
+  } catch (const BlowUpError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(fmt::format("at step 0 particles 0 and {} overlap by ", mid), 0), 0u) << m;
+    EXPECT_NE(m.find(fmt::format("; particle {} is a membrane sphere: the membrane tore or wrinkled", mid)), std::string::npos)
         << m;
   }
 }
