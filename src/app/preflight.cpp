@@ -13,12 +13,6 @@ namespace grainlab::app {
 
 namespace {
 
-// Size of a grain: its equivalent-volume radius (a level-set grain's radius is the bounding one).
-double grain_size(const World& w, std::uint32_t i) {
-  const ParticleStore& ps = w.particles;
-  return ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -50,11 +44,8 @@ void outside_domain(const World& w, std::vector<Finding>& out) {
   const ParticleStore& ps = w.particles;
   std::size_t n = 0;
   std::uint32_t first = 0;
-  for (const std::uint32_t i : ps.by_id) {
-    bool outside = false;
-    for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (ps.pos[i][k] < w.domain_lo[k] || ps.pos[i][k] > w.domain_hi[k]);
-    if (outside && n++ == 0) first = i;
-  }
+  for (const std::uint32_t i : ps.by_id)
+    if (w.outside_domain(ps.pos[i]) && n++ == 0) first = i;
   if (n == 0) return;
   const Vec3& x = ps.pos[first];
   out.push_back({true, fmt::format("at the start particle {} is outside the domain (position {:.6g}, {:.6g}, {:.6g} m; domain "
@@ -206,8 +197,8 @@ std::vector<Finding> preflight(const Scenario& sc, bool fresh) {
   std::vector<double> all;
   for (std::uint32_t i = 0; i < w.particles.size(); ++i) {
     if (membrane_group != 0 && w.particles.group[i] == membrane_group) continue;
-    sizes[w.particles.material[i]].push_back(grain_size(w, i));
-    all.push_back(grain_size(w, i));
+    sizes[w.particles.material[i]].push_back(w.size_of(i));
+    all.push_back(w.size_of(i));
   }
   container(w, median(all), out);
   for (std::size_t m = 0; m < w.materials.size(); ++m) {

@@ -72,7 +72,7 @@ double solid_volume(const World& w, std::uint32_t skip) {
   for (double c : w.clumps.volume) v += c;  // (their members are held, kFixAll, and skipped below)
   for (const std::uint32_t i : ps.by_id) {  // (sums in id order: independent of the storage order)
     if (ps.fixed[i] == kFixAll || (skip != 0 && ps.group[i] == skip)) continue;
-    const double r = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    const double r = w.size_of(i);
     v += 4.0 / 3.0 * kPi * r * r * r;
   }
   return v;
@@ -454,7 +454,7 @@ double inertial_number(const World& w, const TriaxialDef& def, const TriaxialSta
   std::size_t n = 0;
   for (const std::uint32_t i : ps.by_id) {
     if (ps.fixed[i] == kFixAll || (st.membrane.group != 0 && ps.group[i] == st.membrane.group)) continue;
-    const double r_eq = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    const double r_eq = w.size_of(i);
     d += 2 * r_eq;
     rho += ps.mass[i] / (4.0 / 3.0 * kPi * r_eq * r_eq * r_eq);
     ++n;

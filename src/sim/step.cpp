@@ -344,9 +344,7 @@ void check_sanity(const World& w, const Diagnostics& d) {
   }
   for (const std::uint32_t i : ps.by_id) {  // (the first by id is named)
     const Vec3& x = ps.pos[i];
-    bool outside = false;  // (periodic axes wrap instead)
-    for (int k = 0; k < 3; ++k) outside |= !w.periodic.axis[k] && (x[k] < w.domain_lo[k] || x[k] > w.domain_hi[k]);
-    if (!outside && isfinite(x)) continue;
+    if (!w.outside_domain(x) && isfinite(x)) continue;
     const std::string membrane = membrane_diagnosis(w, i, true);
     throw BlowUpError(fmt::format("particle {} left the domain at step {} (position {:.6g}, {:.6g}, {:.6g} m){}", ps.id[i], w.step,
                                   x.x, x.y, x.z,

@@ -36,8 +36,7 @@ TimeStepReport time_step_report(const World& w, double v_ref) {
     const auto m = ps.material[i];
     used[m] = true;
     m_min[m] = std::min(m_min[m], ps.mass[i]);
-    // Size of a grain: its equivalent-volume radius (its radius is the bounding one).
-    const double size = ps.shape[i] == ParticleStore::kSphere ? ps.radius[i] : w.templates[ps.shape[i]].equivalent_radius;
+    const double size = w.size_of(std::uint32_t(i));
     r_min[m] = std::min(r_min[m], size);
     r.total_mass += ps.mass[i];
   }

@@ -59,6 +59,18 @@ struct World {
   std::uint64_t sorted_at_step = 0;
   std::uint64_t sorts = 0;
   StageTimes timers;
+
+  // Outside the domain box along a non-periodic axis (periodic axes wrap instead).
+  bool outside_domain(const Vec3& x) const {
+    bool out = false;
+    for (int k = 0; k < 3; ++k) out |= !periodic.axis[k] && (x[k] < domain_lo[k] || x[k] > domain_hi[k]);
+    return out;
+  }
+  // The size of the body in slot i: its radius, or a level-set grain's equivalent-volume radius
+  // (its `radius` is the bounding one) [m].
+  double size_of(std::uint32_t i) const {
+    return particles.shape[i] == ParticleStore::kSphere ? particles.radius[i] : templates[particles.shape[i]].equivalent_radius;
+  }
 };
 
 }  // namespace grainlab
