@@ -21,6 +21,9 @@ add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp narrow
 target_link_libraries(grainlab_narrowphase PUBLIC grainlab_shapes)
 
 add_library(grainlab_contact STATIC contact/registry.cpp contact/restitution.cpp contact/mixing.cpp contact/evaluate.cpp)
+# No fused multiply-adds in the contact kernels: the batched (SIMD) and one-at-a-time paths then
+# run the same IEEE operations and give the same bits (ADR 0004).
+set_source_files_properties(contact/evaluate.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(grainlab_contact PUBLIC grainlab_state grainlab_narrowphase)
 
 add_library(grainlab_broadphase STATIC broadphase/neighbor_list.cpp)

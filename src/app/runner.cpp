@@ -30,6 +30,7 @@
 #include "app/preflight.hpp"
 #include "io/vtu.hpp"
 #include "sim/step.hpp"
+#include "sim/topology.hpp"
 
 namespace grainlab::app {
 
@@ -198,6 +199,12 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     start_step = w.step;
   } else {
     prepare(w);
+    // Start in spatial order (bodies close in space close in memory): the input's order may be
+    // any. Changes no result (ADR 0003).
+    if (w.sort_every > 0) {
+      sort_storage(w);
+      evaluate_forces_at_rest(w);
+    }
   }
   // What `grainlab check` reports: warnings are printed, errors refuse the run before any output.
   for (const Finding& f : preflight(sc, !opt.restart)) {

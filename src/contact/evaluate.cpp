@@ -1,6 +1,9 @@
 #include "contact/evaluate.hpp"
 
+#include <algorithm>
+
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 
 namespace grainlab::contact {
 
@@ -37,31 +40,28 @@ inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t
   return shape == ParticleStore::kSphere ? nullptr : &shapes[shape];
 }
 
-// One candidate pair (a, j = b): returns the force on a, adds a's torque to ta, and stores
-// the force and b's torque for the scatter.
-// kGrains = false compiles the sphere-only loop (no shape tests, no periodic images), used
-// when a world has neither level-set grains nor periodic axes: the sphere benchmark loses
-// nothing to them.
-template <class N, class T, class R, class W, class C, bool kGrains>
+// One candidate pair (a, j = b) of a world with level-set grains or periodic axes: returns the
+// force on a, adds a's torque to ta, and stores the force and the torques for the scatter.
+template <class N, class T, class R, class W, class C>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
                                      Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell) {
   // Periodic axes (the general loop only): b's minimum image, at x_a - d.
-  const Vec3 d = kGrains && cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
+  const Vec3 d = cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
   const double rsum = ri + rj;
   const double dist2 = norm2(d);
   auto separated = [&]() -> ContactResult {
     if (c.overlap[q] == 0.0) return {};  // already cleared: skip the stores
     c.overlap[q] = 0.0;
-    c.force[q] = {}; c.torque_b[q] = {};
+    c.force[q] = {}; c.torque_a[q] = {}; c.torque_b[q] = {};
     c.history.set(q, {});
     return {};
   };
   if (dist2 >= rsum * rsum) return separated();
   ContactKinematics k;
   Vec3 la, lb;  // centre of a / of b -> contact point
-  if (!kGrains || (a.shape == ParticleStore::kSphere && ps.shape[j] == ParticleStore::kSphere)) {
+  if (a.shape == ParticleStore::kSphere && ps.shape[j] == ParticleStore::kSphere) {
     const narrowphase::ContactGeometry g = narrowphase::sphere_sphere(d, dist2, ri, rj);
     k.n = g.normal;
     k.overlap = g.overlap;
@@ -103,48 +103,161 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
   store_history<T, R, W>(c.history, q, h);
   c.overlap[q] = k.overlap;
   c.force[q] = r.force;
-  ta += cross(la, r.force) + r.couple;
+  c.torque_a[q] = cross(la, r.force) + r.couple;
+  ta += c.torque_a[q];
   c.torque_b[q] = -cross(lb, r.force) - r.couple;
   return r;
 }
 
 // Parallel over particles: particle i evaluates its a-side contacts (one contiguous range,
 // ascending partner id) and sums their force and torque on i on the fly; the b side is
-// stored per contact for the scatter.
-template <class N, class T, class R, class W, class C, bool kGrains>
-std::uint64_t pair_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, double dt,
-                        const PeriodicCell* cell) {
+// stored per contact for the scatter. Dynamic schedule: a grain contact costs hundreds of
+// node checks and contacts crowd where the specimen is dense (each particle writes only its
+// own outputs, so the schedule does not change results).
+template <class N, class T, class R, class W, class C>
+std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c,
+                         double dt, const PeriodicCell* cell) {
   const std::size_t n = ps.size();
-  auto one = [&](std::size_t i) -> std::uint64_t {
+  std::uint64_t checks = 0;  // an integer sum: the same for any schedule
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
+  for (std::size_t i = 0; i < n; ++i) {
     Vec3 fa{}, ta{};
-    std::uint64_t checks = 0;
     const std::uint32_t q0 = c.a_start[i], q1 = c.a_start[i + 1];
-    if (q0 == q1) { c.a_force[i] = {}; c.a_torque[i] = {}; return 0; }
-    const BodyA a{ps.pos[i],       ps.vel[i],   ps.omega[i],    ps.radius[i], ps.contact_inv_mass[i],
-                  ps.mass[i],      ps.material[i], ps.shape[i], ps.ori[i]};
+    const BodyA a{ps.pos[i],  ps.vel[i],      ps.omega[i], ps.radius[i], ps.contact_inv_mass[i],
+                  ps.mass[i], ps.material[i], ps.shape[i], ps.ori[i]};
     for (std::uint32_t q = q0; q < q1; ++q)
-      fa += pair_contact<N, T, R, W, C, kGrains>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell).force;
+      fa += pair_contact<N, T, R, W, C>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell).force;
     c.a_force[i] = fa;
     c.a_torque[i] = ta;
-    return checks;
-  };
-  // Each particle writes only its own outputs, so the schedule does not change results.
-  // Spheres: static (cheap, even work). Grains: dynamic, since a grain contact costs hundreds
-  // of node checks and contacts crowd where the specimen is dense.
-  std::uint64_t checks = 0;  // an integer sum: the same for any schedule
-  if constexpr (kGrains) {
-#pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
-    for (std::size_t i = 0; i < n; ++i) checks += one(i);
-  } else {
-    // Contiguous ranges of equal a-side contact counts: particles appended after the
-    // specimen (a membrane, never the a side) would leave a plain static split unbalanced.
-#pragma omp parallel if (c.size() >= kMinParallel)
-    {
-      const auto [lo, hi] = balanced_range(c.a_start, n, team_size(), thread_index());
-      for (std::size_t i = lo; i < hi; ++i) one(i);
-    }
   }
   return checks;
+}
+
+// Sphere pairs (no grains, no periodic axes): the law on a batch of touching rows, one row per
+// lane of Real (simd::Pack), or one row (double: the scalar kernel, the same operations).
+// Lanes past `count` repeat the last row and store nothing. Stores the rows' forces, torques,
+// overlaps and springs.
+template <class N, class T, class R, class W, class C, class Real>
+GL_KERNEL void sphere_batch(const PairTable& table, const ParticleStore& ps, PairContacts& c,
+                            const std::uint32_t* rows, int count, double dt) {
+  using V = simd::Vec<Real>;
+  constexpr int kLanes = simd::width<Real>;
+  alignas(64) std::uint32_t q[kLanes], ia[kLanes], ib[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    q[l] = rows[l < count ? l : count - 1];
+    ia[l] = c.a[q[l]];
+    ib[l] = c.b[q[l]];
+  }
+  const V d = simd::gather<Real>(ps.pos.data(), ia) - simd::gather<Real>(ps.pos.data(), ib);
+  const Real ra = simd::gather<Real>(ps.radius.data(), ia), rb = simd::gather<Real>(ps.radius.data(), ib);
+  const auto g = narrowphase::sphere_contact(d, norm2(d), ra, rb);
+  KinematicsT<Real> k;
+  k.n = g.normal;
+  k.overlap = g.overlap;
+  k.r_eff = g.r_eff;
+  const Real inv_m = simd::gather<Real>(ps.contact_inv_mass.data(), ia) + simd::gather<Real>(ps.contact_inv_mass.data(), ib);
+  const Real ma = simd::gather<Real>(ps.mass.data(), ia), mb = simd::gather<Real>(ps.mass.data(), ib);
+  k.m_eff = select(inv_m > 0, 1.0 / inv_m, ma * mb / (ma + mb));
+  const V wa = simd::gather<Real>(ps.omega.data(), ia), wb = simd::gather<Real>(ps.omega.data(), ib);
+  const V va = simd::gather<Real>(ps.vel.data(), ia), vb = simd::gather<Real>(ps.vel.data(), ib);
+  k.v_rel = (va + cross(wa, g.arm_a)) - (vb + cross(wb, g.arm_b));
+  k.omega_rel = wa - wb;
+  k.omega_mean = 0.5 * (wa + wb);
+  k.dt = dt;
+  // The pairs' parameters: one broadcast when the batch has one material pair (the usual case).
+  alignas(64) const PairParams* pp[kLanes];
+  bool one_pair = true;
+  for (int l = 0; l < kLanes; ++l) {
+    pp[l] = &table(ps.material[ia[l]], ps.material[ib[l]]);
+    one_pair &= pp[l] == pp[0];
+  }
+  const PairParamsT<Real> p = one_pair ? PairParamsT<Real>::from([&](auto m) { return Real(pp[0]->*m); })
+                                       : PairParamsT<Real>::from([&](auto m) {
+                                           alignas(64) double v[kLanes];
+                                           for (int l = 0; l < kLanes; ++l) v[l] = pp[l]->*m;
+                                           if constexpr (kLanes == 1) return v[0];
+                                           else return Real(v, simd::stdx::vector_aligned);
+                                         });
+  HistoryT<Real> h;
+  if constexpr (T::kHasHistory) h.shear = simd::gather<Real>(c.history.shear.data(), q);
+  if constexpr (R::kHasHistory) h.roll = simd::gather<Real>(c.history.roll.data(), q);
+  if constexpr (W::kHasHistory) h.twist = simd::gather<Real>(c.history.twist.data(), q);
+  const ResultT<Real> r = evaluate_law<N, T, R, W, C>(p, k, h);
+  const simd::SpillVec force(r.force), ta(cross(g.arm_a, r.force) + r.couple), tb(-cross(g.arm_b, r.force) - r.couple);
+  const simd::Spill overlap(k.overlap);
+  for (int l = 0; l < count; ++l) {
+    c.overlap[q[l]] = overlap[l];
+    c.force[q[l]] = force[l];
+    c.torque_a[q[l]] = ta[l];
+    c.torque_b[q[l]] = tb[l];
+  }
+  if constexpr (T::kHasHistory) {
+    const simd::SpillVec v(h.shear);
+    for (int l = 0; l < count; ++l) c.history.shear[q[l]] = v[l];
+  }
+  if constexpr (R::kHasHistory) {
+    const simd::SpillVec v(h.roll);
+    for (int l = 0; l < count; ++l) c.history.roll[q[l]] = v[l];
+  }
+  if constexpr (W::kHasHistory) {
+    const simd::Spill v(h.twist);
+    for (int l = 0; l < count; ++l) c.history.twist[q[l]] = v[l];
+  }
+}
+
+// The sphere force loop over the a-side particles [lo, hi), in blocks of particles. Each block
+// (1) lists its touching rows in c.touching (and clears the rows that stopped touching),
+// (2) runs the law on them in batches, (3) sums each particle's a-side forces and torques in
+// row order. Only (2) depends on the kernel, and not in its bits (ADR 0004).
+template <class N, class T, class R, class W, class C, class Real>
+void sphere_range(const PairTable& table, const ParticleStore& ps, PairContacts& c, double dt, std::size_t lo,
+                  std::size_t hi) {
+  constexpr std::size_t kBlock = 64;  // particles: the block's rows stay in the L1 cache
+  constexpr int kLanes = simd::width<Real>;
+  for (std::size_t i0 = lo; i0 < hi; i0 += kBlock) {
+    const std::size_t i1 = std::min(hi, i0 + kBlock);
+    std::uint32_t* rows = c.touching.data() + c.a_start[i0];
+    int m = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const Vec3 xi = ps.pos[i];
+      const double ri = ps.radius[i];
+      const std::uint32_t q1 = c.a_start[i + 1];
+      for (std::uint32_t q = c.a_start[i]; q < q1; ++q) {
+        const std::uint32_t j = c.b[q];
+        const double rsum = ri + ps.radius[j];
+        const int touching = norm2(xi - ps.pos[j]) < rsum * rsum;
+        const int was = c.overlap[q] != 0.0;
+        rows[m] = q;  // (kept only if touching: no branch on a coin toss)
+        m += touching;
+        if (was > touching) {  // it stopped touching: cleared once (rare: a predictable branch)
+          c.overlap[q] = 0.0;
+          c.force[q] = {}; c.torque_a[q] = {}; c.torque_b[q] = {};
+          c.history.set(q, {});
+        }
+      }
+    }
+    for (int k = 0; k < m; k += kLanes)
+      sphere_batch<N, T, R, W, C, Real>(table, ps, c, rows + k, std::min(kLanes, m - k), dt);
+    for (std::size_t i = i0; i < i1; ++i) { c.a_force[i] = {}; c.a_torque[i] = {}; }
+    for (int k = 0; k < m; ++k) {
+      const std::uint32_t q = rows[k];
+      c.a_force[c.a[q]] += c.force[q];
+      c.a_torque[c.a[q]] += c.torque_a[q];
+    }
+  }
+}
+
+// Contiguous ranges of equal a-side contact counts per thread: particles appended after the
+// specimen (a membrane, never the a side) would leave a plain static split unbalanced.
+template <class N, class T, class R, class W, class C>
+void sphere_loop(const PairTable& table, const ParticleStore& ps, PairContacts& c, double dt, PairKernel kernel) {
+  const std::size_t n = ps.size();
+#pragma omp parallel if (c.size() >= kMinParallel)
+  {
+    const auto [lo, hi] = balanced_range(c.a_start, n, team_size(), thread_index());
+    if (kernel == PairKernel::Simd) sphere_range<N, T, R, W, C, simd::Pack>(table, ps, c, dt, lo, hi);
+    else sphere_range<N, T, R, W, C, double>(table, ps, c, dt, lo, hi);
+  }
 }
 
 // Row q of a wall contact list: the law on a touching contact, or the row cleared.
@@ -249,14 +362,15 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
 }  // namespace
 
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
-                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic) {
+                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic,
+                             PairKernel kernel) {
   std::uint64_t checks = 0;
   const PeriodicCell* cell = periodic.any() ? &periodic : nullptr;
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
-    if (shapes.empty() && !cell) checks = pair_loop<Nt, Tt, Rt, Wt, Ct, false>(table, shapes, ps, c, dt, cell);
-    else checks = pair_loop<Nt, Tt, Rt, Wt, Ct, true>(table, shapes, ps, c, dt, cell);
+    if (shapes.empty() && !cell) sphere_loop<Nt, Tt, Rt, Wt, Ct>(table, ps, c, dt, kernel);
+    else checks = grain_loop<Nt, Tt, Rt, Wt, Ct>(table, shapes, ps, c, dt, cell);
   });
   return checks;
 }

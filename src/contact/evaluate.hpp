@@ -17,11 +17,17 @@ namespace grainlab::contact {
 // The level-set templates that ParticleStore::shape indexes.
 using Shapes = std::vector<shapes::LevelSetShape>;
 
+// How the sphere pairs are evaluated: in batches of simd::kWidth contacts (default) or one at a
+// time. Both give the same bits (ADR 0004); the scalar kernel is kept to test that and as the
+// reference. Worlds with level-set grains or periodic axes evaluate one pair at a time.
+enum class PairKernel { Simd, Scalar };
+
 // dt = 0 evaluates forces without advancing the history springs (initial forces). Returns
 // the number of level-set nodes looked up in another grain's grid (0 for spheres).
 // Along the periodic axes of `periodic` each pair is taken at its minimum image.
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
-                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic = {});
+                             const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic = {},
+                             PairKernel kernel = PairKernel::Simd);
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                     const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt);
 // Sets ps.force and ps.torque to the sum of contact forces (gravity is added by the integrator).

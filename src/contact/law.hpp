@@ -3,7 +3,6 @@
 // below is instantiated once per combination and chosen once per batch (no per-contact
 // dispatch). The damping slot is the coefficient beta in PairParams (0 for "none").
 #pragma once
-#include <cmath>
 #include <string>
 #include <variant>
 
@@ -36,16 +35,16 @@ struct ContactLaw {
 // Keep the history springs in the current tangent plane (project, keep length) and turn them
 // with the spin of the pair about n, so a rigid motion of the pair leaves them unchanged
 // relative to the pair (objectivity; cf. YADE ScGeom::rotate).
-template <bool kShear = true, bool kRoll = true>
-GL_KERNEL void rotate_history(ContactHistory& h, const ContactKinematics& k) {
-  const Vec3 axis = (dot(k.omega_mean, k.n) * k.dt) * k.n;  // small twist about n
-  auto carry = [&](Vec3& s) __attribute__((always_inline)) {
-    const double len2 = norm2(s);
-    if (len2 == 0.0) return;
-    Vec3 t = s - dot(s, k.n) * k.n;
+template <bool kShear, bool kRoll, class Real, class H>
+GL_KERNEL void rotate_history(H& h, const KinematicsT<Real>& k) {
+  using V = simd::Vec<Real>;
+  const V axis = (dot(k.omega_mean, k.n) * k.dt) * k.n;  // small twist about n
+  auto carry = [&](V& s) __attribute__((always_inline)) {
+    const Real len2 = norm2(s);
+    V t = s - dot(s, k.n) * k.n;
     t += cross(axis, t);
-    const double t2 = norm2(t);
-    s = t2 > 0 ? std::sqrt(len2 / t2) * t : Vec3{};
+    const Real t2 = norm2(t);
+    s = select(t2 > 0, sqrt(len2 / t2), Real(0.0)) * t;  // (a zero spring stays zero)
   };
   if constexpr (kShear) carry(h.shear);
   if constexpr (kRoll) carry(h.roll);
@@ -53,27 +52,30 @@ GL_KERNEL void rotate_history(ContactHistory& h, const ContactKinematics& k) {
 
 // Normal force with dashpot; the dashpot is not allowed to pull (the restitution
 // calibration assumes the same). Returns the repulsive part |Fn + Fc| in f_repulsive.
-template <class N>
-GL_KERNEL normal::NormalResult normal_with_damping(const PairParams& p, const ContactKinematics& k,
-                                                   double& f_repulsive) {
-  normal::NormalResult nr = N::eval(p, k.overlap, k.r_eff);
-  nr.sqrt_mk = std::sqrt(k.m_eff * nr.stiffness);
-  const double v_n = dot(k.v_rel, k.n);  // > 0 separating
-  const double f = nr.force - p.beta * nr.sqrt_mk * v_n;
-  f_repulsive = f > 0 ? f : 0.0;
+template <class N, class Real>
+GL_KERNEL normal::NormalResult<Real> normal_with_damping(const PairParamsT<Real>& p, const KinematicsT<Real>& k,
+                                                         Real& f_repulsive) {
+  normal::NormalResult<Real> nr = N::eval(p, k.overlap, k.r_eff);
+  nr.sqrt_mk = sqrt(k.m_eff * nr.stiffness);
+  const Real v_n = dot(k.v_rel, k.n);  // > 0 separating
+  const Real f = nr.force - p.beta * nr.sqrt_mk * v_n;
+  f_repulsive = select(f > 0, f, Real(0.0));
   return nr;
 }
 
-template <class N, class T, class R, class W, class C>
-GL_KERNEL ContactResult evaluate_law(const PairParams& p, const ContactKinematics& k, ContactHistory& h) {
+// The composed law on one contact (Real = double, H = ContactHistory) or on a batch, one
+// contact per lane (Real = simd::Pack, H = PackHistory): the same operations either way.
+template <class N, class T, class R, class W, class C, class Real, class H>
+GL_KERNEL ResultT<Real> evaluate_law(const PairParamsT<Real>& p, const KinematicsT<Real>& k, H& h) {
+  using V = simd::Vec<Real>;
   if constexpr (T::kHasHistory || R::kHasHistory) rotate_history<T::kHasHistory, R::kHasHistory>(h, k);
-  double f_rep = 0;
-  const normal::NormalResult nr = normal_with_damping<N>(p, k, f_rep);
-  const double fn = f_rep - C::pull_off(p, k.r_eff);
-  const Vec3 v_t = k.v_rel - dot(k.v_rel, k.n) * k.n;
-  double kt = 0;
-  const Vec3 ft = T::template eval<N>(p, k, nr, v_t, f_rep, h, kt);
-  const Vec3 couple = R::eval(p, k, nr, f_rep, h) + W::eval(p, k, nr, kt, f_rep, h);
+  Real f_rep = 0;
+  const normal::NormalResult<Real> nr = normal_with_damping<N>(p, k, f_rep);
+  const Real fn = f_rep - C::pull_off(p, k.r_eff);
+  const V v_t = k.v_rel - dot(k.v_rel, k.n) * k.n;
+  Real kt = 0;
+  const V ft = T::template eval<N>(p, k, nr, v_t, f_rep, h, kt);
+  const V couple = R::eval(p, k, nr, f_rep, h) + W::eval(p, k, nr, kt, f_rep, h);
   return {fn * k.n + ft, couple};
 }
 

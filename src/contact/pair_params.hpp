@@ -1,28 +1,47 @@
 // Parameters of one material pair, mixed once at set-up (see state/materials.hpp and
-// docs/models/mixing.md). The law slots read only what they need.
+// docs/models/mixing.md). The law slots read only what they need. `Real` is double, or a
+// simd::Pack holding the parameters of the pairs of a batch of contacts, lane by lane.
 #pragma once
 
 namespace grainlab::contact {
 
-struct PairParams {
-  double e_star = 0;             // effective Young's modulus E* [Pa]
-  double g_star = 0;             // effective shear modulus G* [Pa]
-  double kn = 0;                 // linear normal stiffness [N/m]
-  double kt = 0;                 // linear tangential stiffness [N/m]
+template <class Real = double>
+struct PairParamsT {
+  Real e_star = 0;             // effective Young's modulus E* [Pa]
+  Real g_star = 0;             // effective shear modulus G* [Pa]
+  Real kn = 0;                 // linear normal stiffness [N/m]
+  Real kt = 0;                 // linear tangential stiffness [N/m]
   // Linear stiffness proportional to size: k = kn + 2 kn_r R* (one of kn, kn_r is zero), and
   // likewise kt [N/m^2].
-  double kn_r = 0, kt_r = 0;
-  double beta = 0;               // dashpot ratio: gamma = beta sqrt(m* k_tangent) [-]
-  double friction = 0;           // mu [-]
-  double rolling_friction = 0;   // mu_r [-]
-  double twisting_friction = 0;  // mu_t [-]
-  double surface_energy = 0;     // gamma_s [J/m^2] (DMT, F_c = 4 pi gamma_s R*)
-  double pull_off_force = 0;     // constant F_c [N] (DMT; overrides surface_energy when > 0)
-  double restitution = 1;        // the e that beta reproduces (kept for reports) [-]
+  Real kn_r = 0, kt_r = 0;
+  Real beta = 0;               // dashpot ratio: gamma = beta sqrt(m* k_tangent) [-]
+  Real friction = 0;           // mu [-]
+  Real rolling_friction = 0;   // mu_r [-]
+  Real twisting_friction = 0;  // mu_t [-]
+  Real surface_energy = 0;     // gamma_s [J/m^2] (DMT, F_c = 4 pi gamma_s R*)
+  Real pull_off_force = 0;     // constant F_c [N] (DMT; overrides surface_energy when > 0)
+  Real restitution = 1;        // the e that beta reproduces (kept for reports) [-]
   // Derived: sqrt(kt / kn) where it is a constant of the pair, so that the tangential dashpot
   // reuses sqrt(m* kn) of the normal one: Hertz + Mindlin (kt/kn = 4 G*/E*), linear + linear.
-  double sqrt_kt_kn_mindlin = 0; // [-]
-  double sqrt_kt_kn_linear = 0;  // [-]
+  Real sqrt_kt_kn_mindlin = 0; // [-]
+  Real sqrt_kt_kn_linear = 0;  // [-]
+
+  // Every field from field(&PairParamsT<double>::member): the one list of the fields, for
+  // building the lanes of a batch from the pairs' own parameters.
+  template <class Field>
+  static PairParamsT from(Field&& field) {
+    using P = PairParamsT<double>;
+    PairParamsT r;
+    r.e_star = field(&P::e_star); r.g_star = field(&P::g_star); r.kn = field(&P::kn); r.kt = field(&P::kt);
+    r.kn_r = field(&P::kn_r); r.kt_r = field(&P::kt_r); r.beta = field(&P::beta); r.friction = field(&P::friction);
+    r.rolling_friction = field(&P::rolling_friction); r.twisting_friction = field(&P::twisting_friction);
+    r.surface_energy = field(&P::surface_energy); r.pull_off_force = field(&P::pull_off_force);
+    r.restitution = field(&P::restitution); r.sqrt_kt_kn_mindlin = field(&P::sqrt_kt_kn_mindlin);
+    r.sqrt_kt_kn_linear = field(&P::sqrt_kt_kn_linear);
+    return r;
+  }
 };
+
+using PairParams = PairParamsT<double>;
 
 }  // namespace grainlab::contact

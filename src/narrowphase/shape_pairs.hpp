@@ -13,6 +13,8 @@
 #include <span>
 
 #include "boundaries/walls.hpp"
+#include "core/kernel.hpp"
+#include "core/simd.hpp"
 #include "narrowphase/levelset_levelset.hpp"
 #include "narrowphase/sphere_mesh.hpp"
 
@@ -52,18 +54,37 @@ struct ContactGeometry {
   std::size_t nodes_checked = 0;
 };
 
-// Sphere - sphere, from d = x_a - x_b and |d|^2 < (r_a + r_b)^2 (the hot path of the sphere
-// engine calls it directly): the point halfway through the overlap.
-inline ContactGeometry sphere_sphere(const Vec3& d, double dist2, double ra, double rb) {
-  ContactGeometry g;
-  const double rsum = ra + rb;
-  const double dist = std::sqrt(dist2);
-  g.touching = true;
+// Sphere - sphere, from d = x_a - x_b and |d|^2 < (r_a + r_b)^2: the point halfway through
+// the overlap. A template on the number type (double, or a simd::Pack of a batch of pairs with
+// V its PackVec3): the sphere engine's batches and this table's row share it.
+template <class V, class Real>
+struct SphereContact {
+  V normal;              // unit, from b to a
+  Real overlap, r_eff;   // [m]
+  V arm_a, arm_b;        // centre of a / of b -> contact point [m]
+};
+template <class V, class Real>
+GL_KERNEL SphereContact<V, Real> sphere_contact(const V& d, const Real& dist2, const Real& ra, const Real& rb) {
+  const Real rsum = ra + rb;
+  const Real dist = simd::sqrt(dist2);
+  SphereContact<V, Real> g;
   g.normal = (1.0 / dist) * d;
   g.overlap = rsum - dist;
   g.r_eff = ra * rb / rsum;
   g.arm_a = -(ra - 0.5 * g.overlap) * g.normal;
   g.arm_b = (rb - 0.5 * g.overlap) * g.normal;
+  return g;
+}
+
+inline ContactGeometry sphere_sphere(const Vec3& d, double dist2, double ra, double rb) {
+  const SphereContact<Vec3, double> s = sphere_contact(d, dist2, ra, rb);
+  ContactGeometry g;
+  g.touching = true;
+  g.normal = s.normal;
+  g.overlap = s.overlap;
+  g.r_eff = s.r_eff;
+  g.arm_a = s.arm_a;
+  g.arm_b = s.arm_b;
   return g;
 }
 

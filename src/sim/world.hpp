@@ -8,6 +8,7 @@
 #include "boundaries/walls.hpp"
 #include "broadphase/neighbor_list.hpp"
 #include "state/contacts.hpp"
+#include "contact/evaluate.hpp"
 #include "contact/law.hpp"
 #include "contact/mixing.hpp"
 #include "integrate/verlet.hpp"
@@ -35,6 +36,7 @@ struct World {
   std::vector<MaterialPairOverride> material_pairs;
   contact::ContactLaw law;
   contact::PairTable pair_table;
+  contact::PairKernel pair_kernel = contact::PairKernel::Simd;  // simulation.pair_kernel
   std::vector<Wall> walls;
   std::vector<WallMesh> meshes;           // geometry of the mesh walls (Wall::mesh indexes it)
   PeriodicCell periodic;                  // periodic axes and their box

@@ -59,6 +59,7 @@ struct PairContacts {
   std::vector<std::uint32_t> a, b;    // slots, id[a] < id[b]; grouped by a, ascending id[b]
   HistoryColumns history;
   std::vector<Vec3> force;            // on a [N]
+  std::vector<Vec3> torque_a;         // on a, about its centre [N m]
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
   std::vector<double> overlap;        // > 0 touching, 0 otherwise [m]
   std::vector<PairClearance> clearance;  // level-set worlds only (else empty); reset on rebuild
@@ -71,11 +72,14 @@ struct PairContacts {
   // Per particle: sum of force and torque (about its centre) over the contacts where it is
   // a, accumulated by the force loop in ascending partner order [N], [N m].
   std::vector<Vec3> a_force, a_torque;
+  // Scratch of the sphere force loop (no meaning between steps): the touching rows of each
+  // block of a-side particles, listed in the block's own row range.
+  std::vector<std::uint32_t> touching;
 
   std::size_t size() const { return a.size(); }
   void resize(std::size_t n) {
     key.resize(n); a.resize(n); b.resize(n); history.resize(n);
-    force.resize(n); torque_b.resize(n); overlap.resize(n);
+    force.resize(n); torque_a.resize(n); torque_b.resize(n); overlap.resize(n); touching.resize(n);
   }
 };
 

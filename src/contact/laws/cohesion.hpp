@@ -10,13 +10,15 @@ namespace grainlab::contact::cohesion {
 
 struct None {
   static constexpr const char* kName = "none";
-  GL_KERNEL static double pull_off(const PairParams&, double) { return 0.0; }
+  template <class Real>
+  GL_KERNEL static Real pull_off(const PairParamsT<Real>&, const Real&) { return Real(0.0); }
 };
 
 struct Dmt {
   static constexpr const char* kName = "dmt";
-  GL_KERNEL static double pull_off(const PairParams& p, double r_eff) {
-    return p.pull_off_force > 0 ? p.pull_off_force : 4.0 * 3.14159265358979323846 * p.surface_energy * r_eff;
+  template <class Real>
+  GL_KERNEL static Real pull_off(const PairParamsT<Real>& p, const Real& r_eff) {
+    return select(p.pull_off_force > 0, p.pull_off_force, Real(4.0 * 3.14159265358979323846) * p.surface_energy * r_eff);
   }
 };
 

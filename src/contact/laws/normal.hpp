@@ -2,18 +2,17 @@
 // The dashpot is common to both (see law.hpp): F_d = -beta sqrt(m* k) v_n, with beta
 // calibrated per law so that the law reproduces the requested restitution (restitution.hpp).
 #pragma once
-#include <cmath>
-
 #include "contact/kinematics.hpp"
 #include "contact/pair_params.hpp"
 
 namespace grainlab::contact::normal {
 
+template <class Real>
 struct NormalResult {
-  double force;           // elastic force, >= 0 [N]
-  double stiffness;       // dF/d(overlap) [N/m]
-  double contact_radius;  // a [m]
-  double sqrt_mk = 0;     // sqrt(m* stiffness), set with the dashpot [kg/s]
+  Real force;             // elastic force, >= 0 [N]
+  Real stiffness;         // dF/d(overlap) [N/m]
+  Real contact_radius;    // a [m]
+  Real sqrt_mk = 0;       // sqrt(m* stiffness), set with the dashpot [kg/s]
 };
 
 // Linear spring: F = k d with k = kn, or k = 2 kn_r R* for a stiffness proportional to size
@@ -21,9 +20,10 @@ struct NormalResult {
 // (geometric), used only by the twisting and Mindlin slots.
 struct Linear {
   static constexpr const char* kName = "linear";
-  GL_KERNEL static NormalResult eval(const PairParams& p, double overlap, double r_eff) {
-    const double k = p.kn + 2.0 * p.kn_r * r_eff;  // (one term is zero: kn exactly when kn_r = 0)
-    return {k * overlap, k, std::sqrt(r_eff * overlap)};
+  template <class Real>
+  GL_KERNEL static NormalResult<Real> eval(const PairParamsT<Real>& p, Real overlap, Real r_eff) {
+    const Real k = p.kn + 2.0 * p.kn_r * r_eff;  // (one term is zero: kn exactly when kn_r = 0)
+    return {k * overlap, k, sqrt(r_eff * overlap)};
   }
 };
 
@@ -31,9 +31,10 @@ struct Linear {
 // Regime: small strain, non-conforming elastic spheres. History: none.
 struct Hertz {
   static constexpr const char* kName = "hertz";
-  GL_KERNEL static NormalResult eval(const PairParams& p, double overlap, double r_eff) {
-    const double a = std::sqrt(r_eff * overlap);
-    const double k = 2.0 * p.e_star * a;
+  template <class Real>
+  GL_KERNEL static NormalResult<Real> eval(const PairParamsT<Real>& p, Real overlap, Real r_eff) {
+    const Real a = sqrt(r_eff * overlap);
+    const Real k = 2.0 * p.e_star * a;
     return {(2.0 / 3.0) * k * overlap, k, a};
   }
 };

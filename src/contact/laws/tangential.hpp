@@ -4,7 +4,6 @@
 //   limit and xi = -Ft / kt (the spring carries the sliding force, no dashpot in slip).
 // gamma_t = beta sqrt(m* kt) with the normal beta. Cundall & Strack (1979); Mindlin (1949).
 #pragma once
-#include <cmath>
 #include <type_traits>
 
 #include "contact/kinematics.hpp"
@@ -13,24 +12,24 @@
 
 namespace grainlab::contact::tangential {
 
-GL_KERNEL Vec3 spring_slider(double kt, double gamma_t, const Vec3& v_t, double dt, double limit,
-                             Vec3& xi) {
+template <class Real, class V>
+GL_KERNEL V spring_slider(const Real& kt, const Real& gamma_t, const V& v_t, const Real& dt, const Real& limit, V& xi) {
   xi += dt * v_t;
-  Vec3 f = -kt * xi - gamma_t * v_t;
-  const double f2 = norm2(f);
-  if (f2 > limit * limit) {
-    f *= limit / std::sqrt(f2);
-    xi = (-1.0 / kt) * f;
-  }
+  V f = -kt * xi - gamma_t * v_t;
+  const Real f2 = norm2(f);
+  const auto slip = f2 > limit * limit;
+  f = select(slip, (limit / sqrt(f2)) * f, f);
+  xi = select(slip, (-1.0 / kt) * f, xi);
   return f;
 }
 
 struct None {
   static constexpr const char* kName = "none";
   static constexpr bool kHasHistory = false;
-  template <class N>
-  GL_KERNEL static Vec3 eval(const PairParams&, const ContactKinematics&, const normal::NormalResult&,
-                             const Vec3&, double, ContactHistory&, double& kt) {
+  template <class N, class Real, class H>
+  GL_KERNEL static simd::Vec<Real> eval(const PairParamsT<Real>&, const KinematicsT<Real>&,
+                                        const normal::NormalResult<Real>&, const simd::Vec<Real>&, const Real&, H&,
+                                        Real& kt) {
     kt = 0;
     return {};
   }
@@ -40,14 +39,15 @@ struct None {
 struct Linear {
   static constexpr const char* kName = "linear";
   static constexpr bool kHasHistory = true;
-  template <class N>
-  GL_KERNEL static Vec3 eval(const PairParams& p, const ContactKinematics& k, const normal::NormalResult& nr,
-                             const Vec3& v_t, double f_repulsive, ContactHistory& h, double& kt) {
+  template <class N, class Real, class H>
+  GL_KERNEL static simd::Vec<Real> eval(const PairParamsT<Real>& p, const KinematicsT<Real>& k,
+                                        const normal::NormalResult<Real>& nr, const simd::Vec<Real>& v_t,
+                                        const Real& f_repulsive, H& h, Real& kt) {
     kt = p.kt + 2.0 * p.kt_r * k.r_eff;
-    double sqrt_mkt;  // sqrt(m* kt)
+    Real sqrt_mkt;  // sqrt(m* kt)
     if constexpr (std::is_same_v<N, normal::Linear>) sqrt_mkt = nr.sqrt_mk * p.sqrt_kt_kn_linear;
-    else sqrt_mkt = std::sqrt(k.m_eff * kt);
-    const double gamma_t = p.beta * sqrt_mkt;
+    else sqrt_mkt = sqrt(k.m_eff * kt);
+    const Real gamma_t = p.beta * sqrt_mkt;
     return spring_slider(kt, gamma_t, v_t, k.dt, p.friction * f_repulsive, h.shear);
   }
 };
@@ -56,14 +56,15 @@ struct Linear {
 struct Mindlin {
   static constexpr const char* kName = "mindlin";
   static constexpr bool kHasHistory = true;
-  template <class N>
-  GL_KERNEL static Vec3 eval(const PairParams& p, const ContactKinematics& k, const normal::NormalResult& nr,
-                             const Vec3& v_t, double f_repulsive, ContactHistory& h, double& kt) {
+  template <class N, class Real, class H>
+  GL_KERNEL static simd::Vec<Real> eval(const PairParamsT<Real>& p, const KinematicsT<Real>& k,
+                                        const normal::NormalResult<Real>& nr, const simd::Vec<Real>& v_t,
+                                        const Real& f_repulsive, H& h, Real& kt) {
     kt = 8.0 * p.g_star * nr.contact_radius;
-    double sqrt_mkt;  // sqrt(m* kt)
+    Real sqrt_mkt;  // sqrt(m* kt)
     if constexpr (std::is_same_v<N, normal::Hertz>) sqrt_mkt = nr.sqrt_mk * p.sqrt_kt_kn_mindlin;
-    else sqrt_mkt = std::sqrt(k.m_eff * kt);
-    const double gamma_t = p.beta * sqrt_mkt;
+    else sqrt_mkt = sqrt(k.m_eff * kt);
+    const Real gamma_t = p.beta * sqrt_mkt;
     return spring_slider(kt, gamma_t, v_t, k.dt, p.friction * f_repulsive, h.shear);
   }
 };

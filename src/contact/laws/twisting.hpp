@@ -3,8 +3,6 @@
 //   |M| <= mu_t R* |Fn + Fc|  (Luding 2008's torsion friction with mu_tor = mu_t R*).
 // Needs a tangential slot (for kt); checked when the law is composed.
 #pragma once
-#include <cmath>
-
 #include "contact/kinematics.hpp"
 #include "contact/laws/normal.hpp"
 #include "contact/pair_params.hpp"
@@ -14,8 +12,9 @@ namespace grainlab::contact::twisting {
 struct None {
   static constexpr const char* kName = "none";
   static constexpr bool kHasHistory = false;
-  GL_KERNEL static Vec3 eval(const PairParams&, const ContactKinematics&, const normal::NormalResult&,
-                             double, double, ContactHistory&) {
+  template <class Real, class H>
+  GL_KERNEL static simd::Vec<Real> eval(const PairParamsT<Real>&, const KinematicsT<Real>&,
+                                        const normal::NormalResult<Real>&, const Real&, const Real&, H&) {
     return {};
   }
 };
@@ -23,13 +22,15 @@ struct None {
 struct Sds {
   static constexpr const char* kName = "sds";
   static constexpr bool kHasHistory = true;
-  GL_KERNEL static Vec3 eval(const PairParams& p, const ContactKinematics& k, const normal::NormalResult& nr,
-                             double kt, double f_repulsive, ContactHistory& h) {
-    const double a = nr.contact_radius;
-    const double ktw = 0.5 * kt * a * a;
+  template <class Real, class H>
+  GL_KERNEL static simd::Vec<Real> eval(const PairParamsT<Real>& p, const KinematicsT<Real>& k,
+                                        const normal::NormalResult<Real>& nr, const Real& kt,
+                                        const Real& f_repulsive, H& h) {
+    const Real a = nr.contact_radius;
+    const Real ktw = 0.5 * kt * a * a;
     h.twist -= ktw * dot(k.omega_rel, k.n) * k.dt;
-    const double limit = p.twisting_friction * k.r_eff * f_repulsive;
-    h.twist = std::fmax(-limit, std::fmin(limit, h.twist));
+    const Real limit = p.twisting_friction * k.r_eff * f_repulsive;
+    h.twist = select(h.twist > limit, limit, select(h.twist < -limit, -limit, h.twist));
     return h.twist * k.n;
   }
 };
