@@ -183,26 +183,13 @@ GL_KERNEL void sphere_batch(const PairTable& table, const ParticleStore& ps, Pai
   if constexpr (R::kHasHistory) h.roll = simd::gather<Real>(c.history.roll.data(), q);
   if constexpr (W::kHasHistory) h.twist = simd::gather<Real>(c.history.twist.data(), q);
   const ResultT<Real> r = evaluate_law<N, T, R, W, C>(p, k, h);
-  const simd::SpillVec force(r.force), ta(cross(g.arm_a, r.force) + r.couple), tb(-cross(g.arm_b, r.force) - r.couple);
-  const simd::Spill overlap(k.overlap);
-  for (int l = 0; l < count; ++l) {
-    c.overlap[q[l]] = overlap[l];
-    c.force[q[l]] = force[l];
-    c.torque_a[q[l]] = ta[l];
-    c.torque_b[q[l]] = tb[l];
-  }
-  if constexpr (T::kHasHistory) {
-    const simd::SpillVec v(h.shear);
-    for (int l = 0; l < count; ++l) c.history.shear[q[l]] = v[l];
-  }
-  if constexpr (R::kHasHistory) {
-    const simd::SpillVec v(h.roll);
-    for (int l = 0; l < count; ++l) c.history.roll[q[l]] = v[l];
-  }
-  if constexpr (W::kHasHistory) {
-    const simd::Spill v(h.twist);
-    for (int l = 0; l < count; ++l) c.history.twist[q[l]] = v[l];
-  }
+  simd::scatter(c.overlap.data(), q, k.overlap, count);
+  simd::scatter(c.force.data(), q, r.force, count);
+  simd::scatter(c.torque_a.data(), q, cross(g.arm_a, r.force) + r.couple, count);
+  simd::scatter(c.torque_b.data(), q, -cross(g.arm_b, r.force) - r.couple, count);
+  if constexpr (T::kHasHistory) simd::scatter(c.history.shear.data(), q, h.shear, count);
+  if constexpr (R::kHasHistory) simd::scatter(c.history.roll.data(), q, h.roll, count);
+  if constexpr (W::kHasHistory) simd::scatter(c.history.twist.data(), q, h.twist, count);
 }
 
 // The sphere force loop over the a-side particles [lo, hi), in blocks of particles. Each block

@@ -71,7 +71,7 @@ GL_KERNEL PackVec3 select(const PackMask& m, const PackVec3& a, const PackVec3& 
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
 
-// (GCC 12 takes the undefined pass-through operand of the AVX-512 square root for an
+// (GCC 12 takes the undefined pass-through operand of some AVX-512 intrinsics for an
 // uninitialised variable: a false positive.)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -82,13 +82,14 @@ GL_KERNEL bool any(bool m) { return m; }
 GL_KERNEL bool any(const PackMask& m) { return stdx::any_of(m); }
 
 // Lanes gathered from an array: lane l holds base[index[l]] (index holds kWidth entries for a
-// Pack, one for a double). Lane by lane: on the machines measured (AMD EPYC, ADR 0004) this
-// beat the AVX-512 gather instruction by 20 %.
+// Pack, one for a double). Lane by lane: on the machine measured (AMD EPYC, ADR 0004) this beat
+// the AVX-512 gather instruction by 20 %, and masked row loads with a transpose by nothing.
 template <class Real>
 GL_KERNEL Real gather(const double* base, const std::uint32_t* index) {
   if constexpr (std::is_same_v<Real, double>) return base[index[0]];
   else return Pack([&](auto l) { return base[index[l]]; });
 }
+
 template <class Real>
 GL_KERNEL Vec<Real> gather(const Vec3* base, const std::uint32_t* index) {
   if constexpr (std::is_same_v<Real, double>) {
@@ -99,20 +100,22 @@ GL_KERNEL Vec<Real> gather(const Vec3* base, const std::uint32_t* index) {
   }
 }
 
-#pragma GCC diagnostic pop
+// The inverse: base[index[l]] = lane l, for the lanes l < count.
+GL_KERNEL void scatter(double* base, const std::uint32_t* index, double v, int) { base[index[0]] = v; }
+GL_KERNEL void scatter(double* base, const std::uint32_t* index, const Pack& v, int count) {
+  alignas(64) double lanes[kWidth];
+  v.copy_to(lanes, stdx::vector_aligned);
+  for (int l = 0; l < count; ++l) base[index[l]] = lanes[l];
+}
+GL_KERNEL void scatter(Vec3* base, const std::uint32_t* index, const Vec3& v, int) { base[index[0]] = v; }
+GL_KERNEL void scatter(Vec3* base, const std::uint32_t* index, const PackVec3& v, int count) {
+  alignas(64) double lx[kWidth], ly[kWidth], lz[kWidth];
+  v.x.copy_to(lx, stdx::vector_aligned);
+  v.y.copy_to(ly, stdx::vector_aligned);
+  v.z.copy_to(lz, stdx::vector_aligned);
+  for (int l = 0; l < count; ++l) base[index[l]] = {lx[l], ly[l], lz[l]};
+}
 
-// Lane values spilled to memory, to be stored one contact at a time.
-struct Spill {
-  alignas(64) double v[kWidth];
-  explicit Spill(double x) { v[0] = x; }
-  explicit Spill(const Pack& x) { x.copy_to(v, stdx::vector_aligned); }
-  double operator[](int l) const { return v[l]; }
-};
-struct SpillVec {
-  Spill x, y, z;
-  explicit SpillVec(const Vec3& a) : x(a.x), y(a.y), z(a.z) {}
-  explicit SpillVec(const PackVec3& a) : x(a.x), y(a.y), z(a.z) {}
-  Vec3 operator[](int l) const { return {x[l], y[l], z[l]}; }
-};
+#pragma GCC diagnostic pop
 
 }  // namespace grainlab::simd
