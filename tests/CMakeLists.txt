@@ -5,6 +5,8 @@ include(GoogleTest)
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
 add_executable(grainlab_tests ${TEST_SOURCES})
+# The lanes test compares the batched and scalar laws bit for bit, as src/ builds them.
+set_source_files_properties(unit/contact_lanes_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(grainlab_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_tests PRIVATE grainlab_app grainlab_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(grainlab_tests PRIVATE GRAINLAB_BINARY="$<TARGET_FILE:grainlab>")  # cli_usage_test

@@ -29,6 +29,7 @@
 #include "app/frames.hpp"
 #include "app/preflight.hpp"
 #include "io/vtu.hpp"
+#include "core/simd.hpp"
 #include "sim/step.hpp"
 #include "sim/topology.hpp"
 
@@ -258,6 +259,10 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   info["history"] = {{"file", "history.csv"}, {"units", "history_units.csv"}};
   for (const auto& [slot_name, choice] : contact::describe(w.law)) info["contact_law"][slot_name] = choice;
   info["threads"] = max_threads();
+  // How sphere pairs were evaluated (the same bits either way, ADR 0004).
+  info["pair_kernel"] = w.pair_kernel == contact::PairKernel::Simd
+                            ? fmt::format("simd ({} lanes, {})", simd::kWidth, simd::kIsa)
+                            : std::string("scalar");
   info["particles"] = w.particles.size();
   if (w.clumps.size() > 0) info["clumps"] = w.clumps.size();
   info["walls"] = w.walls.size();

@@ -156,8 +156,11 @@ GL_KERNEL void sphere_batch(const PairTable& table, const ParticleStore& ps, Pai
   k.overlap = g.overlap;
   k.r_eff = g.r_eff;
   const Real inv_m = simd::gather<Real>(ps.contact_inv_mass.data(), ia) + simd::gather<Real>(ps.contact_inv_mass.data(), ib);
-  const Real ma = simd::gather<Real>(ps.mass.data(), ia), mb = simd::gather<Real>(ps.mass.data(), ib);
-  k.m_eff = select(inv_m > 0, 1.0 / inv_m, ma * mb / (ma + mb));
+  k.m_eff = 1.0 / inv_m;
+  if (!simd::all(inv_m > 0)) {  // two bodies of fixed motion: their masses (rare)
+    const Real ma = simd::gather<Real>(ps.mass.data(), ia), mb = simd::gather<Real>(ps.mass.data(), ib);
+    k.m_eff = select(inv_m > 0, k.m_eff, ma * mb / (ma + mb));
+  }
   const V wa = simd::gather<Real>(ps.omega.data(), ia), wb = simd::gather<Real>(ps.omega.data(), ib);
   const V va = simd::gather<Real>(ps.vel.data(), ia), vb = simd::gather<Real>(ps.vel.data(), ib);
   k.v_rel = (va + cross(wa, g.arm_a)) - (vb + cross(wb, g.arm_b));

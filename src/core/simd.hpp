@@ -75,11 +75,15 @@ GL_KERNEL PackVec3 select(const PackMask& m, const PackVec3& a, const PackVec3& 
 // uninitialised variable: a false positive.)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 GL_KERNEL double sqrt(double x) { return std::sqrt(x); }
 GL_KERNEL Pack sqrt(const Pack& x) { return stdx::sqrt(x); }
 
+// Whether any / every lane is set: to skip work no lane needs (the values are the same).
 GL_KERNEL bool any(bool m) { return m; }
 GL_KERNEL bool any(const PackMask& m) { return stdx::any_of(m); }
+GL_KERNEL bool all(bool m) { return m; }
+GL_KERNEL bool all(const PackMask& m) { return stdx::all_of(m); }
 
 // Lanes gathered from an array: lane l holds base[index[l]] (index holds kWidth entries for a
 // Pack, one for a double). Lane by lane: on the machine measured (AMD EPYC, ADR 0004) this beat

@@ -10,6 +10,10 @@
 namespace grainlab::test {
 namespace {
 
+// The pair tests run on both sphere kernels (batched and one at a time: the same bits, ADR 0004).
+constexpr contact::PairKernel kPairKernels[] = {contact::PairKernel::Simd, contact::PairKernel::Scalar};
+const char* kernel_name(contact::PairKernel k) { return k == contact::PairKernel::Simd ? " (simd)" : " (scalar)"; }
+
 struct Impact {
   double max_overlap = 0, max_force = 0, duration = 0;
 };
@@ -75,7 +79,8 @@ material = "rigid"
 TEST(ChungOoi, Test1_TwoSpheresElasticHertz) {
   struct Case { const char* name; double E, nu, rho, d_um, f_n, tc_us; };
   for (const Case& c : {Case{"glass", 4.8e10, 0.20, 2800, 274.1, 10697, 40.3},
-                        Case{"limestone", 2.0e10, 0.25, 2500, 368.3, 7108, 54.2}}) {
+                        Case{"limestone", 2.0e10, 0.25, 2500, 368.3, 7108, 54.2}})
+  for (contact::PairKernel kernel : kPairKernels) {
     auto sc = scenario(fmt::format(R"([simulation]
 dt = 2e-8
 steps = 1
@@ -95,14 +100,15 @@ radius = 0.01
 position = [0.0101, 0, 0]
 velocity = [-10, 0, 0]
 )", material("m", c.E, c.nu, c.rho, 1.0, 0.35)));
+    sc.world.pair_kernel = kernel;
     const Impact r = run_impact(sc.world);
-    EXPECT_NEAR(r.max_overlap * 1e6, c.d_um, 0.005 * c.d_um) << c.name;
-    EXPECT_NEAR(r.max_force, c.f_n, 0.005 * c.f_n) << c.name;
-    EXPECT_NEAR(r.duration * 1e6, c.tc_us, 0.01 * c.tc_us) << c.name;
+    EXPECT_NEAR(r.max_overlap * 1e6, c.d_um, 0.005 * c.d_um) << c.name << kernel_name(kernel);
+    EXPECT_NEAR(r.max_force, c.f_n, 0.005 * c.f_n) << c.name << kernel_name(kernel);
+    EXPECT_NEAR(r.duration * 1e6, c.tc_us, 0.01 * c.tc_us) << c.name << kernel_name(kernel);
     const auto& ps = sc.world.particles;
-    EXPECT_NEAR(ps.vel[0].x, -10.0, 1e-4) << c.name;  // e = 1: velocities swap
-    EXPECT_NEAR(ps.vel[1].x, 10.0, 1e-4) << c.name;
-    EXPECT_NEAR(ps.vel[0].x + ps.vel[1].x, 0.0, 1e-12) << "momentum";
+    EXPECT_NEAR(ps.vel[0].x, -10.0, 1e-4) << c.name << kernel_name(kernel);  // e = 1: velocities swap
+    EXPECT_NEAR(ps.vel[1].x, 10.0, 1e-4) << c.name << kernel_name(kernel);
+    EXPECT_NEAR(ps.vel[0].x + ps.vel[1].x, 0.0, 1e-12) << "momentum" << kernel_name(kernel);
   }
 }
 
@@ -193,7 +199,8 @@ TEST(ChungOoi, Test6_SpinningSphereOnPlane) {
 
 // Test 7: two identical spheres, +-0.2 m/s, equal and opposite spins: no slip, spins kept.
 TEST(ChungOoi, Test7_OppositeSpinsNoSlip) {
-  for (double w0 : {0.175, 3.0, 22.86}) {
+  for (double w0 : {0.175, 3.0, 22.86})
+  for (contact::PairKernel kernel : kPairKernels) {
     auto sc = scenario(fmt::format(R"([simulation]
 dt = 2e-7
 steps = 1
@@ -212,12 +219,13 @@ position = [0.10001, 0, 0]
 velocity = [-0.2, 0, 0]
 angular_velocity = [0, {}, 0]
 )", material("m", 7e10, 0.33, 2700, 0.5, 0.4), w0, -w0));
+    sc.world.pair_kernel = kernel;
     run_impact(sc.world);
     const auto& ps = sc.world.particles;
-    EXPECT_NEAR(ps.vel[0].x, -0.1, 1e-3) << w0;
-    EXPECT_NEAR(ps.vel[0].z, 0.0, 1e-9) << w0;
-    EXPECT_NEAR(ps.omega[0].y, w0, 1e-6 * w0 + 1e-9) << w0;
-    EXPECT_NEAR(ps.omega[1].y, -w0, 1e-6 * w0 + 1e-9) << w0;
+    EXPECT_NEAR(ps.vel[0].x, -0.1, 1e-3) << w0 << kernel_name(kernel);
+    EXPECT_NEAR(ps.vel[0].z, 0.0, 1e-9) << w0 << kernel_name(kernel);
+    EXPECT_NEAR(ps.omega[0].y, w0, 1e-6 * w0 + 1e-9) << w0 << kernel_name(kernel);
+    EXPECT_NEAR(ps.omega[1].y, -w0, 1e-6 * w0 + 1e-9) << w0 << kernel_name(kernel);
   }
 }
 
@@ -225,7 +233,8 @@ angular_velocity = [0, {}, 0]
 // (E and density x 1000). Gross sliding: beta = chi - 1.
 TEST(ChungOoi, Test8_UnequalSpheresGrossSliding) {
   const double vn = 0.2, mu = 0.4, e = 0.5, R = 0.1;
-  for (double w0 : {15.0, 21.0}) {
+  for (double w0 : {15.0, 21.0})
+  for (contact::PairKernel kernel : kPairKernels) {
     auto sc = scenario(fmt::format(R"([simulation]
 dt = 2e-7
 steps = 1
@@ -242,12 +251,13 @@ material = "big"
 radius = 0.5
 position = [0, 0, 0]
 )", material("m", 7e10, 0.33, 2700, e, mu), material("big", 7e13, 0.33, 2.7e6, 1.0, 1e3), w0));
+    sc.world.pair_kernel = kernel;
     run_impact(sc.world);
     const auto& ps = sc.world.particles;
     const Vec3 vcp = ps.vel[0] + cross(ps.omega[0], Vec3{0, 0, -R}) - ps.vel[1];
     const double vcp0 = cross(Vec3{0, w0, 0}, Vec3{0, 0, -R}).x;  // initial contact-point speed
     const double chi = 3.5 * mu * (1 + e) * vn / std::fabs(vcp0);
-    EXPECT_NEAR(-vcp.x / vcp0, chi - 1.0, 0.02) << w0;
+    EXPECT_NEAR(-vcp.x / vcp0, chi - 1.0, 0.02) << w0 << kernel_name(kernel);
   }
 }
 

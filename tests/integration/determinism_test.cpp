@@ -75,6 +75,18 @@ TEST(Determinism, IdenticalForAnyThreadCount) {
   set_threads(max_threads());
 }
 
+TEST(Determinism, SimdAndScalarPairKernelsGiveTheSameBitsOnAnyThreadCount) {
+  // The batched kernel (simd::kWidth contacts a batch) and the one-at-a-time kernel run the
+  // same operations (ADR 0004); a rolling- and twisting-resistant pile has every history
+  // column, sticking and sliding contacts, new and broken ones.
+  const int steps = sanitized() ? 200 : 3000;
+  const std::uint64_t h = run_hash(1, steps, "pair_kernel = \"scalar\"");
+  EXPECT_EQ(run_hash(1, steps, "pair_kernel = \"simd\""), h);
+  EXPECT_EQ(run_hash(2, steps, "pair_kernel = \"simd\""), h);
+  EXPECT_EQ(run_hash(2, steps, "pair_kernel = \"scalar\""), h);
+  set_threads(max_threads());
+}
+
 TEST(Determinism, DiagnosticsIdenticalForAnyThreadCount) {
   // The history columns (energies, contact counts) are the same bits for any thread count.
   auto sc = scenario(pile());

@@ -31,7 +31,8 @@ struct Epsd {
     h.roll -= (kr * k.dt) * w_roll;
     const Real limit = mr_r * f_repulsive;
     const Real m2 = norm2(h.roll);
-    h.roll = select(m2 > limit * limit, (limit / sqrt(m2)) * h.roll, h.roll);
+    const auto slip = m2 > limit * limit;
+    if (simd::any(slip)) h.roll = select(slip, (limit / sqrt(m2)) * h.roll, h.roll);
     return h.roll;
   }
 };

@@ -18,8 +18,10 @@ GL_KERNEL V spring_slider(const Real& kt, const Real& gamma_t, const V& v_t, con
   V f = -kt * xi - gamma_t * v_t;
   const Real f2 = norm2(f);
   const auto slip = f2 > limit * limit;
-  f = select(slip, (limit / sqrt(f2)) * f, f);
-  xi = select(slip, (-1.0 / kt) * f, xi);
+  if (simd::any(slip)) {
+    f = select(slip, (limit / sqrt(f2)) * f, f);
+    xi = select(slip, (-1.0 / kt) * f, xi);
+  }
   return f;
 }
 
