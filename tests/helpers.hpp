@@ -51,10 +51,8 @@ inline std::uint64_t state_hash(const World& w) {
 // Bitwise-equality tests run for minutes under the address sanitizer and reach no code that the
 // physics tests do not; the Release run covers them.
 #if defined(__SANITIZE_ADDRESS__)
-constexpr bool sanitized() { return true; }
 #define GRAINLAB_SKIP_UNDER_SANITIZER() GTEST_SKIP() << "bitwise equality: the Release run covers it"
 #else
-constexpr bool sanitized() { return false; }
 #define GRAINLAB_SKIP_UNDER_SANITIZER() (void)0
 #endif
 

@@ -79,7 +79,7 @@ TEST(Determinism, SimdAndScalarPairKernelsGiveTheSameBitsOnAnyThreadCount) {
   // The batched kernel (simd::kWidth contacts a batch) and the one-at-a-time kernel run the
   // same operations (ADR 0004); a rolling- and twisting-resistant pile has every history
   // column, sticking and sliding contacts, new and broken ones.
-  const int steps = sanitized() ? 200 : 3000;
+  const int steps = 3000;  // (dense from about 2500: the pile has landed)
   const std::uint64_t h = run_hash(1, steps, "pair_kernel = \"scalar\"");
   EXPECT_EQ(run_hash(1, steps, "pair_kernel = \"simd\""), h);
   EXPECT_EQ(run_hash(2, steps, "pair_kernel = \"simd\""), h);
