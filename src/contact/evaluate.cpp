@@ -53,9 +53,7 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
   const double dist2 = norm2(d);
   auto separated = [&]() -> ContactResult {
     if (c.overlap[q] == 0.0) return {};  // already cleared: skip the stores
-    c.overlap[q] = 0.0;
-    c.force[q] = {}; c.torque_a[q] = {}; c.torque_b[q] = {};
-    c.history.set(q, {});
+    c.clear_row(q);
     return {};
   };
   if (dist2 >= rsum * rsum) return separated();
@@ -219,11 +217,7 @@ void sphere_range(const PairTable& table, const ParticleStore& ps, PairContacts&
         const int was = c.overlap[q] != 0.0;
         rows[m] = q;  // (kept only if touching: no branch on a coin toss)
         m += touching;
-        if (was > touching) {  // it stopped touching: cleared once (rare: a predictable branch)
-          c.overlap[q] = 0.0;
-          c.force[q] = {}; c.torque_a[q] = {}; c.torque_b[q] = {};
-          c.history.set(q, {});
-        }
+        if (was > touching) c.clear_row(q);  // stopped touching: cleared once (rare: a predictable branch)
       }
     }
     for (int k = 0; k < m; k += kLanes)

@@ -77,6 +77,12 @@ struct PairContacts {
   std::vector<std::uint32_t> touching;
 
   std::size_t size() const { return a.size(); }
+  // Row q stopped touching: no overlap, no force or torques, a fresh spring.
+  void clear_row(std::size_t q) {
+    overlap[q] = 0.0;
+    force[q] = {}; torque_a[q] = {}; torque_b[q] = {};
+    history.set(q, {});
+  }
   void resize(std::size_t n) {
     key.resize(n); a.resize(n); b.resize(n); history.resize(n);
     force.resize(n); torque_a.resize(n); torque_b.resize(n); overlap.resize(n); touching.resize(n);
