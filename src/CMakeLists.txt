@@ -19,6 +19,9 @@ target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eige
 
 add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp narrowphase/levelset_mesh.cpp narrowphase/sphere_mesh.cpp)
 target_link_libraries(grainlab_narrowphase PUBLIC grainlab_shapes)
+# The full and the listed pass of a grain pair inline the same node evaluation into two loops:
+# without contraction both run the same IEEE operations (the near-node list's same bits).
+set_source_files_properties(narrowphase/levelset_levelset.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(grainlab_contact STATIC contact/registry.cpp contact/restitution.cpp contact/mixing.cpp contact/evaluate.cpp)
 # No fused multiply-adds in the contact kernels: the batched (SIMD) and one-at-a-time paths then

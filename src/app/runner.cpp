@@ -260,7 +260,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   for (const auto& [slot_name, choice] : contact::describe(w.law)) info["contact_law"][slot_name] = choice;
   info["threads"] = max_threads();
   // How sphere pairs were evaluated (the same bits either way, ADR 0004).
-  info["pair_kernel"] = w.pair_kernel == contact::PairKernel::Simd
+  info["pair_kernel"] = w.pair_options.kernel == contact::PairKernel::Simd
                             ? fmt::format("simd ({} lanes, {})", simd::kWidth, simd::kIsa)
                             : std::string("scalar");
   info["particles"] = w.particles.size();

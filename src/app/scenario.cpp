@@ -336,8 +336,9 @@ class ScenarioReader {
       w.integration.viscous_damping = r.number("viscous_damping", 0.0, 0.0, kBig, "rate c [1/s]");
       w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 1.0);
       w.sort_every = std::uint64_t(r.integer("sort_every", 20000, 0, std::int64_t(1) << 50));
-      w.pair_kernel = r.choice("pair_kernel", "simd", {"simd", "scalar"}) == "simd" ? contact::PairKernel::Simd
-                                                                                  : contact::PairKernel::Scalar;
+      w.pair_options.kernel = r.choice("pair_kernel", "simd", {"simd", "scalar"}) == "simd" ? contact::PairKernel::Simd
+                                                                                          : contact::PairKernel::Scalar;
+      w.pair_options.node_skin = r.number("node_skin", contact::PairOptions{}.node_skin, 0.0, 100.0, "grid spacings");
       if (r.has("domain_min") != r.has("domain_max")) r.fail("domain_min", "give both domain_min and domain_max");
       if (r.has("domain_min")) { domain_min = r.vec3("domain_min", std::nullopt); domain_max = r.vec3("domain_max", std::nullopt); }
       r.known({"domain_min", "domain_max"});

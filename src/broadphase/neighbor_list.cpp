@@ -289,9 +289,9 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
   }
   next_pairs_.history.clear_all();
   next_walls_.history.clear_all();
-  // Clearances are dropped (each pair is evaluated once again): cheap, as rebuilds are rare.
+  // Near-node lists are dropped (each pair is evaluated fully once again): cheap, as rebuilds are rare.
   const bool grains = std::any_of(ps.shape.begin(), ps.shape.end(), [](std::uint32_t s) { return s != ParticleStore::kSphere; });
-  next_pairs_.clearance.assign(grains ? np : 0, PairClearance{});
+  next_pairs_.near.assign(grains ? np : 0, NearNodes{});
   next_pairs_.normal.assign(grains ? np : 0, Vec3{});
   next_pairs_.point.assign(grains ? np : 0, Vec3{});
   std::fill(next_pairs_.overlap.begin(), next_pairs_.overlap.end(), 0.0);

@@ -40,12 +40,52 @@ inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t
   return shape == ParticleStore::kSphere ? nullptr : &shapes[shape];
 }
 
+// Two level-set grains, by their near-node list (state/contacts.hpp): while their motion since
+// the last full evaluation stays below the list's bound only the listed nodes are evaluated
+// (none for a pair found apart), else a full evaluation lists them anew. Both give the same
+// bits. The list goes to this thread's buffer of this evaluation.
+inline narrowphase::ContactGeometry grain_pair(const shapes::LevelSetShape& sa, const shapes::LevelSetShape& sb,
+                                               const narrowphase::Pose& pa, const narrowphase::Pose& pb, const Vec3& d,
+                                               PairContacts& c, std::uint32_t q, double node_skin,
+                                               std::uint64_t& node_checks) {
+  if (node_skin == 0) {  // the reference: every node in the other grain's box, every step
+    const narrowphase::LevelSetContact lc = narrowphase::levelset_levelset(sa, pa, sb, pb);
+    node_checks += lc.nodes_checked;
+    return narrowphase::rows::from_level_set(lc, pa.x, pb.x);
+  }
+  NearNodes& nn = c.near[q];
+  const std::uint32_t buffer = 2 * std::uint32_t(thread_index()) + c.node_list_parity;
+  std::vector<std::uint32_t>& out = c.node_lists[buffer];
+  const auto begin = std::uint32_t(out.size());
+  narrowphase::LevelSetContact lc;
+  if (nn.unlisted > 0 && narrowphase::motion_bound(nn.d, nn.qa, nn.qb, d, pa.q, pb.q, sa.reach, sb.reach) < nn.unlisted) {
+    if (nn.n_a + nn.n_b == 0) return {};
+    const std::uint32_t* from = c.node_lists[nn.buffer].data() + nn.begin;
+    out.insert(out.end(), from, from + nn.n_a + nn.n_b);
+    lc = narrowphase::levelset_levelset_listed(sa, pa, sb, pb, {out.data() + begin, nn.n_a},
+                                               {out.data() + begin + nn.n_a, nn.n_b});
+  } else {
+    narrowphase::NodeListing listing{node_skin * std::min(sa.grid.spacing, sb.grid.spacing), &out};
+    lc = narrowphase::levelset_levelset(sa, pa, sb, pb, &listing);
+    nn.d = d;
+    nn.qa = pa.q;
+    nn.qb = pb.q;
+    nn.unlisted = listing.unlisted;
+    nn.n_a = listing.n_a;
+    nn.n_b = std::uint32_t(out.size()) - begin - listing.n_a;
+  }
+  nn.buffer = buffer;
+  nn.begin = begin;
+  node_checks += lc.nodes_checked;
+  return narrowphase::rows::from_level_set(lc, pa.x, pb.x);
+}
+
 // One candidate pair (a, j = b) of a world with level-set grains or periodic axes: returns the
 // force on a, adds a's torque to ta, and stores the force and the torques for the scatter.
 template <class N, class T, class R, class W, class C>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
-                                     Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell) {
+                                     Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell, double node_skin) {
   // Periodic axes (the general loop only): b's minimum image, at x_a - d.
   const Vec3 d = cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
@@ -56,7 +96,11 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     c.clear_row(q);
     return {};
   };
-  if (dist2 >= rsum * rsum) return separated();
+  if (dist2 >= rsum * rsum) {
+    // A list is kept only by evaluations that copy it forward: drop it.
+    if (!c.near.empty() && c.near[q].n_a + c.near[q].n_b > 0) c.near[q].unlisted = 0;
+    return separated();
+  }
   ContactKinematics k;
   Vec3 la, lb;  // centre of a / of b -> contact point
   if (a.shape == ParticleStore::kSphere && ps.shape[j] == ParticleStore::kSphere) {
@@ -67,19 +111,16 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     la = g.arm_a;
     lb = g.arm_b;
   } else {
-    // Two grains found apart are skipped until they could have closed the gap (this gives
-    // the same result as evaluating: the bound is conservative).
-    const bool both = a.shape != ParticleStore::kSphere && ps.shape[j] != ParticleStore::kSphere;
-    if (both && c.clearance[q].gap > 0 &&
-        narrowphase::motion_bound(c.clearance[q].d, c.clearance[q].qa, c.clearance[q].qb, d, a.q, ps.ori[j],
-                                  shapes[a.shape].reach, shapes[ps.shape[j]].reach) < c.clearance[q].gap)
-      return separated();
     const Vec3 xj = cell ? a.x - d : ps.pos[j];
-    const narrowphase::ContactGeometry g =
-        narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
-                                   {kind_of(ps.shape[j]), {xj, ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
-    node_checks += g.nodes_checked;
-    if (both) c.clearance[q] = {d, a.q, ps.ori[j], g.clearance};
+    narrowphase::ContactGeometry g;
+    if (a.shape != ParticleStore::kSphere && ps.shape[j] != ParticleStore::kSphere) {
+      g = grain_pair(shapes[a.shape], shapes[ps.shape[j]], {a.x, a.q}, {xj, ps.ori[j]}, d, c, q, node_skin,
+                     node_checks);
+    } else {
+      g = narrowphase::pair_geometry({kind_of(a.shape), {a.x, a.q}, a.r, grain_of(shapes, a.shape)},
+                                     {kind_of(ps.shape[j]), {xj, ps.ori[j]}, rj, grain_of(shapes, ps.shape[j])});
+      node_checks += g.nodes_checked;
+    }
     if (!g.touching) return separated();
     c.normal[q] = g.normal;
     c.point[q] = g.point;
@@ -114,9 +155,14 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
 // own outputs, so the schedule does not change results).
 template <class N, class T, class R, class W, class C>
 std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c,
-                         double dt, const PeriodicCell* cell) {
+                         double dt, const PeriodicCell* cell, double node_skin) {
   const std::size_t n = ps.size();
   std::uint64_t checks = 0;  // an integer sum: the same for any schedule
+  if (!c.near.empty()) {  // this evaluation writes the other buffer of each thread
+    c.node_list_parity ^= 1;
+    c.node_lists.resize(std::max(c.node_lists.size(), 2 * std::size_t(max_threads())));
+    for (std::size_t t = c.node_list_parity; t < c.node_lists.size(); t += 2) c.node_lists[t].clear();
+  }
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 fa{}, ta{};
@@ -124,7 +170,7 @@ std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const Par
     const BodyA a{ps.pos[i],  ps.vel[i],      ps.omega[i], ps.radius[i], ps.contact_inv_mass[i],
                   ps.mass[i], ps.material[i], ps.shape[i], ps.ori[i]};
     for (std::uint32_t q = q0; q < q1; ++q)
-      fa += pair_contact<N, T, R, W, C>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell).force;
+      fa += pair_contact<N, T, R, W, C>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell, node_skin).force;
     c.a_force[i] = fa;
     c.a_torque[i] = ta;
   }
@@ -347,14 +393,14 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
 
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
                              const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic,
-                             PairKernel kernel) {
+                             const PairOptions& options) {
   std::uint64_t checks = 0;
   const PeriodicCell* cell = periodic.any() ? &periodic : nullptr;
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
-    if (shapes.empty() && !cell) sphere_loop<Nt, Tt, Rt, Wt, Ct>(table, ps, c, dt, kernel);
-    else checks = grain_loop<Nt, Tt, Rt, Wt, Ct>(table, shapes, ps, c, dt, cell);
+    if (shapes.empty() && !cell) sphere_loop<Nt, Tt, Rt, Wt, Ct>(table, ps, c, dt, options.kernel);
+    else checks = grain_loop<Nt, Tt, Rt, Wt, Ct>(table, shapes, ps, c, dt, cell, options.node_skin);
   });
   return checks;
 }

@@ -22,12 +22,21 @@ using Shapes = std::vector<shapes::LevelSetShape>;
 // reference. Worlds with level-set grains or periodic axes evaluate one pair at a time.
 enum class PairKernel { Simd, Scalar };
 
+// How pairs are evaluated; no option changes a result (the tests compare them bit for bit).
+struct PairOptions {
+  PairKernel kernel = PairKernel::Simd;
+  // Near-node skin of level-set pairs, in grid spacings of the finer grid (NearNodes): nodes
+  // within it of penetrating are listed, and a list lasts until the pair has moved this far.
+  // 0: every pair of grains evaluated in full every step (the reference).
+  double node_skin = 0.25;
+};
+
 // dt = 0 evaluates forces without advancing the history springs (initial forces). Returns
 // the number of level-set nodes looked up in another grain's grid (0 for spheres).
 // Along the periodic axes of `periodic` each pair is taken at its minimum image.
 std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, const Shapes& shapes,
                              const ParticleStore& ps, PairContacts& c, double dt, const PeriodicCell& periodic = {},
-                             PairKernel kernel = PairKernel::Simd);
+                             const PairOptions& options = {});
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                     const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt);
 // Sets ps.force and ps.torque to the sum of contact forces (gravity is added by the integrator).

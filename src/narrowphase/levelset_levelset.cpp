@@ -97,64 +97,88 @@ double box_separation(const shapes::LevelSetShape& a, const Pose& pa, const shap
   return gap;
 }
 
-// Nodes of `m` (the master of this pass) against the grid of `s`: only nodes inside s's
-// bounding sphere and its solid box are looked up in the grid.
-Sums nodes_in_grid(const shapes::LevelSetShape& m, const Pose& pm, const shapes::LevelSetShape& s, const Pose& ps) {
+// The pass of m's nodes (the master of this pass) through the grid of s. A node is looked up
+// in s's grid only if it lies in s's solid box. Each node's `bound` is a lower bound of how far
+// it must move relative to s before it penetrates: 0 if it does, else the largest per-axis
+// excess over the box for a node outside it, or phi / (sqrt(3) slope) for a node looked up.
+// The full pass (all_nodes) and the listed pass (listed_nodes) sum the same nodes in the same
+// order, so they give the same bits.
+struct GridPass {
+  const shapes::LevelSetShape& m;
+  const shapes::LevelSetGrid& grid;
+  Rotation to_s;  // m body -> s body
+  Vec3 offset;    // m origin in s body
+  Vec3 lo, hi, mid, half;
+  double per_phi;
   Sums out;
-  const Rotation to_s(conj(ps.q) * pm.q);                // m body -> s body
-  const Vec3 offset = rotate(conj(ps.q), pm.x - ps.x);  // m origin in s body
-  const Vec3 lo = s.box_lo, hi = s.box_hi;
-  const Vec3 mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
   Vec3 nsum, psum;
-  // A bin (patch of m's surface) counts if its bounding sphere meets s's solid box; a node
-  // if it lies in the box. Only those nodes are looked up in s's grid.
-  // The clearance is the least of: (distance to the box - radius) of a culled group or bin,
-  // the largest per-axis excess of a culled node over the box (a lower bound of its distance to
-// the box), phi / (sqrt(3) slope) of a node looked up.
-  double clear = out.clearance;
-  auto misses = [&](const shapes::NodeBin& b) {
-    const double d2 = box_distance2(offset + to_s(b.centre), lo, hi);
-    if (d2 < b.radius * b.radius) return false;
-    if (d2 < (clear + b.radius) * (clear + b.radius)) clear = std::sqrt(d2) - b.radius;
-    return true;
-  };
-  const double per_phi = 1.0 / (std::sqrt(3.0) * s.grid.slope);
-  for (const shapes::NodeBin& grp : m.groups) {
-    if (misses(grp)) continue;
-    for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
-      const shapes::NodeBin& b = m.bins[bi];
-      if (misses(b)) continue;
-      for (std::uint32_t k = b.begin; k < b.end; ++k) {
-        const shapes::SurfaceNode& n = m.nodes[k];
-        const Vec3 y = offset + to_s(n.position());
-        // Outside the box: the largest per-axis excess bounds the distance to it from below.
-        const double excess = std::max(std::max(std::fabs(y.x - mid.x) - half.x, std::fabs(y.y - mid.y) - half.y),
-                                       std::fabs(y.z - mid.z) - half.z);
-        if (excess > 0) {
-          clear = std::min(clear, excess);
-          continue;
+
+  GridPass(const shapes::LevelSetShape& m_, const Pose& pm, const shapes::LevelSetShape& s, const Pose& ps)
+      : m(m_), grid(s.grid), to_s(conj(ps.q) * pm.q), offset(rotate(conj(ps.q), pm.x - ps.x)), lo(s.box_lo),
+        hi(s.box_hi), mid(0.5 * (s.box_lo + s.box_hi)), half(0.5 * (s.box_hi - s.box_lo)),
+        per_phi(1.0 / (std::sqrt(3.0) * s.grid.slope)) {}
+
+  double node(std::uint32_t k) {
+    const shapes::SurfaceNode& n = m.nodes[k];
+    const Vec3 y = offset + to_s(n.position());
+    const double excess = std::max(std::max(std::fabs(y.x - mid.x) - half.x, std::fabs(y.y - mid.y) - half.y),
+                                   std::fabs(y.z - mid.z) - half.z);
+    if (excess > 0) return excess;
+    ++out.checked;
+    Vec3 g;
+    const double phi = grid.value_gradient_if_inside(y, g);
+    if (phi >= 0) return phi * per_phi;
+    ++out.inside;
+    const double w = double(n.area) * -phi;
+    out.volume += w;
+    nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
+    psum += w * y;
+    return 0;
+  }
+
+  // Every node, culling by bins: a group or bin (patch of m's surface) is skipped when its
+  // bounding sphere stays `skin` or more from s's solid box. out.clearance is the least bound
+  // of all nodes (culled patches: distance to the box - radius). With a list, the nodes whose
+  // bound is below skin (and those inside) are appended to it, and `unlisted` is the least
+  // bound of the others.
+  void all_nodes(double skin, std::vector<std::uint32_t>* list, double& unlisted) {
+    double clear = out.clearance;
+    auto culled = [&](const shapes::NodeBin& b) {
+      const double d2 = box_distance2(offset + to_s(b.centre), lo, hi);
+      const double keep = b.radius + skin;
+      if (d2 < keep * keep) return false;
+      if (d2 < (clear + b.radius) * (clear + b.radius)) clear = std::sqrt(d2) - b.radius;  // clear <= unlisted
+      if (d2 < (unlisted + b.radius) * (unlisted + b.radius)) unlisted = std::sqrt(d2) - b.radius;
+      return true;
+    };
+    for (const shapes::NodeBin& grp : m.groups) {
+      if (culled(grp)) continue;
+      for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
+        const shapes::NodeBin& b = m.bins[bi];
+        if (culled(b)) continue;
+        for (std::uint32_t k = b.begin; k < b.end; ++k) {
+          const double bound = node(k);
+          clear = std::min(clear, bound);
+          if (!list) continue;
+          if (bound <= skin) list->push_back(k);
+          else unlisted = std::min(unlisted, bound);
         }
-        ++out.checked;
-        Vec3 g;
-        const double phi = s.grid.value_gradient_if_inside(y, g);
-        if (phi >= 0) {
-          clear = std::min(clear, phi * per_phi);
-          continue;
-        }
-        ++out.inside;
-        const double w = double(n.area) * -phi;
-        out.volume += w;
-        nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
-        psum += w * y;
       }
     }
+    out.clearance = clear;
   }
-  out.clearance = clear;
-  out.weight = out.volume;
-  out.normal = rotate(ps.q, nsum);  // world frame
-  out.point = out.volume * ps.x + rotate(ps.q, psum);
-  return out;
-}
+
+  void listed_nodes(std::span<const std::uint32_t> nodes) {
+    for (const std::uint32_t k : nodes) node(k);
+  }
+
+  Sums finish(const Pose& ps) {
+    out.weight = out.volume;
+    out.normal = rotate(ps.q, nsum);  // world frame
+    out.point = out.volume * ps.x + rotate(ps.q, psum);
+    return out;
+  }
+};
 
 LevelSetContact reduce(double volume, const Vec3& normal_sum, const Vec3& point_sum, double weight, double r_eff) {
   LevelSetContact c;
@@ -170,26 +194,65 @@ LevelSetContact reduce(double volume, const Vec3& normal_sum, const Vec3& point_
 
 }  // namespace
 
-LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
-                                  const Pose& pb) {
-  const double reach = a.bounding_radius + b.bounding_radius;
-  if (norm2(pa.x - pb.x) >= reach * reach) return {};  // bounding spheres apart
-  if (const double gap = box_separation(a, pa, b, pb); gap > 0) {
-    LevelSetContact apart;
-    apart.clearance = gap;
-    return apart;
-  }
-  const Sums ab = nodes_in_grid(a, pa, b, pb);  // normals point out of b: from b to a
-  const Sums ba = nodes_in_grid(b, pb, a, pa);  // normals point out of a: from a to b
+namespace {
+
+// A margin of 1e-7 of the smaller grain covers rounding in the bounds (nodes are floats: 6e-8
+// relative).
+double rounding_margin(const shapes::LevelSetShape& a, const shapes::LevelSetShape& b) {
+  return 1e-7 * std::min(a.bounding_radius, b.bounding_radius);
+}
+
+LevelSetContact reduce_pair(const shapes::LevelSetShape& a, const shapes::LevelSetShape& b, const Sums& ab,
+                            const Sums& ba) {
   const double r_eff = a.equivalent_radius * b.equivalent_radius / (a.equivalent_radius + b.equivalent_radius);
   LevelSetContact c = reduce(0.5 * (ab.volume + ba.volume), ab.normal - ba.normal, ab.point + ba.point,
                              ab.weight + ba.weight, r_eff);
   c.nodes_checked = ab.checked + ba.checked;
   c.nodes_inside = ab.inside + ba.inside;
-  // A margin of 1e-7 of the smaller grain covers rounding (nodes are floats: 6e-8 relative).
-  if (!c.touching)
-    c.clearance = std::max(0.0, std::min(ab.clearance, ba.clearance) - 1e-7 * std::min(a.bounding_radius, b.bounding_radius));
   return c;
+}
+
+}  // namespace
+
+LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
+                                  const Pose& pb, NodeListing* listing) {
+  const double reach = a.bounding_radius + b.bounding_radius;
+  const double dist2 = norm2(pa.x - pb.x);
+  if (dist2 >= reach * reach) {  // bounding spheres apart
+    if (listing) listing->unlisted = std::max(0.0, std::sqrt(dist2) - reach - rounding_margin(a, b));
+    return {};
+  }
+  if (const double gap = box_separation(a, pa, b, pb); gap > 0) {
+    LevelSetContact apart;
+    apart.clearance = gap;
+    if (listing) listing->unlisted = gap;
+    return apart;
+  }
+  const double skin = listing ? listing->skin : 0.0;
+  std::vector<std::uint32_t>* list = listing ? listing->list : nullptr;
+  const std::size_t start = list ? list->size() : 0;
+  double unlisted_ab = 1e300, unlisted_ba = 1e300;
+  GridPass ab(a, pa, b, pb);  // normals point out of b: from b to a
+  ab.all_nodes(skin, list, unlisted_ab);
+  if (listing) listing->n_a = std::uint32_t(list->size() - start);
+  GridPass ba(b, pb, a, pa);  // normals point out of a: from a to b
+  ba.all_nodes(skin, list, unlisted_ba);
+  const Sums sab = ab.finish(pb), sba = ba.finish(pa);
+  LevelSetContact c = reduce_pair(a, b, sab, sba);
+  const double margin = rounding_margin(a, b);
+  if (!c.touching) c.clearance = std::max(0.0, std::min(sab.clearance, sba.clearance) - margin);
+  if (listing) listing->unlisted = std::max(0.0, std::min(unlisted_ab, unlisted_ba) - margin);
+  return c;
+}
+
+LevelSetContact levelset_levelset_listed(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
+                                         const Pose& pb, std::span<const std::uint32_t> a_nodes,
+                                         std::span<const std::uint32_t> b_nodes) {
+  GridPass ab(a, pa, b, pb);
+  ab.listed_nodes(a_nodes);
+  GridPass ba(b, pb, a, pa);
+  ba.listed_nodes(b_nodes);
+  return reduce_pair(a, b, ab.finish(pb), ba.finish(pa));
 }
 
 LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& point, const Vec3& normal) {

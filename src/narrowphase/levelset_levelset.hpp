@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "core/quat.hpp"
 #include "boundaries/walls.hpp"
@@ -48,8 +49,27 @@ struct LevelSetContact {
   std::size_t nodes_inside = 0;
 };
 
+// The near-node list of a pair (a Verlet list of surface nodes, for pairs in contact or close
+// to it). Given a listing, levelset_levelset appends to *list the nodes of a (looked up in b's
+// grid), n_a of them, then those of b (indices into each template's nodes) whose lower bound
+// of the motion before they penetrate is at most `skin` [m] (so every node inside), and sets
+// `unlisted` to a lower bound of the motion before any other node penetrates [m]. While the
+// pair's motion_bound from these poses stays below `unlisted`, levelset_levelset_listed over
+// the listed nodes gives the full result bit for bit (the same nodes summed in the same
+// order) at the cost of the listed nodes only. A pair found apart may list nothing; its
+// `unlisted` is then its clearance.
+struct NodeListing {
+  double skin = 0;
+  std::vector<std::uint32_t>* list = nullptr;
+  std::uint32_t n_a = 0;
+  double unlisted = 0;
+};
+
 LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
-                                  const Pose& pb);
+                                  const Pose& pb, NodeListing* listing = nullptr);
+LevelSetContact levelset_levelset_listed(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
+                                         const Pose& pb, std::span<const std::uint32_t> a_nodes,
+                                         std::span<const std::uint32_t> b_nodes);
 
 // The same reduction against an infinite plane (point, unit normal towards the grain):
 // V = sum A_k d_k over nodes below the plane, R* = the grain's equivalent radius.

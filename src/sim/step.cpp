@@ -101,7 +101,7 @@ void step(World& w) {
   }
   lap(tm.neighbors);
   tm.node_checks += contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, dt, w.periodic,
-                                          w.pair_kernel);
+                                          w.pair_options);
   lap(tm.pair_forces);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, dt);
   lap(tm.wall_forces);

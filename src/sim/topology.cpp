@@ -36,7 +36,7 @@ void evaluate_forces_at_rest(World& w) {
   // sliding dashpot force) changes before the next step.
   const auto pair_history = w.contacts.history;
   const auto wall_history = w.wall_contacts.history;
-  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic, w.pair_kernel);
+  contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic, w.pair_options);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
   w.contacts.history = pair_history;
   w.wall_contacts.history = wall_history;

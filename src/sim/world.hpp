@@ -36,7 +36,7 @@ struct World {
   std::vector<MaterialPairOverride> material_pairs;
   contact::ContactLaw law;
   contact::PairTable pair_table;
-  contact::PairKernel pair_kernel = contact::PairKernel::Simd;  // simulation.pair_kernel
+  contact::PairOptions pair_options;  // simulation.pair_kernel, simulation.node_skin
   std::vector<Wall> walls;
   std::vector<WallMesh> meshes;           // geometry of the mesh walls (Wall::mesh indexes it)
   PeriodicCell periodic;                  // periodic axes and their box

@@ -40,14 +40,16 @@ struct HistoryColumns {
   void set(std::size_t q, const ContactHistory& h) { shear[q] = h.shear; roll[q] = h.roll; twist[q] = h.twist; }
 };
 
-// A pair of level-set grains found apart stays apart until their relative motion could close
-// `gap`, a lower bound of how far some node must move (in the other grain's frame) to
-// penetrate (narrowphase::LevelSetContact::clearance). The pose at that evaluation is kept;
-// the pair is skipped while the motion since is below the gap. gap = 0: evaluate.
-struct PairClearance {
-  Vec3 d;          // x_a - x_b at the evaluation [m]
-  Quat qa, qb;     // orientations then
-  double gap = 0;  // [m]
+// The near-node list of a pair of level-set grains (narrowphase::NodeListing): the pose of its
+// last full evaluation, the least motion before a node not listed could penetrate (`unlisted`),
+// and where its listed nodes are (a's then b's) in PairContacts::node_lists. While the pair's
+// motion since stays below `unlisted`, only the listed nodes are evaluated; a pair found apart
+// lists none and is skipped. unlisted = 0: evaluate fully (a new row).
+struct NearNodes {
+  Vec3 d;               // x_a - x_b at the full evaluation [m]
+  Quat qa, qb;          // orientations then
+  double unlisted = 0;  // [m]
+  std::uint32_t buffer = 0, begin = 0, n_a = 0, n_b = 0;
 };
 
 constexpr std::uint64_t pair_key(std::uint32_t id_a, std::uint32_t id_b) {
@@ -62,7 +64,11 @@ struct PairContacts {
   std::vector<Vec3> torque_a;         // on a, about its centre [N m]
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
   std::vector<double> overlap;        // > 0 touching, 0 otherwise [m]
-  std::vector<PairClearance> clearance;  // level-set worlds only (else empty); reset on rebuild
+  std::vector<NearNodes> near;        // level-set worlds only (else empty); reset on rebuild
+  // The lists' storage: two buffers per thread, written on alternate evaluations (a list still
+  // valid is copied forward into the writing thread's buffer). No meaning outside the loop.
+  std::vector<std::vector<std::uint32_t>> node_lists;
+  std::uint32_t node_list_parity = 0;
   // Level-set worlds only (else empty): contact normal (from b to a) and point of touching
   // pairs; for two spheres they follow from the centres.
   std::vector<Vec3> normal, point;

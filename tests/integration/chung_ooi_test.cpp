@@ -100,7 +100,7 @@ radius = 0.01
 position = [0.0101, 0, 0]
 velocity = [-10, 0, 0]
 )", material("m", c.E, c.nu, c.rho, 1.0, 0.35)));
-    sc.world.pair_kernel = kernel;
+    sc.world.pair_options.kernel = kernel;
     const Impact r = run_impact(sc.world);
     EXPECT_NEAR(r.max_overlap * 1e6, c.d_um, 0.005 * c.d_um) << c.name << kernel_name(kernel);
     EXPECT_NEAR(r.max_force, c.f_n, 0.005 * c.f_n) << c.name << kernel_name(kernel);
@@ -219,7 +219,7 @@ position = [0.10001, 0, 0]
 velocity = [-0.2, 0, 0]
 angular_velocity = [0, {}, 0]
 )", material("m", 7e10, 0.33, 2700, 0.5, 0.4), w0, -w0));
-    sc.world.pair_kernel = kernel;
+    sc.world.pair_options.kernel = kernel;
     run_impact(sc.world);
     const auto& ps = sc.world.particles;
     EXPECT_NEAR(ps.vel[0].x, -0.1, 1e-3) << w0 << kernel_name(kernel);
@@ -251,7 +251,7 @@ material = "big"
 radius = 0.5
 position = [0, 0, 0]
 )", material("m", 7e10, 0.33, 2700, e, mu), material("big", 7e13, 0.33, 2.7e6, 1.0, 1e3), w0));
-    sc.world.pair_kernel = kernel;
+    sc.world.pair_options.kernel = kernel;
     run_impact(sc.world);
     const auto& ps = sc.world.particles;
     const Vec3 vcp = ps.vel[0] + cross(ps.omega[0], Vec3{0, 0, -R}) - ps.vel[1];

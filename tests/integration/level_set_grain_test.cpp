@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fmt/format.h>
 
 #include "core/parallel.hpp"
@@ -237,22 +238,31 @@ TEST(LevelSetGrains, GeneratedSpecimenOfTwoTemplates) {
   EXPECT_LT(norm(mean_axis) / 300.0, 0.2) << "orientations should be spread";
 }
 
-TEST(LevelSetGrains, SettlingGrainsAreBitwiseIdenticalOnAnyThreadCount) {
-  std::uint64_t h[2];
+// The pile on 1 and 2 threads, with near-node lists (the default skin and a wide one) and
+// without (every pair in full every step): the same bits; the lists look up fewer nodes.
+TEST(LevelSetGrains, SettlingGrainsGiveTheSameBitsOnAnyThreadCountWithAndWithoutNodeLists) {
+  struct Run { int threads; const char* skin; std::uint64_t hash = 0, node_checks = 0; };
+  Run runs[] = {{1, "0"}, {2, "0.25"}, {1, "2"}};
   std::size_t touching = 0;
-  for (int t : {1, 2}) {
-    set_threads(t);
-    auto sc = scenario(grain_box(2100, 0.025, 0.05), {"generate.0.velocity=[0, 0, -0.5]"});
+  for (Run& r : runs) {
+    set_threads(r.threads);
+    auto sc = scenario(grain_box(2100, 0.025, 0.05),
+                       {"generate.0.velocity=[0, 0, -0.5]", std::string("simulation.node_skin=") + r.skin});
     prepare(sc.world);
     for (int s = 0; s < 1500; ++s) step(sc.world);
-    h[t - 1] = state_hash(sc.world);
+    r.hash = state_hash(sc.world);
+    r.node_checks = sc.world.timers.node_checks;
     touching = 0;
     for (double o : sc.world.contacts.overlap) touching += o > 0;
     for (double o : sc.world.wall_contacts.overlap) touching += o > 0;
   }
   set_threads(max_threads());
   EXPECT_GT(touching, 100u);
-  EXPECT_EQ(h[0], h[1]);
+  EXPECT_EQ(runs[1].hash, runs[0].hash);
+  EXPECT_EQ(runs[2].hash, runs[0].hash);
+  EXPECT_LT(runs[1].node_checks, runs[0].node_checks);
+  std::printf("node checks: full %llu, skin 0.25 %llu, skin 2 %llu\n", (unsigned long long)runs[0].node_checks,
+              (unsigned long long)runs[1].node_checks, (unsigned long long)runs[2].node_checks);
 }
 
 }  // namespace

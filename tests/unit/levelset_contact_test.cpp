@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/rng.hpp"
 #include "narrowphase/levelset_levelset.hpp"
@@ -157,6 +158,72 @@ TEST(LevelSetContact, ClearanceIsConservative) {
   EXPECT_GT(apart, 100);
   EXPECT_GT(useful, apart / 2) << "the bound is usually positive";
   EXPECT_GT(moved, 500);
+}
+
+}  // namespace
+}  // namespace grainlab::narrowphase
+
+namespace grainlab::narrowphase {
+namespace {
+
+bool same_bits(const LevelSetContact& x, const LevelSetContact& y) {
+  return x.touching == y.touching && x.volume == y.volume && x.overlap == y.overlap && x.normal == y.normal &&
+         x.point == y.point && x.nodes_inside == y.nodes_inside;
+}
+
+TEST(LevelSetContact, NearNodeListGivesTheFullResultWhileTheMotionStaysBelowItsBound) {
+  // Two superellipsoids touching or close, in random poses: the list made at one pose, then
+  // random motions below its bound. Evaluating the listed nodes gives the full evaluation's
+  // bits; larger motions must be able to change the contact (else the test proves nothing).
+  const Vec3 ax{0.58e-2, 1e-2, 0.83e-2};
+  const auto a = shapes::make_level_set_shape("s0", shapes::superellipsoid_implicit(ax, 0.1, 0.5), -1.0 * ax, ax,
+                                              2 * 0.58e-2 / 20, 1000);
+  const auto b = shapes::make_level_set_shape("s3", shapes::superellipsoid_implicit({0.5e-2, 0.7e-2, 1e-2}, 1.4, 1.2),
+                                              {-0.5e-2, -0.7e-2, -1e-2}, {0.5e-2, 0.7e-2, 1e-2}, 1e-3 / 2, 1000);
+  Rng rng(11);
+  auto random_quat = [&] {
+    return quat_from_rotation_vector({rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)});
+  };
+  const double skin = 0.25 * std::min(a.grid.spacing, b.grid.spacing);
+  int touching = 0, moved = 0, listed_smaller = 0, changed = 0;
+  std::vector<std::uint32_t> list{7, 7, 7};  // appended to: earlier entries stay
+  for (int trial = 0; trial < 300; ++trial) {
+    const Pose pb{{0, 0, 0}, random_quat()};
+    const Vec3 dir = normalized(Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+    const Pose pa{rng.uniform(0.8e-2, 1.6e-2) * dir, random_quat()};
+    list.resize(3);
+    NodeListing listing{skin, &list};
+    const LevelSetContact full = levelset_levelset(a, pa, b, pb, &listing);
+    ASSERT_TRUE(same_bits(full, levelset_levelset(a, pa, b, pb))) << "listing changes nothing";
+    ASSERT_EQ(list[0], 7u);
+    const std::span<const std::uint32_t> la(list.data() + 3, listing.n_a);
+    const std::span<const std::uint32_t> lb(list.data() + 3 + listing.n_a, list.size() - 3 - listing.n_a);
+    EXPECT_LE(full.nodes_inside, la.size() + lb.size());
+    if (full.touching) ++touching;
+    if (la.size() + lb.size() < full.nodes_checked) ++listed_smaller;
+    if (!(listing.unlisted > 0)) continue;
+    for (int k = 0; k < 10; ++k) {
+      const Vec3 step = normalized(Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+      const Vec3 rot_a{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+      const double s = rng.uniform(0.2, 3.0) * listing.unlisted;
+      const Pose qa{pa.x + s * step, normalized(quat_from_rotation_vector((s / 0.03) * rot_a) * pa.q)};
+      const LevelSetContact now = levelset_levelset(a, qa, b, pb);
+      if (motion_bound(pa.x - pb.x, pa.q, pb.q, qa.x - pb.x, qa.q, pb.q, a.reach, b.reach) >= listing.unlisted) {
+        if (!same_bits(now, levelset_levelset_listed(a, qa, b, pb, la, lb))) ++changed;
+        continue;
+      }
+      ++moved;
+      const LevelSetContact l = levelset_levelset_listed(a, qa, b, pb, la, lb);
+      ASSERT_TRUE(same_bits(now, l)) << "trial " << trial << " step " << k << " touching " << now.touching << l.touching
+                                     << " inside " << now.nodes_inside << " " << l.nodes_inside << " volume "
+                                     << now.volume << " " << l.volume << " unlisted " << listing.unlisted;
+    }
+  }
+  EXPECT_GT(touching, 60);
+  EXPECT_GT(moved, 400);
+  std::printf("touching %d moved %d listed_smaller %d changed %d\n", touching, moved, listed_smaller, changed);
+  EXPECT_GT(listed_smaller, 150) << "the list is shorter than the nodes a full pass looks up";
+  EXPECT_GT(changed, 20) << "beyond the bound the listed nodes can miss the contact";
 }
 
 }  // namespace
