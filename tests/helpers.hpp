@@ -52,8 +52,10 @@ inline std::uint64_t state_hash(const World& w) {
 // physics tests do not; the Release run covers them.
 #if defined(__SANITIZE_ADDRESS__)
 #define GRAINLAB_SKIP_UNDER_SANITIZER() GTEST_SKIP() << "bitwise equality: the Release run covers it"
+constexpr bool kSanitized = true;
 #else
 #define GRAINLAB_SKIP_UNDER_SANITIZER() (void)0
+constexpr bool kSanitized = false;
 #endif
 
 // The scenario run for 2 n steps on 1 thread, on 2 threads, and for n steps, a checkpoint

@@ -109,11 +109,14 @@ TEST(Determinism, IndependentOfNeighbourRebuildSchedule) {
   EXPECT_EQ(run_hash(2, steps, "skin = 1e-6"), run_hash(2, steps, "skin = 4e-4"));
 }
 
+// Under the sanitizer only the round trip of the landed pile (the checkpoint code), not the
+// straight run to compare the continued one with (the Release run does that).
 TEST(Restart, CheckpointRoundTripIsBitwise) {
   const int n = 3000;
   auto straight = scenario(pile());
   prepare(straight.world);
-  for (int s = 0; s < 2 * n; ++s) step(straight.world);
+  if (!kSanitized)
+    for (int s = 0; s < 2 * n; ++s) step(straight.world);
 
   auto first = scenario(pile());
   prepare(first.world);
@@ -124,9 +127,11 @@ TEST(Restart, CheckpointRoundTripIsBitwise) {
   auto second = app::load_scenario(c.scenario_text, "restart", {}, &c);
   restore(second.world, c);
   EXPECT_EQ(state_hash(second.world), state_hash(first.world));
-  for (int s = 0; s < n; ++s) step(second.world);
-  EXPECT_EQ(second.world.step, straight.world.step);
-  EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
+  if (!kSanitized) {
+    for (int s = 0; s < n; ++s) step(second.world);
+    EXPECT_EQ(second.world.step, straight.world.step);
+    EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
+  }
   std::size_t touching = 0;
   for (double o : second.world.contacts.overlap) touching += o > 0;
   EXPECT_GT(touching, 500u);
