@@ -366,7 +366,8 @@ template <class N, class T, class R, class W, class C>
 void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, const std::vector<Wall>& walls,
                const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
   const std::size_t nc = c.size();
-#pragma omp parallel for schedule(static) if (nc >= kMinParallel)
+  // Level-set rows cost hundreds of nodes each, and few of a grain's rows touch: dynamic.
+#pragma omp parallel for schedule(dynamic, 64) if (nc >= (shapes.empty() ? kMinParallel : kMinParallelHeavy))
   for (std::size_t q = 0; q < nc; ++q) {
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];

@@ -13,6 +13,9 @@ namespace grainlab {
 // Loops shorter than this run on one thread: forking a team costs more than the work.
 // (Results do not depend on it: every parallel loop writes per-item outputs only.)
 constexpr std::size_t kMinParallel = 2048;
+// The same for loops whose items cost ~10x more: the integrator (an aspherical body's rotation
+// takes ten sines and cosines), and the wall contacts of level-set grains (hundreds of nodes).
+constexpr std::size_t kMinParallelHeavy = 256;
 
 inline int max_threads() {
 #ifdef _OPENMP

@@ -282,8 +282,10 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   double volume = 0;
   Vec3 nsum, psum;
   std::size_t inside = 0;
-  // For a plane the gap is linear in the node's body position: whole groups and bins above
-  // the plane are skipped, the rest culled before rotating.
+  // Whole groups and bins clear of the wall are skipped. For a plane the gap is linear in the
+  // node's body position: bins above the plane are found, and the nodes culled, before
+  // rotating. For a cylinder a bin whose sphere is clear of it (a positive gap beyond rounding)
+  // holds no node that touches.
   const bool plane = wall.kind == WallKind::Plane;
   const Vec3 nb = rotate(conj(pa.q), wall.normal);
   const double h0 = dot(pa.x - wall.point, wall.normal);
@@ -300,18 +302,18 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
     nsum += w * g.normal;
     psum += w * x;
   };
-  if (plane) {
-    auto above = [&](const shapes::NodeBin& b) { return h0 + dot(b.centre, nb) >= b.radius; };
-    for (const shapes::NodeBin& grp : a.groups) {
-      if (above(grp)) continue;
-      for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
-        const shapes::NodeBin& b = a.bins[bi];
-        if (above(b)) continue;
-        for (std::uint32_t k = b.begin; k < b.end; ++k) node(a.nodes[k]);
-      }
+  const double margin = 1e-7 * a.bounding_radius;
+  auto clear = [&](const shapes::NodeBin& b) {
+    if (plane) return h0 + dot(b.centre, nb) >= b.radius;
+    return wall_gap(wall, pa.x + to_world(b.centre), b.radius).gap > margin;
+  };
+  for (const shapes::NodeBin& grp : a.groups) {
+    if (clear(grp)) continue;
+    for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
+      const shapes::NodeBin& b = a.bins[bi];
+      if (clear(b)) continue;
+      for (std::uint32_t k = b.begin; k < b.end; ++k) node(a.nodes[k]);
     }
-  } else {
-    for (const shapes::SurfaceNode& n : a.nodes) node(n);
   }
   LevelSetContact c = reduce(volume, nsum, psum, volume, a.equivalent_radius);
   c.nodes_checked = a.nodes.size();
