@@ -365,10 +365,7 @@ void mesh_group(const PairTable& table, const ParticleStore& ps, const narrowpha
 template <class N, class T, class R, class W, class C>
 void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, const std::vector<Wall>& walls,
                const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
-  const std::size_t nc = c.size();
-  // Level-set rows cost hundreds of nodes each, and few of a grain's rows touch: dynamic.
-#pragma omp parallel for schedule(dynamic, 64) if (nc >= (shapes.empty() ? kMinParallel : kMinParallelHeavy))
-  for (std::size_t q = 0; q < nc; ++q) {
+  auto row = [&](std::size_t q) {
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];
     narrowphase::ContactGeometry g;
@@ -378,15 +375,24 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
       narrowphase::rows::sphere_wall_row({narrowphase::ShapeKind::Sphere, {ps.pos[i], Quat{}}, ps.radius[i], nullptr},
                                          {&w}, &g, 1);
       wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
-      continue;
+      return;
     }
     const narrowphase::ShapeRef a{kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, ps.radius[i], grain_of(shapes, ps.shape[i])};
     if (w.kind == WallKind::Mesh) {  // the group's first row evaluates the whole group
       if (c.slot[q] == 0) mesh_group<N, T, R, W, C>(table, ps, a, w, meshes[w.mesh], c, q, dt);
-      continue;
+      return;
     }
     narrowphase::wall_geometry(a, {&w}, &g, 1);
     wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
+  };
+  const std::size_t nc = c.size();
+  if (shapes.empty()) {
+#pragma omp parallel for schedule(static) if (nc >= kMinParallel)
+    for (std::size_t q = 0; q < nc; ++q) row(q);
+  } else {
+    // Level-set rows cost hundreds of nodes each, and few of a grain's rows touch: dynamic.
+#pragma omp parallel for schedule(dynamic, 64) if (nc >= kMinParallelHeavy)
+    for (std::size_t q = 0; q < nc; ++q) row(q);
   }
 }
 
