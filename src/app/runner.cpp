@@ -357,18 +357,30 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = clock::now();
   auto last_print = t0;
-  // Wall time and steps of each stage of the lab test in this run (output included), for run.json.
+  // Wall time and steps of each stage of the lab test in this run (output included), and the
+  // part of it inside step() by engine stage, for run.json.
   struct StageClock {
     double wall = 0;
     std::uint64_t steps = 0;
+    StageTimes engine;
   };
   std::map<std::string, StageClock> stage_clock;
   auto stage_mark = t0;
+  StageTimes engine_mark = w.timers;
   std::string clock_stage = test ? test->stage() : std::string();
   auto close_stage_clock = [&](const std::string& next) {
     const auto now = clock::now();
-    stage_clock[clock_stage].wall += std::chrono::duration<double>(now - stage_mark).count();
+    StageClock& c = stage_clock[clock_stage];
+    c.wall += std::chrono::duration<double>(now - stage_mark).count();
+    const StageTimes& t = w.timers;
+    c.engine.integrate += t.integrate - engine_mark.integrate;
+    c.engine.neighbors += t.neighbors - engine_mark.neighbors;
+    c.engine.pair_forces += t.pair_forces - engine_mark.pair_forces;
+    c.engine.wall_forces += t.wall_forces - engine_mark.wall_forces;
+    c.engine.scatter += t.scatter - engine_mark.scatter;
+    c.engine.bonds += t.bonds - engine_mark.bonds;
     stage_mark = now;
+    engine_mark = t;
     clock_stage = next;
   };
   g_signal.store(0);
@@ -518,7 +530,15 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter + t.bonds;
   }
   if (test)
-    for (const auto& [name, c] : stage_clock) info[std::string(test->name()) + "_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}};
+    for (const auto& [name, c] : stage_clock) {
+      const StageTimes& e = c.engine;
+      const double in_step = e.integrate + e.neighbors + e.pair_forces + e.wall_forces + e.scatter + e.bonds;
+      info[std::string(test->name()) + "_stages"][name] = {
+          {"wall_time", c.wall}, {"steps", c.steps},
+          {"engine", {{"integrate_s", e.integrate}, {"neighbors_s", e.neighbors}, {"pair_forces_s", e.pair_forces},
+                      {"wall_forces_s", e.wall_forces}, {"scatter_s", e.scatter}, {"bonds_s", e.bonds},
+                      {"outside_step_s", c.wall - in_step}}}};
+    }
   info["final_step"] = w.step;
   info["final_time"] = w.time;
   if (!res.message.empty()) info["message"] = res.message;

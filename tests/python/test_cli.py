@@ -394,6 +394,12 @@ class Triaxial(unittest.TestCase):
         self.assertEqual(sum(s["steps"] for s in stages.values()), info["steps_done"])
         self.assertEqual(set(stages), {"compaction", "isotropic", "shear", "done"})
         self.assertLessEqual(sum(s["wall_time"] for s in stages.values()), info["wall_time"] * 1.001)
+        # The engine's share of each stage: its stage times add up to the run's loop time.
+        engine_keys = ("integrate_s", "neighbors_s", "pair_forces_s", "wall_forces_s", "scatter_s", "bonds_s")
+        for k in engine_keys:
+            self.assertAlmostEqual(sum(s["engine"][k] for s in stages.values()), info["stages"][k], delta=1e-6)
+        for s in stages.values():
+            self.assertGreaterEqual(s["engine"]["outside_step_s"], -1e-6)
         # 10 % at 5 /s with dt = 5 us: 4,000 steps of shearing.
         self.assertAlmostEqual(stages["shear"]["steps"], 0.1 / (5.0 * 5e-6), delta=2)
         with open(os.path.join(self.outs[1], "triaxial.png"), "rb") as f:
