@@ -296,7 +296,7 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
   next_pairs_.point.assign(grains ? np : 0, Vec3{});
   std::fill(next_pairs_.overlap.begin(), next_pairs_.overlap.end(), 0.0);
   std::fill(next_walls_.overlap.begin(), next_walls_.overlap.end(), 0.0);
-  for (auto* v : {&next_pairs_.force, &next_pairs_.torque_a, &next_pairs_.torque_b}) std::fill(v->begin(), v->end(), Vec3{});
+  for (auto* v : {&next_pairs_.force, &next_pairs_.torque_b}) std::fill(v->begin(), v->end(), Vec3{});
   for (auto* v : {&next_walls_.force, &next_walls_.torque, &next_walls_.couple, &next_walls_.point, &next_walls_.normal})
     std::fill(v->begin(), v->end(), Vec3{});
 

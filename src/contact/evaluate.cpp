@@ -142,8 +142,7 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
   store_history<T, R, W>(c.history, q, h);
   c.overlap[q] = k.overlap;
   c.force[q] = r.force;
-  c.torque_a[q] = cross(la, r.force) + r.couple;
-  ta += c.torque_a[q];
+  ta += cross(la, r.force) + r.couple;
   c.torque_b[q] = -cross(lb, r.force) - r.couple;
   return r;
 }
@@ -179,11 +178,11 @@ std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const Par
 
 // Sphere pairs (no grains, no periodic axes): the law on a batch of touching rows, one row per
 // lane of Real (simd::Pack), or one row (double: the scalar kernel, the same operations).
-// Lanes past `count` repeat the last row and store nothing. Stores the rows' forces, torques,
-// overlaps and springs.
+// Lanes past `count` repeat the last row and store nothing. Stores the rows' forces, b-side
+// torques, overlaps and springs, and their a-side torques to torque_a[0 .. count).
 template <class N, class T, class R, class W, class C, class Real>
 GL_KERNEL void sphere_batch(const PairTable& table, const ParticleStore& ps, PairContacts& c,
-                            const std::uint32_t* rows, int count, double dt) {
+                            const std::uint32_t* rows, int count, double dt, Vec3* torque_a) {
   using V = simd::Vec<Real>;
   constexpr int kLanes = simd::width<Real>;
   alignas(64) std::uint32_t q[kLanes], ia[kLanes], ib[kLanes];
@@ -232,7 +231,7 @@ GL_KERNEL void sphere_batch(const PairTable& table, const ParticleStore& ps, Pai
   const ResultT<Real> r = evaluate_law<N, T, R, W, C>(p, k, h);
   simd::scatter(c.overlap.data(), q, k.overlap, count);
   simd::scatter(c.force.data(), q, r.force, count);
-  simd::scatter(c.torque_a.data(), q, cross(g.arm_a, r.force) + r.couple, count);
+  simd::store(torque_a, cross(g.arm_a, r.force) + r.couple, count);
   simd::scatter(c.torque_b.data(), q, -cross(g.arm_b, r.force) - r.couple, count);
   if constexpr (T::kHasHistory) simd::scatter(c.history.shear.data(), q, h.shear, count);
   if constexpr (R::kHasHistory) simd::scatter(c.history.roll.data(), q, h.roll, count);
@@ -248,9 +247,13 @@ void sphere_range(const PairTable& table, const ParticleStore& ps, PairContacts&
                   std::size_t hi) {
   constexpr std::size_t kBlock = 64;  // particles: the block's rows stay in the L1 cache
   constexpr int kLanes = simd::width<Real>;
+  // The block's a-side torques by position in its touching list: summed in pass (3) and not
+  // kept, so a block-sized scratch (in cache) instead of a column per row (grows once).
+  static thread_local std::vector<Vec3> torque_a;
   for (std::size_t i0 = lo; i0 < hi; i0 += kBlock) {
     const std::size_t i1 = std::min(hi, i0 + kBlock);
     std::uint32_t* rows = c.touching.data() + c.a_start[i0];
+    if (torque_a.size() < c.a_start[i1] - c.a_start[i0]) torque_a.resize(c.a_start[i1] - c.a_start[i0]);
     int m = 0;
     for (std::size_t i = i0; i < i1; ++i) {
       const Vec3 xi = ps.pos[i];
@@ -267,12 +270,12 @@ void sphere_range(const PairTable& table, const ParticleStore& ps, PairContacts&
       }
     }
     for (int k = 0; k < m; k += kLanes)
-      sphere_batch<N, T, R, W, C, Real>(table, ps, c, rows + k, std::min(kLanes, m - k), dt);
+      sphere_batch<N, T, R, W, C, Real>(table, ps, c, rows + k, std::min(kLanes, m - k), dt, torque_a.data() + k);
     for (std::size_t i = i0; i < i1; ++i) { c.a_force[i] = {}; c.a_torque[i] = {}; }
     for (int k = 0; k < m; ++k) {
       const std::uint32_t q = rows[k];
       c.a_force[c.a[q]] += c.force[q];
-      c.a_torque[c.a[q]] += c.torque_a[q];
+      c.a_torque[c.a[q]] += torque_a[k];
     }
   }
 }

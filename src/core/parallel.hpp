@@ -13,8 +13,10 @@ namespace grainlab {
 // Loops shorter than this run on one thread: forking a team costs more than the work.
 // (Results do not depend on it: every parallel loop writes per-item outputs only.)
 constexpr std::size_t kMinParallel = 2048;
-// The same for loops whose items cost ~10x more: the integrator (an aspherical body's rotation
-// takes ten sines and cosines), and the wall contacts of level-set grains (hundreds of nodes).
+// The same for loops whose items cost ~100x more: the wall contacts of level-set grains
+// (hundreds of nodes each). Not for light loops of small worlds: with more threads than
+// cores (two test processes of two threads on two cores) every parallel region's barrier can
+// wait a whole time slice for a descheduled thread, and small worlds then ran 10x slower.
 constexpr std::size_t kMinParallelHeavy = 256;
 
 inline int max_threads() {

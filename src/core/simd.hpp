@@ -120,6 +120,16 @@ GL_KERNEL void scatter(Vec3* base, const std::uint32_t* index, const PackVec3& v
   for (int l = 0; l < count; ++l) base[index[l]] = {lx[l], ly[l], lz[l]};
 }
 
+// Lanes l < count to out[l] (contiguous).
+GL_KERNEL void store(Vec3* out, const Vec3& v, int) { out[0] = v; }
+GL_KERNEL void store(Vec3* out, const PackVec3& v, int count) {
+  alignas(64) double lx[kWidth], ly[kWidth], lz[kWidth];
+  v.x.copy_to(lx, stdx::vector_aligned);
+  v.y.copy_to(ly, stdx::vector_aligned);
+  v.z.copy_to(lz, stdx::vector_aligned);
+  for (int l = 0; l < count; ++l) out[l] = {lx[l], ly[l], lz[l]};
+}
+
 #pragma GCC diagnostic pop
 
 }  // namespace grainlab::simd

@@ -31,7 +31,7 @@ inline void body_axis_rotation(Quat& q, Vec3& pi, const Vec3& inertia, int k, do
 void kick(ParticleStore& ps, const Params& p, double half_dt) {
   const std::size_t n = ps.size();
   const double alpha = p.local_damping, c = p.viscous_damping;
-#pragma omp parallel for schedule(static) if (n >= kMinParallelHeavy)
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t fixed = ps.fixed[i];
     if (fixed == kFixAll) continue;
@@ -77,7 +77,7 @@ void kick(ParticleStore& ps, const Params& p, double half_dt) {
 
 void drift(ParticleStore& ps, double dt) {
   const std::size_t n = ps.size();
-#pragma omp parallel for schedule(static) if (n >= kMinParallelHeavy)
+#pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i) {
     ps.pos[i] += dt * ps.vel[i];
     const Vec3 w = ps.omega[i];

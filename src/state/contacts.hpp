@@ -61,7 +61,6 @@ struct PairContacts {
   std::vector<std::uint32_t> a, b;    // slots, id[a] < id[b]; grouped by a, ascending id[b]
   HistoryColumns history;
   std::vector<Vec3> force;            // on a [N]
-  std::vector<Vec3> torque_a;         // on a, about its centre [N m]
   std::vector<Vec3> torque_b;         // on b, about its centre [N m]
   std::vector<double> overlap;        // > 0 touching, 0 otherwise [m]
   std::vector<NearNodes> near;        // level-set worlds only (else empty); reset on rebuild
@@ -86,12 +85,12 @@ struct PairContacts {
   // Row q stopped touching: no overlap, no force or torques, a fresh spring.
   void clear_row(std::size_t q) {
     overlap[q] = 0.0;
-    force[q] = {}; torque_a[q] = {}; torque_b[q] = {};
+    force[q] = {}; torque_b[q] = {};
     history.set(q, {});
   }
   void resize(std::size_t n) {
     key.resize(n); a.resize(n); b.resize(n); history.resize(n);
-    force.resize(n); torque_a.resize(n); torque_b.resize(n); overlap.resize(n); touching.resize(n);
+    force.resize(n); torque_b.resize(n); overlap.resize(n); touching.resize(n);
   }
 };
 

@@ -109,10 +109,11 @@ TEST(Determinism, IndependentOfNeighbourRebuildSchedule) {
   EXPECT_EQ(run_hash(2, steps, "skin = 1e-6"), run_hash(2, steps, "skin = 4e-4"));
 }
 
-// Under the sanitizer only the round trip of the landed pile (the checkpoint code), not the
-// straight run to compare the continued one with (the Release run does that).
+// Under the sanitizer only the round trip of the landed pile (the checkpoint code, contacts
+// and springs included), not the straight run to compare the continued one with (the
+// Release run does that): half the steps.
 TEST(Restart, CheckpointRoundTripIsBitwise) {
-  const int n = 3000;
+  const int n = 3000;  // the pile has landed after 2 n steps
   auto straight = scenario(pile());
   prepare(straight.world);
   if (!kSanitized)
@@ -120,7 +121,7 @@ TEST(Restart, CheckpointRoundTripIsBitwise) {
 
   auto first = scenario(pile());
   prepare(first.world);
-  for (int s = 0; s < n; ++s) step(first.world);
+  for (int s = 0; s < (kSanitized ? 2 * n : n); ++s) step(first.world);
   const std::string path = (std::filesystem::temp_directory_path() / "grainlab_restart_test.ckpt").string();
   write_checkpoint(capture(first.world, first.text, first.name), path);
   const Checkpoint c = read_checkpoint(path);

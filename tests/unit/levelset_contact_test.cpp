@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
+#include <utility>
 
 #include "core/rng.hpp"
 #include "narrowphase/levelset_levelset.hpp"
@@ -113,18 +113,25 @@ TEST(LevelSetContact, SphereOnPlane) {
 namespace grainlab::narrowphase {
 namespace {
 
+// Two of the YADE benchmark's superellipsoids: shape 0 (boxy) and shape 3.
+std::pair<shapes::LevelSetShape, shapes::LevelSetShape> benchmark_pair() {
+  const Vec3 ax{0.58e-2, 1e-2, 0.83e-2};
+  return {shapes::make_level_set_shape("s0", shapes::superellipsoid_implicit(ax, 0.1, 0.5), -1.0 * ax, ax,
+                                       2 * 0.58e-2 / 20, 1000),
+          shapes::make_level_set_shape("s3", shapes::superellipsoid_implicit({0.5e-2, 0.7e-2, 1e-2}, 1.4, 1.2),
+                                       {-0.5e-2, -0.7e-2, -1e-2}, {0.5e-2, 0.7e-2, 1e-2}, 1e-3 / 2, 1000)};
+}
+
+Quat random_orientation(Rng& rng) {
+  return quat_from_rotation_vector({rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)});
+}
+
 TEST(LevelSetContact, ClearanceIsConservative) {
   // Two boxy superellipsoids (the YADE benchmark's shape 0) near contact in random poses: for
   // a pair found apart with clearance g, no motion with motion_bound < g makes it touch.
-  const Vec3 ax{0.58e-2, 1e-2, 0.83e-2};
-  const auto a = shapes::make_level_set_shape("s0", shapes::superellipsoid_implicit(ax, 0.1, 0.5), -1.0 * ax, ax,
-                                              2 * 0.58e-2 / 20, 1000);
-  const auto b = shapes::make_level_set_shape("s3", shapes::superellipsoid_implicit({0.5e-2, 0.7e-2, 1e-2}, 1.4, 1.2),
-                                              {-0.5e-2, -0.7e-2, -1e-2}, {0.5e-2, 0.7e-2, 1e-2}, 1e-3 / 2, 1000);
+  const auto [a, b] = benchmark_pair();
   Rng rng(7);
-  auto random_quat = [&] {
-    return quat_from_rotation_vector({rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)});
-  };
+  auto random_quat = [&] { return random_orientation(rng); };
   int apart = 0, useful = 0, moved = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const Pose pb{{0, 0, 0}, random_quat()};
@@ -175,15 +182,9 @@ TEST(LevelSetContact, NearNodeListGivesTheFullResultWhileTheMotionStaysBelowItsB
   // Two superellipsoids touching or close, in random poses: the list made at one pose, then
   // random motions below its bound. Evaluating the listed nodes gives the full evaluation's
   // bits; larger motions must be able to change the contact (else the test proves nothing).
-  const Vec3 ax{0.58e-2, 1e-2, 0.83e-2};
-  const auto a = shapes::make_level_set_shape("s0", shapes::superellipsoid_implicit(ax, 0.1, 0.5), -1.0 * ax, ax,
-                                              2 * 0.58e-2 / 20, 1000);
-  const auto b = shapes::make_level_set_shape("s3", shapes::superellipsoid_implicit({0.5e-2, 0.7e-2, 1e-2}, 1.4, 1.2),
-                                              {-0.5e-2, -0.7e-2, -1e-2}, {0.5e-2, 0.7e-2, 1e-2}, 1e-3 / 2, 1000);
+  const auto [a, b] = benchmark_pair();
   Rng rng(11);
-  auto random_quat = [&] {
-    return quat_from_rotation_vector({rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)});
-  };
+  auto random_quat = [&] { return random_orientation(rng); };
   const double skin = 0.25 * std::min(a.grid.spacing, b.grid.spacing);
   int touching = 0, moved = 0, listed_smaller = 0, changed = 0;
   std::vector<std::uint32_t> list{7, 7, 7};  // appended to: earlier entries stay
@@ -219,11 +220,11 @@ TEST(LevelSetContact, NearNodeListGivesTheFullResultWhileTheMotionStaysBelowItsB
                                      << now.volume << " " << l.volume << " unlisted " << listing.unlisted;
     }
   }
-  EXPECT_GT(touching, 60);
+  // (Seed 11: 278 touching, 492 motions below the bound, 299 lists shorter, 506 changed.)
+  EXPECT_GT(touching, 150);
   EXPECT_GT(moved, 400);
-  std::printf("touching %d moved %d listed_smaller %d changed %d\n", touching, moved, listed_smaller, changed);
-  EXPECT_GT(listed_smaller, 150) << "the list is shorter than the nodes a full pass looks up";
-  EXPECT_GT(changed, 20) << "beyond the bound the listed nodes can miss the contact";
+  EXPECT_GT(listed_smaller, 250) << "the list is shorter than the nodes a full pass looks up";
+  EXPECT_GT(changed, 200) << "beyond the bound the listed nodes can miss the contact";
 }
 
 }  // namespace
