@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Two grainlab binaries on the same problems in the same run (alternating, best of REPEAT):
-# the dense 20k-sphere benchmark (1 and 2 threads, STEPS steps) and the 2,000-grain level-set
-# packing (1 thread, LS_STEPS steps from the loaded packing). For checking that a change does
+# the dense 20k-sphere benchmark (1 and 2 threads, STEPS steps), the 2,000-grain level-set
+# packing (1 thread, LS_STEPS steps from the loaded packing), and with MORE=1 the rotating
+# drum (20k spheres in a mesh, 1 and 2 threads, STEPS / 2 steps) and the main job (the
+# built-in triaxial test, 2 threads). For checking that a change does
 # not slow the engine down: build the base in a worktree, e.g.
 #   git worktree add /tmp/base <commit> && (cd /tmp/base && bash scripts/build.sh)
 #   bench/compare_builds.sh /tmp/base/build/apps/grainlab build/apps/grainlab
-# usage: bench/compare_builds.sh BASE NEW   (env: STEPS=2000 LS_STEPS=300 REPEAT=5)
+# usage: bench/compare_builds.sh BASE NEW   (env: STEPS=2000 LS_STEPS=300 REPEAT=5 MORE=0)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${GRAINLAB_SHARED:-$ROOT/../shared}
@@ -35,3 +37,11 @@ done
   "$SHARED/bench/peers/lsdem/pack_2000_fine2.txt" "$WORK/ls" --steps 3000 >/dev/null
 best "levelset_2000_1thread" "$WORK/ls/dense.toml" -j 1 --set "simulation.steps=$LS_STEPS" \
   --set output.frame_every=0 --set output.checkpoint_every=0
+if [ "${MORE:-0}" = 1 ]; then
+  DRUM=$SHARED/bench/peers/drum/data
+  for t in 1 2; do
+    best "drum_20k_${t}thread" "$ROOT/bench/drum/drum_20k.toml" -j $t --set "simulation.steps=$((STEPS / 2))" \
+      --set "output.history_every=$((STEPS / 2))" --set "load.0.file=$DRUM/drum_20k.txt" --set "wall.0.file=$DRUM/drum.stl"
+  done
+  best "main_job_2thread" -j 2
+fi
