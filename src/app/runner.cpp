@@ -372,15 +372,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     const auto now = clock::now();
     StageClock& c = stage_clock[clock_stage];
     c.wall += std::chrono::duration<double>(now - stage_mark).count();
-    const StageTimes& t = w.timers;
-    c.engine.integrate += t.integrate - engine_mark.integrate;
-    c.engine.neighbors += t.neighbors - engine_mark.neighbors;
-    c.engine.pair_forces += t.pair_forces - engine_mark.pair_forces;
-    c.engine.wall_forces += t.wall_forces - engine_mark.wall_forces;
-    c.engine.scatter += t.scatter - engine_mark.scatter;
-    c.engine.bonds += t.bonds - engine_mark.bonds;
+    c.engine.add_between(engine_mark, w.timers);
     stage_mark = now;
-    engine_mark = t;
+    engine_mark = w.timers;
     clock_stage = next;
   };
   g_signal.store(0);
@@ -517,27 +511,29 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   info["steps_done"] = res.steps_done;
   info["particle_steps_per_second"] = res.particle_steps_per_second;
   info["neighbor_rebuilds"] = w.neighbors.rebuilds;
+  // The stage times as run.json writes them (`stages`, and each lab-test stage's `engine`).
+  auto stage_seconds = [](const StageTimes& t) {
+    return nlohmann::json{{"integrate_s", t.integrate},     {"neighbors_s", t.neighbors}, {"pair_forces_s", t.pair_forces},
+                          {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter},     {"bonds_s", t.bonds}};
+  };
   {
     const StageTimes& t = w.timers;
     std::size_t touching = 0;
     for (double o : w.contacts.overlap) touching += o > 0;
     for (double o : w.wall_contacts.overlap) touching += o > 0;
-    info["stages"] = {{"integrate_s", t.integrate}, {"neighbors_s", t.neighbors}, {"pair_forces_s", t.pair_forces},
-                      {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter}, {"bonds_s", t.bonds}, {"steps", t.steps},
-                      {"candidate_evaluations", t.contact_evaluations}, {"node_checks", t.node_checks},
-                      {"final_contacts", touching}};
+    info["stages"] = stage_seconds(t);
+    info["stages"]["steps"] = t.steps;
+    info["stages"]["candidate_evaluations"] = t.contact_evaluations;
+    info["stages"]["node_checks"] = t.node_checks;
+    info["stages"]["final_contacts"] = touching;
     // Time inside step() only (no set-up, output or checkpoints): what peers call loop time.
-    info["loop_time"] = t.integrate + t.neighbors + t.pair_forces + t.wall_forces + t.scatter + t.bonds;
+    info["loop_time"] = t.in_step();
   }
   if (test)
     for (const auto& [name, c] : stage_clock) {
-      const StageTimes& e = c.engine;
-      const double in_step = e.integrate + e.neighbors + e.pair_forces + e.wall_forces + e.scatter + e.bonds;
-      info[std::string(test->name()) + "_stages"][name] = {
-          {"wall_time", c.wall}, {"steps", c.steps},
-          {"engine", {{"integrate_s", e.integrate}, {"neighbors_s", e.neighbors}, {"pair_forces_s", e.pair_forces},
-                      {"wall_forces_s", e.wall_forces}, {"scatter_s", e.scatter}, {"bonds_s", e.bonds},
-                      {"outside_step_s", c.wall - in_step}}}};
+      nlohmann::json engine = stage_seconds(c.engine);
+      engine["outside_step_s"] = c.wall - c.engine.in_step();
+      info[std::string(test->name()) + "_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}, {"engine", engine}};
     }
   info["final_step"] = w.step;
   info["final_time"] = w.time;

@@ -25,6 +25,18 @@ struct StageTimes {
   std::uint64_t steps = 0;
   std::uint64_t contact_evaluations = 0;  // candidate pairs + wall candidates evaluated
   std::uint64_t node_checks = 0;          // level-set nodes looked up in another grain's grid
+
+  // Time inside step() [s] (what peers call loop time).
+  double in_step() const { return integrate + neighbors + pair_forces + wall_forces + scatter + bonds; }
+  // Adds the stage times spent between the snapshots `from` and `to` of a run's timers.
+  void add_between(const StageTimes& from, const StageTimes& to) {
+    integrate += to.integrate - from.integrate;
+    neighbors += to.neighbors - from.neighbors;
+    pair_forces += to.pair_forces - from.pair_forces;
+    wall_forces += to.wall_forces - from.wall_forces;
+    scatter += to.scatter - from.scatter;
+    bonds += to.bonds - from.bonds;
+  }
 };
 
 struct World {
