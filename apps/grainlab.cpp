@@ -105,6 +105,11 @@ int cmd_check(const std::string& file, const std::vector<std::string>& sets) {
     std::printf("  level-set grains       %zu (templates shared; per grain %zu bytes of state)\n", grains,
                 std::size_t(sizeof(Vec3) * 6 + sizeof(Quat) + sizeof(double) * 3 + sizeof(std::uint32_t) * 3 + 1));
   }
+  if (const auto e = app::level_set_patches(sc))
+    std::printf("  level-set contacts     at %.3g Pa: overlap %.3g m, patch radius %.3g m = %.3g node spacings (%.3g m), "
+                "~%.3g nodes in a patch (medians over templates; least %.3g spacings, \"%s\")\n",
+                e->stress, e->overlap, e->patch_radius, e->spacings, e->spacing, e->nodes, e->least_spacings,
+                e->least_template.c_str());
   for (const app::Finding& f : findings) std::printf("%s: %s\n", f.error ? "error" : "warning", f.message.c_str());
   return refused ? 2 : 0;
 }

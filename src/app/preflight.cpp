@@ -182,6 +182,64 @@ void stiffness(const Scenario& sc, const std::vector<std::vector<double>>& sizes
 
 }  // namespace
 
+std::optional<PatchEstimate> level_set_patches(const Scenario& sc) {
+  constexpr double kPi = 3.14159265358979323846;
+  const World& w = sc.world;
+  if (w.templates.empty()) return std::nullopt;
+  const auto [stress, why] = expected_stress(sc);
+  if (!(stress > 0)) return std::nullopt;
+  const ParticleStore& ps = w.particles;
+  std::vector<std::uint32_t> material_of(w.templates.size(), ParticleStore::kNoSlot);  // of its first grain
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.shape[i] != ParticleStore::kSphere && material_of[ps.shape[i]] == ParticleStore::kNoSlot)
+      material_of[ps.shape[i]] = ps.material[i];
+  const contact::LevelSetOptions& ls = w.law.levelset;
+  const bool hertz = std::holds_alternative<contact::normal::Hertz>(w.law.normal);
+  struct Row { double overlap, a, spacing, ratio, nodes; std::size_t t; };
+  std::vector<Row> rows;
+  for (std::size_t t = 0; t < w.templates.size(); ++t) {
+    if (material_of[t] == ParticleStore::kNoSlot) continue;
+    const shapes::LevelSetShape& s = w.templates[t];
+    const contact::PairParams& p = w.pair_table(material_of[t], material_of[t]);
+    double area = 0;
+    for (const shapes::SurfaceNode& n : s.nodes) area += n.area;
+    const double node_area = area / double(s.nodes.size());
+    const double r = s.equivalent_radius, r_eff = r / 2, force = stress * 4 * r * r;
+    const double kn = p.kn + 2 * p.kn_r * r_eff;
+    double overlap = 0;  // the lens of two spheres holds V = pi R* delta^2
+    if (ls.law == contact::LevelSetLaw::NodeSprings) {  // F = kn sum d = kn V / node area
+      if (kn > 0) overlap = std::sqrt(force * node_area / (kn * kPi * r_eff));
+    } else if (ls.law == contact::LevelSetLaw::NodeVolume) {  // F = kn V / A_ref
+      if (kn > 0) overlap = std::sqrt(force * ls.node_area / (kn * kPi * r_eff));
+    } else if (hertz) {
+      if (p.e_star > 0) overlap = std::cbrt(9 * force * force / (16 * r_eff * p.e_star * p.e_star));
+    } else if (kn > 0) {
+      overlap = force / kn;
+    }
+    if (!(overlap > 0)) continue;
+    const double a = std::sqrt(r_eff * overlap), spacing = std::sqrt(node_area);
+    rows.push_back({overlap, a, spacing, a / spacing, kPi * a * a / node_area, t});
+  }
+  if (rows.empty()) return std::nullopt;
+  auto med = [&](double Row::*f) {
+    std::vector<double> v;
+    for (const Row& r : rows) v.push_back(r.*f);
+    return median(v);
+  };
+  PatchEstimate e;
+  e.stress = stress;
+  e.why = why;
+  e.overlap = med(&Row::overlap);
+  e.patch_radius = med(&Row::a);
+  e.spacing = med(&Row::spacing);
+  e.spacings = med(&Row::ratio);
+  e.nodes = med(&Row::nodes);
+  const Row& least = *std::min_element(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.ratio < y.ratio; });
+  e.least_spacings = least.ratio;
+  e.least_template = w.templates[least.t].name;
+  return e;
+}
+
 std::vector<Finding> preflight(const Scenario& sc, bool fresh) {
   const World& w = sc.world;
   std::vector<Finding> out;
@@ -213,6 +271,15 @@ std::vector<Finding> preflight(const Scenario& sc, bool fresh) {
     out.push_back({false, fmt::format("triaxial.membrane.density = {:.6g} kg/m^3 is outside {:.0f} to {:.0f} kg/m^3",
                                       sc.triaxial->membrane_density, kMinDensity, kMaxDensity)});
   stiffness(sc, sizes, out);
+  if (const auto e = level_set_patches(sc); e && e->least_spacings < kMinPatchSpacings)
+    out.push_back({false, fmt::format("level-set contacts are under-resolved: at the expected stress of {:.3g} Pa ({}) the contact "
+                                      "patch of two grains of template \"{}\" has a radius of {:.3g} node spacings (median over "
+                                      "templates {:.3g}: patch {:.3g} m, node spacing {:.3g} m, about {:.3g} nodes in a patch); "
+                                      "below {:.3g} spacings the force depends on where the nodes fall: give the templates more "
+                                      "surface_nodes (about {:.2g}x for {:.3g} spacings) or see docs/models/levelset.md#resolution",
+                                      e->stress, e->why, e->least_template, e->least_spacings, e->spacings, e->patch_radius,
+                                      e->spacing, e->nodes, kMinPatchSpacings,
+                                      std::pow(kMinPatchSpacings / e->least_spacings, 2), kMinPatchSpacings)});
   return out;
 }
 

@@ -258,6 +258,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   info["seed"] = sc.seed;
   info["history"] = {{"file", "history.csv"}, {"units", "history_units.csv"}};
   for (const auto& [slot_name, choice] : contact::describe(w.law)) info["contact_law"][slot_name] = choice;
+  if (w.law.levelset.law == contact::LevelSetLaw::NodeVolume) info["contact_law"]["levelset_node_area"] = w.law.levelset.node_area;
   info["threads"] = max_threads();
   // How sphere pairs were evaluated (the same bits either way, ADR 0004).
   info["pair_kernel"] = w.pair_options.kernel == contact::PairKernel::Simd

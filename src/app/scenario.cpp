@@ -280,6 +280,7 @@ class ScenarioReader {
   ParticleStore& ps;
   // [simulation]
   std::optional<double> dt, duration, skin, dt_fraction;
+  std::optional<double> node_area;  // contact.levelset_node_area
   std::optional<std::int64_t> steps;
   std::optional<Vec3> domain_min, domain_max;
   std::vector<const contact::SlotChoice*> chosen;  // [contact]: what each slot needs from the materials
@@ -384,6 +385,9 @@ class ScenarioReader {
         chosen.push_back(&choice);
       }
       if (auto bad = contact::incompatibility(w.law)) rc.fail(bad->first, bad->second);
+      node_area = rc.optional_number("levelset_node_area", 1e-300, kBig);
+      if (node_area && w.law.levelset.law != contact::LevelSetLaw::NodeVolume)
+        rc.fail("levelset_node_area", "is the reference node area of levelset = \"node_volume\"; remove it or set levelset");
       if (w.dimension == 2) {  // laws whose equations are those of spheres
         if (std::holds_alternative<contact::normal::Hertz>(w.law.normal))
           rc.fail("normal", "Hertz is the law of two spheres; a 2D run of discs takes normal = \"linear\" (normal_stiffness, "
@@ -920,6 +924,34 @@ class ScenarioReader {
   }
 
   // [output], then what needs every table: generation, domain, skin, time step, output settings.
+  // The node-based level-set laws: what they need of the rest of the scenario, and A_ref.
+  void level_set_nodes() {
+    const toml::table* t = top.table("contact");
+    TableReader rc(*t, "contact", name);  // (contact.levelset was given: the table exists)
+    const std::string law = w.law.levelset.law == contact::LevelSetLaw::NodeSprings ? "node_springs" : "node_volume";
+    if (w.templates.empty())
+      rc.fail("levelset", "= \"" + law + "\" is a law of level-set grains, and the scenario has no [[template]]");
+    for (const Wall& wall : w.walls)
+      if (wall.kind == WallKind::Mesh)
+        rc.fail("levelset", "= \"" + law + "\": mesh walls (wall \"" + wall.name +
+                                "\") take the equivalent-sphere contact only; use plane or cylinder walls");
+    for (const Material& m : w.materials)
+      if (m.normal_stiffness_per_radius > 0)
+        rc.fail("levelset", "= \"" + law + "\" takes a stiffness per node, normal_stiffness; material \"" + m.name +
+                                "\" gives normal_stiffness_per_radius");
+    if (w.law.levelset.law != contact::LevelSetLaw::NodeVolume) return;
+    if (node_area) {
+      w.law.levelset.node_area = *node_area;
+      return;
+    }
+    double area = 0, nodes = 0;  // the mean node area of the templates
+    for (const shapes::LevelSetShape& s : w.templates) {
+      for (const shapes::SurfaceNode& n : s.nodes) area += n.area;
+      nodes += double(s.nodes.size());
+    }
+    w.law.levelset.node_area = area / nodes;
+  }
+
   void finish() {
     // [output] (read after the step count is known, below)
     const toml::table* out_table = top.table("output");
@@ -949,6 +981,7 @@ class ScenarioReader {
     }
     if (ps.size() == 0)
       throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
+    if (w.law.levelset.nodes()) level_set_nodes();
     if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
 
     // Domain: the extent of everything, grown by its size on each side (a particle leaving

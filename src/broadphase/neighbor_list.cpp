@@ -122,8 +122,9 @@ void NeighborList::bin_levels(const ParticleStore& ps, const PeriodicCell& pc) {
 
 void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes,
                          const PeriodicCell& pc, PairContacts& pairs,
-                         WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs,
-                         std::span<const SavedHistory> restored_walls) {
+                         WallContacts& wall_contacts, const SavedContacts* restored) {
+  const std::span<const SavedHistory> restored_pairs = restored ? std::span(restored->pairs) : std::span<const SavedHistory>{};
+  const std::span<const SavedHistory> restored_walls = restored ? std::span(restored->walls) : std::span<const SavedHistory>{};
   const std::size_t n = ps.size();
   bin_levels(ps, pc);
   const bool periodic = pc.any();
@@ -311,16 +312,41 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
     return wall_contact_key(ps.id[next_walls_.particle[i]], next_walls_.wall[i], next_walls_.slot[i]);
   };
   auto always = [](std::size_t) { return true; };  // checkpoints hold contacts only
+  // Node springs: the rows' references move with the rows, the buffers they point into with
+  // the lists; restored springs go to the current parity's first buffer (which the next
+  // evaluation reads and does not clear).
+  auto start_springs = [](NodeSprings& from, NodeSprings& to, std::size_t rows, bool restoring) {
+    to.buffers.swap(from.buffers);
+    to.parity = from.parity;
+    to.ref.assign(from.active() || restoring ? rows : 0, {});
+    if (restoring && to.buffers.size() <= to.parity) to.buffers.resize(to.parity + 1);
+  };
+  start_springs(pairs.node_springs, next_pairs_.node_springs, np, restored && !restored->pair_nodes.empty());
+  start_springs(wall_contacts.node_springs, next_walls_.node_springs, nwc, restored && !restored->wall_nodes.empty());
+  const bool pair_springs = pairs.node_springs.active(), wall_springs = wall_contacts.node_springs.active();
   carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return row_key(pairs.a[s], pairs.key[s]); }, pairs.size(),
         [&](std::size_t s) { return pairs.overlap[s] != 0.0; },
-        [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, pairs.history.get(s)); });
+        [&](std::size_t i, std::size_t s) {
+          next_pairs_.history.set(i, pairs.history.get(s));
+          if (pair_springs) next_pairs_.node_springs.ref[i] = pairs.node_springs.ref[s];
+        });
   carry(nwc, wkey_next, next_walls_.overlap,
         [&](std::size_t s) { return wall_contact_key(ps.id[wall_contacts.particle[s]], wall_contacts.wall[s], wall_contacts.slot[s]); },
         wall_contacts.size(), [&](std::size_t s) { return wall_contacts.overlap[s] != 0.0; },
         [&](std::size_t i, std::size_t s) {
           next_walls_.history.set(i, wall_contacts.history.get(s));
           next_walls_.normal[i] = wall_contacts.normal[s];
+          if (wall_springs) next_walls_.node_springs.ref[i] = wall_contacts.node_springs.ref[s];
         });
+  // The saved springs of a restored contact, by binary search on its key.
+  auto restore_springs = [](std::span<const SavedNodeSpring> saved, std::uint64_t key, NodeSprings& to, std::size_t i) {
+    const auto lo = std::lower_bound(saved.begin(), saved.end(), key, [](const SavedNodeSpring& s, std::uint64_t k) { return s.key < k; });
+    auto hi = lo;
+    while (hi != saved.end() && hi->key == key) ++hi;
+    std::vector<NodeSpring>& buf = to.buffers[to.parity];
+    to.ref[i] = {to.parity, std::uint32_t(buf.size()), std::uint32_t(hi - lo)};
+    for (auto it = lo; it != hi; ++it) buf.push_back({it->node, it->xi});
+  };
   if (!restored_pairs.empty()) {
     // Saved pairs are keyed by ids: into row order (pairs of particles no longer there drop out).
     saved_keys_.clear();
@@ -330,13 +356,18 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
     }
     std::sort(saved_keys_.begin(), saved_keys_.end());
     carry(np, pkey_next, next_pairs_.overlap, [&](std::size_t s) { return saved_keys_[s].first; }, saved_keys_.size(),
-          always, [&](std::size_t i, std::size_t s) { next_pairs_.history.set(i, restored_pairs[saved_keys_[s].second].history); });
+          always, [&](std::size_t i, std::size_t s) {
+            const SavedHistory& h = restored_pairs[saved_keys_[s].second];
+            next_pairs_.history.set(i, h.history);
+            if (!restored->pair_nodes.empty()) restore_springs(restored->pair_nodes, h.key, next_pairs_.node_springs, i);
+          });
   }
   if (!restored_walls.empty())
     carry(nwc, wkey_next, next_walls_.overlap, [&](std::size_t s) { return restored_walls[s].key; }, restored_walls.size(),
           always, [&](std::size_t i, std::size_t s) {
             next_walls_.history.set(i, restored_walls[s].history);
             next_walls_.normal[i] = restored_walls[s].normal;
+            if (!restored->wall_nodes.empty()) restore_springs(restored->wall_nodes, restored_walls[s].key, next_walls_.node_springs, i);
           });
 
   // Scatter adjacency. Rows are grouped by a, so each particle's a-side contacts form one

@@ -40,15 +40,14 @@ class NeighborList {
   // Throws BlowUpError on a non-finite position.
   bool needs_rebuild(const ParticleStore& ps, const std::vector<Wall>& walls, const PeriodicCell& cell = {}) const;
 
-  // Rebuild pair and wall candidate lists, carrying history from the previous lists (and
-  // from `restored`, used once after loading a checkpoint).
+  // Rebuild pair and wall candidate lists, carrying history (and node springs) from the
+  // previous lists, and from `restored` (after loading a checkpoint or changing the storage).
   // Mesh walls (kind Mesh) refer to `meshes` by index. Along the periodic axes of `cell` the
   // grid wraps and distances are the minimum image's (particles lie in the box, within the
   // motion since the last wrap).
   void build(const ParticleStore& ps, std::vector<Wall>& walls, const std::vector<WallMesh>& meshes,
              const PeriodicCell& cell, PairContacts& pairs,
-             WallContacts& wall_contacts, std::span<const SavedHistory> restored_pairs = {},
-             std::span<const SavedHistory> restored_walls = {});
+             WallContacts& wall_contacts, const SavedContacts* restored = nullptr);
 
   const std::vector<GridLevel>& levels() const { return levels_; }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "contact/node_law.hpp"
 #include "core/parallel.hpp"
 #include "core/simd.hpp"
 
@@ -44,12 +45,15 @@ inline const shapes::LevelSetShape* grain_of(const Shapes& shapes, std::uint32_t
 // the last full evaluation stays below the list's bound only the listed nodes are evaluated
 // (none for a pair found apart), else a full evaluation lists them anew. Both give the same
 // bits. The list goes to this thread's buffer of this evaluation.
+// With `touched` the nodes inside are appended to it (the node-based laws).
 inline narrowphase::ContactGeometry grain_pair(const shapes::LevelSetShape& sa, const shapes::LevelSetShape& sb,
                                                const narrowphase::Pose& pa, const narrowphase::Pose& pb, const Vec3& d,
                                                PairContacts& c, std::uint32_t q, double node_skin,
-                                               std::uint64_t& node_checks) {
+                                               std::uint64_t& node_checks,
+                                               std::vector<narrowphase::TouchingNode>* touched = nullptr,
+                                               narrowphase::Passes passes = narrowphase::Passes::Both) {
   if (node_skin == 0) {  // the reference: every node in the other grain's box, every step
-    const narrowphase::LevelSetContact lc = narrowphase::levelset_levelset(sa, pa, sb, pb);
+    const narrowphase::LevelSetContact lc = narrowphase::levelset_levelset(sa, pa, sb, pb, nullptr, touched, passes);
     node_checks += lc.nodes_checked;
     return narrowphase::rows::from_level_set(lc, pa.x, pb.x);
   }
@@ -63,10 +67,10 @@ inline narrowphase::ContactGeometry grain_pair(const shapes::LevelSetShape& sa, 
     const std::uint32_t* from = c.node_lists[nn.buffer].data() + nn.begin;
     out.insert(out.end(), from, from + nn.n_a + nn.n_b);
     lc = narrowphase::levelset_levelset_listed(sa, pa, sb, pb, {out.data() + begin, nn.n_a},
-                                               {out.data() + begin + nn.n_a, nn.n_b});
+                                               {out.data() + begin + nn.n_a, nn.n_b}, touched);
   } else {
     narrowphase::NodeListing listing{node_skin * std::min(sa.grid.spacing, sb.grid.spacing), &out};
-    lc = narrowphase::levelset_levelset(sa, pa, sb, pb, &listing);
+    lc = narrowphase::levelset_levelset(sa, pa, sb, pb, &listing, touched, passes);
     nn.d = d;
     nn.qa = pa.q;
     nn.qb = pb.q;
@@ -80,12 +84,54 @@ inline narrowphase::ContactGeometry grain_pair(const shapes::LevelSetShape& sa, 
   return narrowphase::rows::from_level_set(lc, pa.x, pb.x);
 }
 
+// A pair with a level-set grain under a node-based law (contact/node_law.hpp): the nodes
+// inside, by the near-node list of two grains or against a sphere's exact surface, their
+// springs carried over from the last evaluation. Returns false if no node is inside.
+template <bool kShear>
+bool node_pair(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c, const BodyA& a,
+               std::uint32_t j, std::uint32_t q, const Vec3& d, const Vec3& xj, double dt, Vec3& ta,
+               std::uint64_t& node_checks, const LevelSetOptions& ls, double node_skin) {
+  static thread_local std::vector<narrowphase::TouchingNode> touched;  // grows once
+  touched.clear();
+  const bool grain_a = a.shape != ParticleStore::kSphere, grain_b = ps.shape[j] != ParticleStore::kSphere;
+  if (grain_a && grain_b) {
+    grain_pair(shapes[a.shape], shapes[ps.shape[j]], {a.x, a.q}, {xj, ps.ori[j]}, d, c, q, node_skin, node_checks,
+               &touched, passes_of(ls));
+  } else if (grain_a) {
+    const auto lc = narrowphase::levelset_sphere(shapes[a.shape], {a.x, a.q}, xj, ps.radius[j], &touched);
+    node_checks += lc.nodes_checked;
+  } else {  // the grain is b: its nodes
+    const auto lc = narrowphase::levelset_sphere(shapes[ps.shape[j]], {xj, ps.ori[j]}, a.x, a.r, &touched);
+    node_checks += lc.nodes_checked;
+    for (narrowphase::TouchingNode& t : touched) t.node |= narrowphase::kNodeOfB;
+  }
+  if (touched.empty()) return false;
+  const double inv_m = a.inv_m + ps.contact_inv_mass[j];
+  const double m_eff = inv_m > 0 ? 1.0 / inv_m : a.m * ps.mass[j] / (a.m + ps.mass[j]);
+  NodeSprings& ns = c.node_springs;
+  const std::uint32_t buffer = ns.buffer_of(thread_index());
+  std::vector<NodeSpring>& out = ns.buffers[buffer];
+  const auto begin = std::uint32_t(out.size());
+  const double share = grain_a && grain_b ? 0.5 : 1.0;
+  const NodeForces f = node_forces<kShear>(table(a.material, ps.material[j]), ls, share, m_eff, touched, {a.x, a.v, a.w},
+                                           {xj, ps.vel[j], ps.omega[j]}, dt, ns.of(q), out);
+  ns.ref[q] = {buffer, begin, std::uint32_t(out.size()) - begin};
+  c.overlap[q] = f.depth;
+  c.force[q] = f.force_a;
+  c.torque_b[q] = f.torque_b;
+  c.normal[q] = f.normal;
+  c.point[q] = f.point;
+  ta += f.torque_a;
+  return true;
+}
+
 // One candidate pair (a, j = b) of a world with level-set grains or periodic axes: returns the
 // force on a, adds a's torque to ta, and stores the force and the torques for the scatter.
 template <class N, class T, class R, class W, class C>
 GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                                      PairContacts& c, const BodyA& a, std::uint32_t j, std::uint32_t q, double dt,
-                                     Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell, double node_skin) {
+                                     Vec3& ta, std::uint64_t& node_checks, const PeriodicCell* cell, double node_skin,
+                                     const LevelSetOptions& ls) {
   // Periodic axes (the general loop only): b's minimum image, at x_a - d.
   const Vec3 d = cell ? cell->minimum_image(a.x - ps.pos[j]) : a.x - ps.pos[j];
   const double ri = a.r, rj = ps.radius[j];  // bounding radii for grains
@@ -112,6 +158,11 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
     lb = g.arm_b;
   } else {
     const Vec3 xj = cell ? a.x - d : ps.pos[j];
+    if (ls.nodes()) {
+      if (!node_pair<T::kHasHistory>(table, shapes, ps, c, a, j, q, d, xj, dt, ta, node_checks, ls, node_skin))
+        return separated();
+      return {c.force[q], {}};
+    }
     narrowphase::ContactGeometry g;
     if (a.shape != ParticleStore::kSphere && ps.shape[j] != ParticleStore::kSphere) {
       g = grain_pair(shapes[a.shape], shapes[ps.shape[j]], {a.x, a.q}, {xj, ps.ori[j]}, d, c, q, node_skin,
@@ -154,13 +205,17 @@ GL_KERNEL ContactResult pair_contact(const PairTable& table, const Shapes& shape
 // own outputs, so the schedule does not change results).
 template <class N, class T, class R, class W, class C>
 std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, PairContacts& c,
-                         double dt, const PeriodicCell* cell, double node_skin) {
+                         double dt, const PeriodicCell* cell, double node_skin, const LevelSetOptions& ls) {
   const std::size_t n = ps.size();
   std::uint64_t checks = 0;  // an integer sum: the same for any schedule
   if (!c.near.empty()) {  // this evaluation writes the other buffer of each thread
     c.node_list_parity ^= 1;
     c.node_lists.resize(std::max(c.node_lists.size(), 2 * std::size_t(max_threads())));
     for (std::size_t t = c.node_list_parity; t < c.node_lists.size(); t += 2) c.node_lists[t].clear();
+  }
+  if (ls.nodes()) {
+    if (c.node_springs.ref.size() != c.size()) c.node_springs.ref.assign(c.size(), {});  // (first evaluation)
+    c.node_springs.begin_evaluation(std::size_t(max_threads()));
   }
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : checks) if (c.size() >= 64)
   for (std::size_t i = 0; i < n; ++i) {
@@ -169,7 +224,7 @@ std::uint64_t grain_loop(const PairTable& table, const Shapes& shapes, const Par
     const BodyA a{ps.pos[i],  ps.vel[i],      ps.omega[i], ps.radius[i], ps.contact_inv_mass[i],
                   ps.mass[i], ps.material[i], ps.shape[i], ps.ori[i]};
     for (std::uint32_t q = q0; q < q1; ++q)
-      fa += pair_contact<N, T, R, W, C>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell, node_skin).force;
+      fa += pair_contact<N, T, R, W, C>(table, shapes, ps, c, a, c.b[q], q, dt, ta, checks, cell, node_skin, ls).force;
     c.a_force[i] = fa;
     c.a_torque[i] = ta;
   }
@@ -293,16 +348,22 @@ void sphere_loop(const PairTable& table, const ParticleStore& ps, PairContacts& 
   }
 }
 
+// Row q of a wall contact list stopped touching (or still does not).
+inline void clear_wall_row(WallContacts& c, std::size_t q) {
+  if (c.overlap[q] == 0.0) return;
+  c.overlap[q] = 0.0;
+  c.force[q] = {}; c.torque[q] = {}; c.couple[q] = {};
+  c.history.set(q, {});
+  if (c.node_springs.active()) c.node_springs.ref[q] = {};
+}
+
 // Row q of a wall contact list: the law on a touching contact, or the row cleared.
 template <class N, class T, class R, class W, class C>
 GL_KERNEL void wall_contact(const PairTable& table, const ParticleStore& ps, const Wall& w, WallContacts& c,
                             std::size_t q, const narrowphase::ContactGeometry& g, double dt) {
   const std::uint32_t i = c.particle[q];
   if (!g.touching) {
-    if (c.overlap[q] == 0.0) return;
-    c.overlap[q] = 0.0;
-    c.force[q] = {}; c.torque[q] = {}; c.couple[q] = {};
-    c.history.set(q, {});
+    clear_wall_row(c, q);
     return;
   }
   ContactKinematics k;
@@ -325,6 +386,37 @@ GL_KERNEL void wall_contact(const PairTable& table, const ParticleStore& ps, con
   c.torque[q] = cross(la, res.force) + res.couple;
   c.point[q] = point;
   c.normal[q] = k.n;
+}
+
+// Row q of a level-set grain against a plane or cylinder under a node-based law: the grain's
+// nodes inside the wall, each with its spring. The row's point is the force-weighted mean
+// node and its couple what the nodes' moments add to the lever arm of the total there, so
+// that the wall's load (measure_walls) is the sum of the nodes'.
+template <bool kShear>
+void node_wall_row(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, const Wall& w,
+                   WallContacts& c, std::size_t q, double dt, const LevelSetOptions& ls) {
+  static thread_local std::vector<narrowphase::TouchingNode> touched;  // grows once
+  touched.clear();
+  const std::uint32_t i = c.particle[q];
+  narrowphase::levelset_wall(shapes[ps.shape[i]], {ps.pos[i], ps.ori[i]}, w, &touched);
+  if (touched.empty()) {
+    clear_wall_row(c, q);
+    return;
+  }
+  NodeSprings& ns = c.node_springs;
+  const std::uint32_t buffer = ns.buffer_of(thread_index());
+  std::vector<NodeSpring>& out = ns.buffers[buffer];
+  const auto begin = std::uint32_t(out.size());
+  const NodeForces f = node_forces<kShear>(table(ps.material[i], w.material), ls, 1.0, ps.mass[i], touched,
+                                           {ps.pos[i], ps.vel[i], ps.omega[i]}, {w.point, w.velocity, w.angular_velocity},
+                                           dt, ns.of(q), out);
+  ns.ref[q] = {buffer, begin, std::uint32_t(out.size()) - begin};
+  c.overlap[q] = f.depth;
+  c.force[q] = f.force_a;
+  c.torque[q] = f.torque_a;
+  c.point[q] = f.point;
+  c.couple[q] = f.torque_a - cross(f.point - ps.pos[i], f.force_a);
+  c.normal[q] = f.normal;
 }
 
 // The kMeshSlots rows q0 ... of a (particle, mesh) candidate. Each place the particle touches
@@ -367,7 +459,11 @@ void mesh_group(const PairTable& table, const ParticleStore& ps, const narrowpha
 
 template <class N, class T, class R, class W, class C>
 void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore& ps, const std::vector<Wall>& walls,
-               const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
+               const std::vector<WallMesh>& meshes, WallContacts& c, double dt, const LevelSetOptions& ls) {
+  if (ls.nodes()) {
+    if (c.node_springs.ref.size() != c.size()) c.node_springs.ref.assign(c.size(), {});  // (first evaluation)
+    c.node_springs.begin_evaluation(std::size_t(max_threads()));
+  }
   auto row = [&](std::size_t q) {
     const std::uint32_t i = c.particle[q];
     const Wall& w = walls[c.wall[q]];
@@ -378,6 +474,10 @@ void wall_loop(const PairTable& table, const Shapes& shapes, const ParticleStore
       narrowphase::rows::sphere_wall_row({narrowphase::ShapeKind::Sphere, {ps.pos[i], Quat{}}, ps.radius[i], nullptr},
                                          {&w}, &g, 1);
       wall_contact<N, T, R, W, C>(table, ps, w, c, q, g, dt);
+      return;
+    }
+    if (ls.nodes() && ps.shape[i] != ParticleStore::kSphere && w.kind != WallKind::Mesh) {
+      node_wall_row<T::kHasHistory>(table, shapes, ps, w, c, q, dt, ls);
       return;
     }
     const narrowphase::ShapeRef a{kind_of(ps.shape[i]), {ps.pos[i], ps.ori[i]}, ps.radius[i], grain_of(shapes, ps.shape[i])};
@@ -410,7 +510,7 @@ std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, cons
     using Nt = decltype(n); using Tt = decltype(t); using Rt = decltype(r); using Wt = decltype(w);
     using Ct = decltype(co);
     if (shapes.empty() && !cell) sphere_loop<Nt, Tt, Rt, Wt, Ct>(table, ps, c, dt, options.kernel);
-    else checks = grain_loop<Nt, Tt, Rt, Wt, Ct>(table, shapes, ps, c, dt, cell, options.node_skin);
+    else checks = grain_loop<Nt, Tt, Rt, Wt, Ct>(table, shapes, ps, c, dt, cell, options.node_skin, law.levelset);
   });
   return checks;
 }
@@ -418,7 +518,7 @@ std::uint64_t evaluate_pairs(const ContactLaw& law, const PairTable& table, cons
 void evaluate_walls(const ContactLaw& law, const PairTable& table, const Shapes& shapes, const ParticleStore& ps,
                     const std::vector<Wall>& walls, const std::vector<WallMesh>& meshes, WallContacts& c, double dt) {
   with_law(law, [&](auto n, auto t, auto r, auto w, auto co) {
-    wall_loop<decltype(n), decltype(t), decltype(r), decltype(w), decltype(co)>(table, shapes, ps, walls, meshes, c, dt);
+    wall_loop<decltype(n), decltype(t), decltype(r), decltype(w), decltype(co)>(table, shapes, ps, walls, meshes, c, dt, law.levelset);
   });
 }
 

@@ -23,6 +23,20 @@ using TwistingModel = std::variant<twisting::None, twisting::Sds>;
 using CohesionModel = std::variant<cohesion::None, cohesion::Dmt>;
 enum class DampingModel { Restitution, None };
 
+// How level-set contacts are turned into forces (contact.levelset; contact/node_law.hpp): one
+// equivalent-sphere contact per pair through the slots above, or a spring at every node inside.
+enum class LevelSetLaw { EquivalentSphere, NodeSprings, NodeVolume };
+struct LevelSetOptions {
+  LevelSetLaw law = LevelSetLaw::EquivalentSphere;
+  double node_area = 0;  // A_ref of node_volume (contact.levelset_node_area) [m^2]
+  bool nodes() const { return law != LevelSetLaw::EquivalentSphere; }
+  // A node's share of the per-node stiffness: 1 (node_springs), or A / A_ref (node_volume)
+  // times `passes_share`: 1/2 where both bodies' nodes are summed (two grains), else 1.
+  double weight(double area, double passes_share) const {
+    return law == LevelSetLaw::NodeSprings ? 1.0 : passes_share * area / node_area;
+  }
+};
+
 struct ContactLaw {
   NormalModel normal = normal::Hertz{};
   DampingModel damping = DampingModel::Restitution;
@@ -30,6 +44,7 @@ struct ContactLaw {
   RollingModel rolling = rolling::None{};
   TwistingModel twisting = twisting::None{};
   CohesionModel cohesion = cohesion::None{};
+  LevelSetOptions levelset;
 };
 
 // Keep the history springs in the current tangent plane (project, keep length) and turn them

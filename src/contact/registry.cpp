@@ -38,6 +38,13 @@ const std::vector<Slot>& registry() {
        {{"none", "no cohesion", [](ContactLaw& l) { l.cohesion = cohesion::None{}; }, nullptr, nullptr},
         {"dmt", "DMT: constant pull-off force while touching", [](ContactLaw& l) { l.cohesion = cohesion::Dmt{}; },
          nullptr, nullptr}}},
+      {"levelset",
+       {{"equivalent_sphere", "level-set pairs reduced to one equivalent-sphere contact through the slots above",
+         [](ContactLaw& l) { l.levelset.law = LevelSetLaw::EquivalentSphere; }, nullptr, nullptr},
+        {"node_springs", "LS-DEM: a linear spring kn and a Coulomb-limited shear spring kt at every node of the master inside the other body",
+         [](ContactLaw& l) { l.levelset.law = LevelSetLaw::NodeSprings; }, "normal_stiffness", &Material::normal_stiffness},
+        {"node_volume", "springs kn A / (2 A_ref) at the nodes of both grains inside the other: force ~ kn / A_ref x overlap volume",
+         [](ContactLaw& l) { l.levelset.law = LevelSetLaw::NodeVolume; }, "normal_stiffness", &Material::normal_stiffness}}},
   };
   return slots;
 }
@@ -69,6 +76,17 @@ std::optional<std::pair<std::string, std::string>> incompatibility(const Contact
   if (!is<TwistingModel, twisting::None>(law.twisting) && is<TangentialModel, tangential::None>(law.tangential))
     return std::make_pair(std::string("twisting"),
                           std::string("the twisting spring takes its stiffness from the tangential slot; set contact.tangential"));
+  if (law.levelset.nodes()) {
+    const char* why = nullptr;
+    if (!is<NormalModel, normal::Linear>(law.normal)) why = "normal = \"linear\" (kn per node)";
+    else if (is<TangentialModel, tangential::Mindlin>(law.tangential)) why = "tangential = \"linear\" or \"none\" (kt per node)";
+    else if (!is<RollingModel, rolling::None>(law.rolling)) why = "rolling = \"none\" (the nodes' moments resist rolling)";
+    else if (!is<TwistingModel, twisting::None>(law.twisting)) why = "twisting = \"none\" (the nodes' moments resist twisting)";
+    else if (!is<CohesionModel, cohesion::None>(law.cohesion)) why = "cohesion = \"none\"";
+    if (why)
+      return std::make_pair(std::string("levelset"), std::string("the node-based level-set laws need ") + why +
+                                                         "; these slots still apply to sphere-sphere and sphere-wall contacts");
+  }
   return std::nullopt;
 }
 
@@ -79,7 +97,10 @@ std::vector<std::pair<std::string, std::string>> describe(const ContactLaw& law)
           {"tangential", name(law.tangential)},
           {"rolling", name(law.rolling)},
           {"twisting", name(law.twisting)},
-          {"cohesion", name(law.cohesion)}};
+          {"cohesion", name(law.cohesion)},
+          {"levelset", law.levelset.law == LevelSetLaw::EquivalentSphere ? "equivalent_sphere"
+                       : law.levelset.law == LevelSetLaw::NodeSprings    ? "node_springs"
+                                                                         : "node_volume"}};
 }
 
 }  // namespace grainlab::contact

@@ -32,7 +32,7 @@ struct Rotation {
   }
 };
 
-// Calls f(node, position) for every node of `m` strictly inside the ball (centre c in m's
+// Calls f(index, node, position) for every node of `m` strictly inside the ball (centre c in m's
 // body frame, radius r), skipping the bins whose bounding sphere misses the ball.
 template <class F>
 void for_each_node_in_ball(const shapes::LevelSetShape& m, const Vec3& c, double r, F&& f) {
@@ -49,7 +49,7 @@ void for_each_node_in_ball(const shapes::LevelSetShape& m, const Vec3& c, double
       for (std::uint32_t k = b.begin; k < b.end; ++k) {
         const shapes::SurfaceNode& n = m.nodes[k];
         const Vec3 p = n.position();
-        if (norm2(p - c) < r2) f(n, p);
+        if (norm2(p - c) < r2) f(k, n, p);
       }
     }
   }
@@ -112,11 +112,16 @@ struct GridPass {
   double per_phi;
   Sums out;
   Vec3 nsum, psum;
+  std::vector<TouchingNode>* touched;  // (in s's body frame until finish)
+  std::size_t touched_from;
+  std::uint32_t side;                  // 0, or kNodeOfB when m is b
 
-  GridPass(const shapes::LevelSetShape& m_, const Pose& pm, const shapes::LevelSetShape& s, const Pose& ps)
+  GridPass(const shapes::LevelSetShape& m_, const Pose& pm, const shapes::LevelSetShape& s, const Pose& ps,
+           std::vector<TouchingNode>* touched_ = nullptr, std::uint32_t side_ = 0)
       : m(m_), grid(s.grid), to_s(conj(ps.q) * pm.q), offset(rotate(conj(ps.q), pm.x - ps.x)), lo(s.box_lo),
         hi(s.box_hi), mid(0.5 * (s.box_lo + s.box_hi)), half(0.5 * (s.box_hi - s.box_lo)),
-        per_phi(1.0 / (std::sqrt(3.0) * s.grid.slope)) {}
+        per_phi(1.0 / (std::sqrt(3.0) * s.grid.slope)), touched(touched_),
+        touched_from(touched_ ? touched_->size() : 0), side(side_) {}
 
   double node(std::uint32_t k) {
     const shapes::SurfaceNode& n = m.nodes[k];
@@ -133,6 +138,7 @@ struct GridPass {
     out.volume += w;
     nsum += (w / norm(g)) * g;  // outward normal of s, s body frame
     psum += w * y;
+    if (touched) touched->push_back({k | side, -phi, y, g / norm(g), double(n.area)});
     return 0;
   }
 
@@ -176,6 +182,14 @@ struct GridPass {
     out.weight = out.volume;
     out.normal = rotate(ps.q, nsum);  // world frame
     out.point = out.volume * ps.x + rotate(ps.q, psum);
+    if (touched) {
+      const Rotation to_world(ps.q);
+      for (std::size_t t = touched_from; t < touched->size(); ++t) {
+        TouchingNode& tn = (*touched)[t];
+        tn.x = ps.x + to_world(tn.x);
+        tn.n = to_world(tn.n);
+      }
+    }
     return out;
   }
 };
@@ -203,10 +217,11 @@ double rounding_margin(const shapes::LevelSetShape& a, const shapes::LevelSetSha
 }
 
 LevelSetContact reduce_pair(const shapes::LevelSetShape& a, const shapes::LevelSetShape& b, const Sums& ab,
-                            const Sums& ba) {
+                            const Sums& ba, Passes passes = Passes::Both) {
   const double r_eff = a.equivalent_radius * b.equivalent_radius / (a.equivalent_radius + b.equivalent_radius);
-  LevelSetContact c = reduce(0.5 * (ab.volume + ba.volume), ab.normal - ba.normal, ab.point + ba.point,
-                             ab.weight + ba.weight, r_eff);
+  LevelSetContact c = passes == Passes::Both ? reduce(0.5 * (ab.volume + ba.volume), ab.normal - ba.normal,
+                                                      ab.point + ba.point, ab.weight + ba.weight, r_eff)
+                                             : reduce(ab.volume, ab.normal, ab.point, ab.weight, r_eff);
   c.nodes_checked = ab.checked + ba.checked;
   c.nodes_inside = ab.inside + ba.inside;
   return c;
@@ -215,7 +230,8 @@ LevelSetContact reduce_pair(const shapes::LevelSetShape& a, const shapes::LevelS
 }  // namespace
 
 LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
-                                  const Pose& pb, NodeListing* listing) {
+                                  const Pose& pb, NodeListing* listing, std::vector<TouchingNode>* touched,
+                                  Passes passes) {
   const double reach = a.bounding_radius + b.bounding_radius;
   const double dist2 = norm2(pa.x - pb.x);
   if (dist2 >= reach * reach) {  // bounding spheres apart
@@ -232,13 +248,14 @@ LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa
   std::vector<std::uint32_t>* list = listing ? listing->list : nullptr;
   const std::size_t start = list ? list->size() : 0;
   double unlisted_ab = 1e300, unlisted_ba = 1e300;
-  GridPass ab(a, pa, b, pb);  // normals point out of b: from b to a
+  GridPass ab(a, pa, b, pb, touched);  // normals point out of b: from b to a
   ab.all_nodes(skin, list, unlisted_ab);
+  const Sums sab = ab.finish(pb);
   if (listing) listing->n_a = std::uint32_t(list->size() - start);
-  GridPass ba(b, pb, a, pa);  // normals point out of a: from a to b
-  ba.all_nodes(skin, list, unlisted_ba);
-  const Sums sab = ab.finish(pb), sba = ba.finish(pa);
-  LevelSetContact c = reduce_pair(a, b, sab, sba);
+  GridPass ba(b, pb, a, pa, touched, kNodeOfB);  // normals point out of a: from a to b
+  if (passes == Passes::Both) ba.all_nodes(skin, list, unlisted_ba);
+  const Sums sba = ba.finish(pa);
+  LevelSetContact c = reduce_pair(a, b, sab, sba, passes);
   const double margin = rounding_margin(a, b);
   if (!c.touching) c.clearance = std::max(0.0, std::min(sab.clearance, sba.clearance) - margin);
   if (listing) listing->unlisted = std::max(0.0, std::min(unlisted_ab, unlisted_ba) - margin);
@@ -247,12 +264,14 @@ LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa
 
 LevelSetContact levelset_levelset_listed(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
                                          const Pose& pb, std::span<const std::uint32_t> a_nodes,
-                                         std::span<const std::uint32_t> b_nodes) {
-  GridPass ab(a, pa, b, pb);
+                                         std::span<const std::uint32_t> b_nodes,
+                                         std::vector<TouchingNode>* touched) {
+  GridPass ab(a, pa, b, pb, touched);
   ab.listed_nodes(a_nodes);
-  GridPass ba(b, pb, a, pa);
+  const Sums sab = ab.finish(pb);
+  GridPass ba(b, pb, a, pa, touched, kNodeOfB);
   ba.listed_nodes(b_nodes);
-  return reduce_pair(a, b, ab.finish(pb), ba.finish(pa));
+  return reduce_pair(a, b, sab, ba.finish(pa));
 }
 
 LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& point, const Vec3& normal) {
@@ -277,7 +296,8 @@ LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, c
   return c;
 }
 
-LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, const Wall& wall) {
+LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, const Wall& wall,
+                              std::vector<TouchingNode>* touched) {
   if (wall_gap(wall, pa.x, a.bounding_radius).gap >= 0) return {};
   double volume = 0;
   Vec3 nsum, psum;
@@ -290,7 +310,8 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   const Vec3 nb = rotate(conj(pa.q), wall.normal);
   const double h0 = dot(pa.x - wall.point, wall.normal);
   const Rotation to_world(pa.q);
-  auto node = [&](const shapes::SurfaceNode& n) {
+  auto node = [&](std::uint32_t k) {
+    const shapes::SurfaceNode& n = a.nodes[k];
     const Vec3 p = n.position();
     if (plane && h0 + dot(p, nb) >= 0) return;
     const Vec3 x = pa.x + to_world(p);
@@ -301,6 +322,7 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
     volume += w;
     nsum += w * g.normal;
     psum += w * x;
+    if (touched) touched->push_back({k, -g.gap, x, g.normal, double(n.area)});
   };
   const double margin = 1e-7 * a.bounding_radius;
   auto clear = [&](const shapes::NodeBin& b) {
@@ -312,7 +334,7 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
     for (std::uint32_t bi = grp.begin; bi < grp.end; ++bi) {
       const shapes::NodeBin& b = a.bins[bi];
       if (clear(b)) continue;
-      for (std::uint32_t k = b.begin; k < b.end; ++k) node(a.nodes[k]);
+      for (std::uint32_t k = b.begin; k < b.end; ++k) node(k);
     }
   }
   LevelSetContact c = reduce(volume, nsum, psum, volume, a.equivalent_radius);
@@ -321,7 +343,8 @@ LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, co
   return c;
 }
 
-LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& centre, double r) {
+LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& centre, double r,
+                                std::vector<TouchingNode>* touched) {
   if (norm(centre - pa.x) >= a.bounding_radius + r) return {};
   // The grain's nodes inside the (exact) sphere: depth r - |x - c| along (x - c)/|x - c|,
   // the direction from the sphere to the grain. Unlike phi at the sphere centre this holds
@@ -330,7 +353,7 @@ LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, 
   double volume = 0;
   Vec3 nsum, psum;
   std::size_t inside = 0, checked = 0;
-  for_each_node_in_ball(a, cb, r, [&](const shapes::SurfaceNode& n, const Vec3& p) {
+  for_each_node_in_ball(a, cb, r, [&](std::uint32_t k, const shapes::SurfaceNode& n, const Vec3& p) {
     ++inside;
     const Vec3 d = p - cb;
     const double dist = norm(d);
@@ -338,6 +361,7 @@ LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, 
     volume += w;
     if (dist > 0) nsum += (w / dist) * d;
     psum += w * p;
+    if (touched) touched->push_back({k, r - dist, pa.x + rotate(pa.q, p), dist > 0 ? rotate(pa.q, d / dist) : Vec3{}, double(n.area)});
   });
   checked = inside;
   nsum = rotate(pa.q, nsum);

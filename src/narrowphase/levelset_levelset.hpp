@@ -65,11 +65,32 @@ struct NodeListing {
   double unlisted = 0;
 };
 
+// A surface node inside the other body, for the node-based laws (contact/node_law.hpp): which
+// node (an index into its template's nodes, | kNodeOfB for a node of b), how deep, where, the
+// outward unit normal there of the body it is inside (the direction of the force on the node's
+// own body), all in the world frame, and the node's area.
+struct TouchingNode {
+  std::uint32_t node;
+  double depth;  // [m] > 0
+  Vec3 x;        // [m]
+  Vec3 n;        // [-]
+  double area;   // [m^2]
+};
+constexpr std::uint32_t kNodeOfB = 1u << 31;
+
+// Which node passes a pair evaluation runs: a's nodes in b's grid, and b's in a's.
+enum class Passes { Both, AInB };
+
+// `touched` (optional): the nodes inside, appended in the order they are summed (a's in
+// ascending index, then b's). With Passes::AInB only a's nodes are looked up; the equivalent
+// sphere is then that of one pass and b lists no nodes.
 LevelSetContact levelset_levelset(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
-                                  const Pose& pb, NodeListing* listing = nullptr);
+                                  const Pose& pb, NodeListing* listing = nullptr,
+                                  std::vector<TouchingNode>* touched = nullptr, Passes passes = Passes::Both);
 LevelSetContact levelset_levelset_listed(const shapes::LevelSetShape& a, const Pose& pa, const shapes::LevelSetShape& b,
                                          const Pose& pb, std::span<const std::uint32_t> a_nodes,
-                                         std::span<const std::uint32_t> b_nodes);
+                                         std::span<const std::uint32_t> b_nodes,
+                                         std::vector<TouchingNode>* touched = nullptr);
 
 // The same reduction against an infinite plane (point, unit normal towards the grain):
 // V = sum A_k d_k over nodes below the plane, R* = the grain's equivalent radius.
@@ -77,7 +98,8 @@ LevelSetContact levelset_plane(const shapes::LevelSetShape& a, const Pose& pa, c
 
 // Against any wall (plane or cylinder): each node's gap from wall_gap(); the normal is the
 // A d - weighted mean of the wall normals at the penetrating nodes.
-LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, const Wall& wall);
+LevelSetContact levelset_wall(const shapes::LevelSetShape& a, const Pose& pa, const Wall& wall,
+                              std::vector<TouchingNode>* touched = nullptr);
 
 // Against a triangle mesh posed at pm, over the given candidate triangles (those near the
 // grain): each node's closest point on them; a node on the other side of that triangle's
@@ -88,7 +110,8 @@ LevelSetContact levelset_mesh(const shapes::LevelSetShape& a, const Pose& pa, co
 
 // A sphere (centre c, radius r) against a level-set grain a: the grain's nodes inside the exact
 // sphere, reduced like the other pairs; normal from the sphere to the grain, R* = r R_a / (r + R_a).
-LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& c, double r);
+LevelSetContact levelset_sphere(const shapes::LevelSetShape& a, const Pose& pa, const Vec3& c, double r,
+                                std::vector<TouchingNode>* touched = nullptr);
 
 // Upper bound of how far any node of a that could penetrate b has moved relative to b's body
 // frame (and b's relative to a's) between two poses of the pair (d = x_a - x_b):

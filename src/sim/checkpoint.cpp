@@ -18,8 +18,9 @@ namespace {
 constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
 // switch and radius, bonds, membrane, controller state; 6: body column, clumps; 7: bonds and
-// faces by stable id, the id sequence, clump shapes (they may be made during a run)
-constexpr std::uint32_t kVersion = 7;
+// faces by stable id, the id sequence, clump shapes (they may be made during a run); 8: node
+// springs of the node-based level-set laws
+constexpr std::uint32_t kVersion = 8;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -80,8 +81,7 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.clumps = w.clumps;
   c.clump_shapes = w.clump_shapes;
   c.walls = w.walls;
-  c.pair_history = saved_pair_history(w);
-  c.wall_history = saved_wall_history(w);
+  c.contacts = saved_contacts(w);
   return c;
 }
 
@@ -102,8 +102,10 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   for (const Wall& w : c.walls)
     wr.pod(WallState{w.point, w.normal, w.velocity, w.angular_velocity, w.displacement, w.force, w.torque,
                      w.active ? 1.0 : 0.0, w.radius, w.radial_velocity, w.orientation});
-  wr.vec(c.pair_history);
-  wr.vec(c.wall_history);
+  wr.vec(c.contacts.pairs);
+  wr.vec(c.contacts.walls);
+  wr.vec(c.contacts.pair_nodes);
+  wr.vec(c.contacts.wall_nodes);
   wr.pod(c.templates_hash);
   const bonds::BondStore& b = c.bonds;
   wr.vec(b.a_id); wr.vec(b.b_id); wr.vec(b.rest_length); wr.vec(b.kn); wr.vec(b.ks); wr.vec(b.tensile_strength);
@@ -154,8 +156,10 @@ Checkpoint read_checkpoint(const std::string& path) {
     w.displacement = s.displacement; w.force = s.force; w.torque = s.torque; w.active = s.active != 0.0;
     w.radius = s.radius; w.radial_velocity = s.radial_velocity; w.orientation = s.orientation;
   }
-  rd.vec(c.pair_history);
-  rd.vec(c.wall_history);
+  rd.vec(c.contacts.pairs);
+  rd.vec(c.contacts.walls);
+  rd.vec(c.contacts.pair_nodes);
+  rd.vec(c.contacts.wall_nodes);
   c.templates_hash = rd.pod<std::uint64_t>();
   bonds::BondStore& b = c.bonds;
   rd.vec(b.a_id); rd.vec(b.b_id); rd.vec(b.rest_length); rd.vec(b.kn); rd.vec(b.ks); rd.vec(b.tensile_strength);
@@ -236,7 +240,7 @@ void restore(World& w, const Checkpoint& c) {
   update_derived(w);  // (resolves bonds and faces too)
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, c.pair_history, c.wall_history);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, &c.contacts);
 }
 
 }  // namespace grainlab

@@ -23,8 +23,7 @@ struct Checkpoint {
   ClumpStore clumps;
   std::vector<ClumpShape> clump_shapes;     // the scenario's and those made during the run
   std::vector<Wall> walls;
-  std::vector<SavedHistory> pair_history;   // touching pairs, ascending key
-  std::vector<SavedHistory> wall_history;   // touching wall contacts, ascending key
+  SavedContacts contacts;                    // touching contacts' history and node springs
   // Level-set templates: they are kept once per output folder, in checkpoints/templates.gllib
   // next to the checkpoints (a checkpoint stores only their hash), so that a restart neither
   // rebuilds them nor needs their source files (CT volumes, meshes); templates added during

@@ -17,14 +17,13 @@
 
 namespace grainlab {
 
-void prepare(World& w, std::span<const SavedHistory> restored_pairs,
-             std::span<const SavedHistory> restored_walls) {
+void prepare(World& w, const SavedContacts* restored) {
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
   update_derived(w);
   wrap_into_cell(w);  // bodies placed outside the periodic box are brought in
   w.contacts = {};
   w.wall_contacts = {};
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, restored_pairs, restored_walls);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, restored);
   evaluate_forces_at_rest(w);
 }
 

@@ -9,8 +9,7 @@ namespace grainlab {
 
 // Mix material pairs, build neighbour lists (carrying restored history if given) and
 // evaluate the initial forces (without advancing history springs).
-void prepare(World& w, std::span<const SavedHistory> restored_pairs = {},
-             std::span<const SavedHistory> restored_walls = {});
+void prepare(World& w, const SavedContacts* restored = nullptr);
 
 // Derived per-particle data (contact inverse masses, clump member slots and poses) after the
 // stores were filled or restored.

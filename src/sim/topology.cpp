@@ -13,21 +13,25 @@
 
 namespace grainlab {
 
-std::vector<SavedHistory> saved_pair_history(const World& w) {
-  std::vector<SavedHistory> out;
+SavedContacts saved_contacts(const World& w) {
+  SavedContacts out;
+  auto springs = [](const NodeSprings& ns, std::size_t q, std::uint64_t key, std::vector<SavedNodeSpring>& to) {
+    if (ns.active())
+      for (const NodeSpring& s : ns.of(q)) to.push_back({key, s.node, s.xi});
+  };
   const PairContacts& c = w.contacts;
   for_each_pair_in_key_order(c, w.particles, [&](std::uint32_t q) {
-    if (c.overlap[q] != 0) out.push_back({c.key[q], c.history.get(q), Vec3{}});
+    if (c.overlap[q] == 0) return;
+    out.pairs.push_back({c.key[q], c.history.get(q), Vec3{}});
+    springs(c.node_springs, q, c.key[q], out.pair_nodes);
   });
-  return out;
-}
-
-std::vector<SavedHistory> saved_wall_history(const World& w) {
-  std::vector<SavedHistory> out;
-  const WallContacts& c = w.wall_contacts;
-  for (std::size_t q = 0; q < c.size(); ++q)  // (rows are in key order)
-    if (c.overlap[q] != 0)
-      out.push_back({wall_contact_key(w.particles.id[c.particle[q]], c.wall[q], c.slot[q]), c.history.get(q), c.normal[q]});
+  const WallContacts& wc = w.wall_contacts;
+  for (std::size_t q = 0; q < wc.size(); ++q) {  // (rows are in key order)
+    if (wc.overlap[q] == 0) continue;
+    const std::uint64_t key = wall_contact_key(w.particles.id[wc.particle[q]], wc.wall[q], wc.slot[q]);
+    out.walls.push_back({key, wc.history.get(q), wc.normal[q]});
+    springs(wc.node_springs, q, key, out.wall_nodes);
+  }
   return out;
 }
 
@@ -36,10 +40,13 @@ void evaluate_forces_at_rest(World& w) {
   // sliding dashpot force) changes before the next step.
   const auto pair_history = w.contacts.history;
   const auto wall_history = w.wall_contacts.history;
+  const NodeSprings pair_nodes = w.contacts.node_springs, wall_nodes = w.wall_contacts.node_springs;
   contact::evaluate_pairs(w.law, w.pair_table, w.templates, w.particles, w.contacts, 0.0, w.periodic, w.pair_options);
   contact::evaluate_walls(w.law, w.pair_table, w.templates, w.particles, w.walls, w.meshes, w.wall_contacts, 0.0);
   w.contacts.history = pair_history;
   w.wall_contacts.history = wall_history;
+  w.contacts.node_springs = pair_nodes;
+  w.wall_contacts.node_springs = wall_nodes;
   contact::scatter(w.contacts, w.wall_contacts, w.particles);
   contact::measure_walls(w.wall_contacts, w.walls);
   bonds::evaluate_bonds(w.bonds, w.particles, 0.0, w.periodic);
@@ -52,13 +59,13 @@ namespace {
 
 // After the stores were re-ordered or changed: every reference by id resolved again, the
 // lists rebuilt from the saved history (the old lists refer to the old slots).
-void rebuild_from(World& w, const std::vector<SavedHistory>& pairs, const std::vector<SavedHistory>& walls) {
+void rebuild_from(World& w, const SavedContacts& saved) {
   update_derived(w);
   wrap_into_cell(w);
   w.contacts = {};
   w.wall_contacts = {};
   w.neighbors.invalidate();
-  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, pairs, walls);
+  w.neighbors.build(w.particles, w.walls, w.meshes, w.periodic, w.contacts, w.wall_contacts, &saved);
 }
 
 }  // namespace
@@ -79,10 +86,9 @@ void sort_storage(World& w) {
 
 void reorder_storage(World& w, std::span<const std::uint32_t> order) {
   if (order.size() != w.particles.size()) throw std::logic_error("reorder_storage: not a permutation of the slots");
-  const auto pairs = saved_pair_history(w);
-  const auto walls = saved_wall_history(w);
+  const SavedContacts saved = saved_contacts(w);
   w.particles.reorder(order);
-  rebuild_from(w, pairs, walls);
+  rebuild_from(w, saved);
 }
 
 void TopologyChange::remove(std::uint32_t id) {
@@ -136,8 +142,7 @@ void TopologyChange::commit() {
   World& w = w_;
   ParticleStore& ps = w.particles;
   // History first, by id (the slots are about to change).
-  const auto pairs = saved_pair_history(w);
-  const auto walls = saved_wall_history(w);
+  const SavedContacts saved = saved_contacts(w);
   std::vector<std::uint8_t> gone_id(ps.next_id, 0);
   for (std::uint32_t id : removed_) gone_id[id] = 1;
   // Clumps go with their members.
@@ -155,7 +160,7 @@ void TopologyChange::commit() {
   w.bonds.drop_missing(ps);
   w.membrane.drop_missing(ps);
   removed_.clear();
-  rebuild_from(w, pairs, walls);
+  rebuild_from(w, saved);
   evaluate_forces_at_rest(w);
 }
 

@@ -14,10 +14,10 @@
 
 namespace grainlab {
 
-// The contacts with history (touching, or carried and not yet evaluated), keyed by stable ids,
-// ascending key: what a checkpoint saves and what carries history over a change of storage.
-std::vector<SavedHistory> saved_pair_history(const World& w);
-std::vector<SavedHistory> saved_wall_history(const World& w);
+// The contacts with history (touching, or carried and not yet evaluated) and their node
+// springs, keyed by stable ids, ascending key: what a checkpoint saves and what carries history
+// over a change of storage.
+SavedContacts saved_contacts(const World& w);
 
 // Contact forces of the current configuration without advancing any spring (dt = 0; the
 // history is put back), summed onto particles, walls and clump bodies. Used by prepare() and

@@ -7,6 +7,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/quat.hpp"
@@ -52,6 +53,47 @@ struct NearNodes {
   std::uint32_t buffer = 0, begin = 0, n_a = 0, n_b = 0;
 };
 
+// The tangential spring of one surface node inside the other body (the node-based level-set
+// laws, contact/node_law.hpp). node: the index into its template's nodes, | bit 31 for b's.
+struct NodeSpring {
+  std::uint32_t node;
+  Vec3 xi;  // [m]
+};
+
+// The node springs of each row of a contact list (empty unless contact.levelset is node-based):
+// row q's, in ascending node key, are buffers[ref[q].buffer][ref[q].begin, + ref[q].count).
+// Each evaluation writes the springs of every touching row anew, into its thread's buffer of
+// this evaluation's parity, reading the last evaluation's from the other parity.
+struct NodeSprings {
+  struct Ref {
+    std::uint32_t buffer = 0, begin = 0, count = 0;
+  };
+  std::vector<Ref> ref;
+  std::vector<std::vector<NodeSpring>> buffers;  // two per thread
+  std::uint32_t parity = 0;
+
+  bool active() const { return !ref.empty(); }
+  std::span<const NodeSpring> of(std::size_t q) const {
+    const Ref& r = ref[q];
+    return r.count ? std::span<const NodeSpring>(buffers[r.buffer].data() + r.begin, r.count) : std::span<const NodeSpring>{};
+  }
+  // Before an evaluation (not in parallel): the other parity's buffers, cleared.
+  void begin_evaluation(std::size_t threads) {
+    parity ^= 1;
+    buffers.resize(std::max(buffers.size(), 2 * threads));
+    for (std::size_t t = parity; t < buffers.size(); t += 2) buffers[t].clear();
+  }
+  // The buffer of this thread (thread index t) in this evaluation.
+  std::uint32_t buffer_of(std::size_t t) const { return std::uint32_t(2 * t + parity); }
+};
+
+// Node springs as saved (checkpoints, topology changes): by contact key, then node.
+struct SavedNodeSpring {
+  std::uint64_t key;  // pair_key of stable ids, or wall_contact_key
+  std::uint32_t node;
+  Vec3 xi;
+};
+
 constexpr std::uint64_t pair_key(std::uint32_t id_a, std::uint32_t id_b) {
   return id_a < id_b ? (std::uint64_t{id_a} << 32) | id_b : (std::uint64_t{id_b} << 32) | id_a;
 }
@@ -71,6 +113,7 @@ struct PairContacts {
   // Level-set worlds only (else empty): contact normal (from b to a) and point of touching
   // pairs; for two spheres they follow from the centres.
   std::vector<Vec3> normal, point;
+  NodeSprings node_springs;
   // Contacts where the particle in slot i is a are the contiguous range [a_start[i], a_start[i+1]);
   // those where it is b are listed in b_adj[b_start[i] .. b_start[i+1]), ascending in a's id.
   std::vector<std::uint32_t> a_start, b_start, b_adj;
@@ -87,6 +130,7 @@ struct PairContacts {
     overlap[q] = 0.0;
     force[q] = {}; torque_b[q] = {};
     history.set(q, {});
+    if (node_springs.active()) node_springs.ref[q] = {};
   }
   void resize(std::size_t n) {
     key.resize(n); a.resize(n); b.resize(n); history.resize(n);
@@ -110,6 +154,7 @@ struct WallContacts {
   std::vector<Vec3> point;            // contact point [m]
   std::vector<Vec3> normal;           // unit, from the wall to the particle
   std::vector<double> overlap;        // [m]
+  NodeSprings node_springs;
   // The rows of the particle in slot i: [row_begin[i], row_end[i]) (contiguous, in id order).
   std::vector<std::uint32_t> row_begin, row_end;
 
@@ -141,6 +186,12 @@ struct SavedHistory {
   std::uint64_t key;  // pair_key of stable ids, or wall_contact_key for walls
   ContactHistory history;
   Vec3 normal;        // wall contacts: the last normal (a mesh contact keeps its slot by it)
+};
+
+// The contact state that outlives the lists (checkpoints, storage changes), by stable ids.
+struct SavedContacts {
+  std::vector<SavedHistory> pairs, walls;               // touching, ascending key
+  std::vector<SavedNodeSpring> pair_nodes, wall_nodes;  // ascending (key, node)
 };
 
 }  // namespace grainlab

@@ -204,6 +204,73 @@ TEST(Preflight, UnitSlipsAreWarnedWithTheirValues) {
   EXPECT_NE(e->message.find("with its Young's modulus 10 Pa"), std::string::npos) << e->message;
 }
 
+// A column of level-set balls (radius 5 mm) on a plane under gravity, law and nodes set by
+// --set. The patch estimate follows from the column's weight 0.6 rho g H, the mean contact
+// force 4 R^2 of that, and the law's overlap of two balls (R* = R/2).
+const char* kBalls = R"([simulation]
+dt = 1e-6
+steps = 1
+[contact]
+normal = "linear"
+tangential = "none"
+[[template]]
+name = "ball"
+kind = "sphere"
+radius = 0.005
+surface_nodes = 8000
+[[material]]
+name = "m"
+density = 2500
+normal_stiffness = 400
+[[wall]]
+type = "plane"
+normal = [0, 0, 1]
+material = "m"
+[[particle]]
+material = "m"
+template = "ball"
+position = [0, 0, 0.005]
+[[particle]]
+material = "m"
+template = "ball"
+position = [0, 0, 0.015]
+[[particle]]
+material = "m"
+template = "ball"
+position = [0, 0, 0.025]
+)";
+
+TEST(Preflight, LevelSetPatchAgainstNodeSpacingIsReportedAndWarnedWhenUnderResolved) {
+  for (const char* law : {"equivalent_sphere", "node_springs", "node_volume"}) {
+    const Checked c = check(kBalls, {std::string("contact.levelset=\"") + law + "\""});
+    const auto e = app::level_set_patches(c.sc);
+    ASSERT_TRUE(e) << law;
+    const shapes::LevelSetShape& t = c.sc.world.templates[0];
+    double area = 0;
+    for (const auto& n : t.nodes) area += n.area;
+    const double node_area = area / double(t.nodes.size()), r = t.equivalent_radius, r_eff = r / 2;
+    const double stress = 0.6 * 2500 * 9.81 * 0.03, force = stress * 4 * r * r;
+    // equivalent sphere: F = kn delta; node laws: F = kn V / A, V = pi R* delta^2 (A_ref = the node area)
+    double overlap = force / 400;
+    if (std::string(law) != "equivalent_sphere") overlap = std::sqrt(force * node_area / (400 * 3.14159265358979 * r_eff));
+    EXPECT_NEAR(e->stress / stress, 1.0, 0.02) << law;  // (the column's height from the balls' radii)
+    EXPECT_NEAR(e->overlap / overlap, 1.0, 0.03) << law;
+    EXPECT_NEAR(e->patch_radius, std::sqrt(r_eff * e->overlap), 1e-12) << law;
+    EXPECT_NEAR(e->spacing, std::sqrt(node_area), 1e-12) << law;
+    EXPECT_NEAR(e->spacings, e->patch_radius / e->spacing, 1e-9) << law;
+    EXPECT_EQ(e->least_template, "ball");
+  }
+  // Soft contacts (kn 400 N/m: an overlap of 2 % of the radius) with 8000 nodes: resolved;
+  // with 500 the patch is under two spacings: warned, with the factor of nodes that fixes it.
+  EXPECT_TRUE(check(kBalls).findings.empty()) << all(check(kBalls).findings);
+  const Checked few = check(kBalls, {"template.0.surface_nodes=500"});
+  const app::Finding* f = find(few.findings, "under-resolved");
+  ASSERT_TRUE(f);
+  EXPECT_FALSE(f->error);
+  EXPECT_NE(f->message.find("template \"ball\""), std::string::npos) << f->message;
+  EXPECT_NE(f->message.find("give the templates more surface_nodes"), std::string::npos) << f->message;
+}
+
 }  // namespace
 }  // namespace grainlab::test
 

@@ -123,7 +123,7 @@ TEST(Topology, SplitGrainConservesMomentaAndNeighboursKeepTheirHistory) {
   // The contacts of the others, with their history, before the split.
   std::map<std::uint64_t, ContactHistory> others;
   int with_shear = 0;
-  for (const SavedHistory& h : saved_pair_history(w)) {
+  for (const SavedHistory& h : saved_contacts(w).pairs) {
     if (std::uint32_t(h.key >> 32) == id || std::uint32_t(h.key) == id) continue;
     others[h.key] = h.history;
     with_shear += norm(h.history.shear) > 0;
@@ -140,7 +140,7 @@ TEST(Topology, SplitGrainConservesMomentaAndNeighboursKeepTheirHistory) {
   expect_momenta_equal(before, total_momenta(w), p_scale, l_scale);
 
   std::size_t kept = 0;
-  for (const SavedHistory& h : saved_pair_history(w)) {
+  for (const SavedHistory& h : saved_contacts(w).pairs) {
     const auto it = others.find(h.key);
     if (it == others.end()) continue;
     ++kept;
