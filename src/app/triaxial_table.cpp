@@ -36,9 +36,25 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
     d.compaction_friction = r.number("compaction_friction", std::nullopt, 0.0, 1e3, ">= 0: grain friction while compacting");
   r.known({"compaction_friction"});
   d.target_porosity = r.number("target_porosity", 0.0, 0.0, 0.99, "[-], 0 to 0.99 (0: none)");
+  d.given_specimen = r.choice("start", "compaction", {"compaction", "given"}) == "given";
+  if (d.given_specimen)
+    for (const char* k : {"compaction_friction", "target_porosity"})
+      if (r.has(k)) r.fail(k, "belongs to the compaction stage, which start = \"given\" skips; remove it");
   d.platen_rotation = r.boolean("platen_rotation", false);
   d.pivot_arm = r.number("pivot_arm", 0.0, 0.0, 1e3, "[m], >= 0 (0: the mould radius)");
   d.platen_inertia = r.number("platen_inertia", 0.0, 0.0, 1e30, "[kg m^2], >= 0 (0: a steel disk)");
+  // The platen as a solid cylinder whose top face holds the ram tip (the study's Table 1).
+  if (r.has("platen_radius") || r.has("platen_height") || r.has("platen_density")) {
+    const double radius = r.number("platen_radius", std::nullopt, 1e-300, 1e3, "[m], > 0");
+    const double height = r.number("platen_height", std::nullopt, 1e-300, 1e3, "[m], > 0");
+    const double density = r.number("platen_density", std::nullopt, 1e-12, 1e30, "[kg/m^3], > 0");
+    if (!d.platen_rotation) r.fail("platen_radius", "the platen's size and density give its inertia for platen_rotation = true; set it or remove them");
+    if (d.platen_inertia > 0) r.fail("platen_inertia", "give platen_inertia or platen_radius, platen_height and platen_density, not both");
+    if (d.pivot_arm > 0 && d.pivot_arm != height)
+      r.fail("pivot_arm", "with platen_height the ram tip is on the platen's top face: pivot_arm = platen_height; remove pivot_arm");
+    d.pivot_arm = height;
+    d.platen_inertia = disk_inertia_about_face(radius, height, density);
+  }
   const std::string confinement = r.choice("confinement", "membrane", {"membrane", "rigid"});
   d.rigid_confinement = confinement == "rigid";
   const toml::table* mt = r.table("membrane");
@@ -77,6 +93,7 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   d.bond_ks = m.number("bond_shear_stiffness", d.bond_kn, 0.0, 1e30, "[N/m]");
   d.bond_tensile_strength = m.number("bond_tensile_strength", 0.0, 0.0, 1e30, "[N], >= 0 (0: unbreakable)");
   d.bond_shear_strength = m.number("bond_shear_strength", 0.0, 0.0, 1e30, "[N], >= 0 (0: unbreakable)");
+  d.end_rows_fixed = m.choice("end_rows", "free_radially", {"free_radially", "fixed"}) == "fixed";
   m.finish();
   r.finish();
   return d;

@@ -106,6 +106,35 @@ double mean_sphere_radius(const World& w) {
     if (w.particles.shape[i] == ParticleStore::kSphere && w.particles.fixed[i] != kFixAll) { r += w.particles.radius[i]; ++n; }
   return n == 0 ? 0.0 : r / double(n);
 }
+
+// A given specimen (given_specimen): the platens moved to touch its ends and the mould, the
+// cylinder the membrane is fitted to, to its outer radius about the mould's axis, from the
+// grains' surfaces (spheres: their radii; level-set grains: their surface nodes).
+void fit_to_specimen(World& w, const TriaxialDef& def) {
+  const ParticleStore& ps = w.particles;
+  Wall& mould = w.walls[def.mould];
+  double z_lo = 1e300, z_hi = -1e300, r_out = 0;
+  auto take = [&](const Vec3& x, double r) {
+    z_lo = std::min(z_lo, x.z - r);
+    z_hi = std::max(z_hi, x.z + r);
+    r_out = std::max(r_out, std::hypot(x.x - mould.point.x, x.y - mould.point.y) + r);
+  };
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.fixed[i] == kFixAll && ps.body[i] == ParticleStore::kNoBody) continue;
+    if (ps.shape[i] == ParticleStore::kSphere) {
+      take(ps.pos[i], ps.radius[i]);
+      continue;
+    }
+    for (const shapes::SurfaceNode& n : w.templates[ps.shape[i]].nodes) take(ps.pos[i] + rotate(ps.ori[i], n.position()), 0.0);
+  }
+  if (!(r_out > 0) || !(z_hi > z_lo)) throw InputError("triaxial: start = \"given\" needs a specimen of particles");
+  w.walls[def.bottom_platen].point.z = z_lo;
+  w.walls[def.top_platen].point.z = z_hi;
+  mould.radius = r_out;
+  const double margin = 0.05 * (z_hi - z_lo);  // (the mould is off from now on; kept consistent)
+  mould.point.z = mould.normal.z > 0 ? z_lo - margin : z_hi + margin;
+  mould.length = z_hi - z_lo + 2 * margin;
+}
 }  // namespace
 
 const char* stage_name(TriaxialStage s) {
@@ -221,10 +250,12 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
       }
   }
   // End rows ride on their platens: their height follows the platen (prescribed vertical
-  // velocity); they stay free to move radially, so that the cell pressure on the end rows
-  // reaches the specimen instead of being held by fixed rings.
-  for (std::uint32_t id : st.membrane.bottom) w.particles.fixed[w.particles.find(id)] = kFixZ | kFixRotation;
-  for (std::uint32_t id : st.membrane.top) w.particles.fixed[w.particles.find(id)] = kFixZ | kFixRotation;
+  // velocity) and they stay free to move radially, so that the cell pressure on the end rows
+  // reaches the specimen instead of being held by fixed rings; or (end_rows_fixed) they move
+  // with the platen in every component, held by it.
+  const std::uint8_t ends = def.end_rows_fixed ? std::uint8_t(kFixAll) : std::uint8_t(kFixZ | kFixRotation);
+  for (std::uint32_t id : st.membrane.bottom) w.particles.fixed[w.particles.find(id)] = ends;
+  for (std::uint32_t id : st.membrane.top) w.particles.fixed[w.particles.find(id)] = ends;
   w.membrane.pressure = def.cell_pressure;
   mould.active = false;
   update_derived(w);
@@ -258,6 +289,10 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
     return servo_velocity(servo_of(def), p * area, plane_load(w, def.top_platen, st.membrane.group), w.dt);
   };
+  if (st.stage == TriaxialStage::Compaction && def.given_specimen) {  // no compaction: fitted, then isotropic
+    fit_to_specimen(w, def);
+    build_triaxial_membrane(w, def, st);
+  }
   if (st.stage == TriaxialStage::Compaction) {
     apply_compaction_friction(w, def, st);
     const Wall& mould = w.walls[def.mould];
@@ -327,10 +362,22 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -rate;
     return;
   }
-  // The top row rides on the platen: the vertical velocity of the platen's material there.
+  // The end rows ride on their platens: the vertical velocity of the platen's material there,
+  // or (fixed) all of its motion.
   ParticleStore& ps = w.particles;
-  for (std::uint32_t i : w.membrane.top_ring) ps.vel[i].z = wall_velocity_at(top, ps.pos[i]).z;
-  for (std::uint32_t i : w.membrane.bottom_ring) ps.vel[i].z = bottom.velocity.z;
+  auto ride = [&](const std::vector<std::uint32_t>& ring, const Wall& platen) {
+    for (std::uint32_t i : ring) {
+      const Vec3 v = wall_velocity_at(platen, ps.pos[i]);
+      if (def.end_rows_fixed) {
+        ps.vel[i] = v;
+        ps.omega[i] = platen.angular_velocity;
+      } else {
+        ps.vel[i].z = v.z;
+      }
+    }
+  };
+  ride(w.membrane.top_ring, top);
+  ride(w.membrane.bottom_ring, bottom);
   w.membrane.pressure = p;
 }
 
@@ -358,6 +405,7 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
   m.q = m.sigma_axial - m.sigma_radial;
   m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
   m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
+  m.stress_ratio_cell = m.sigma_axial / def.cell_pressure;
   m.porosity = m.volume > 0 ? 1 - st.solid_volume / m.volume : 0;
   return m;
 }
@@ -482,6 +530,7 @@ std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
           {"q", "Pa", "deviator stress sigma_axial - sigma_radial"},
           {"p", "Pa", "mean stress (sigma_axial + 2 sigma_radial) / 3"},
           {"stress_ratio", "-", "sigma_axial / sigma_radial"},
+          {"stress_ratio_cell", "-", "sigma_axial / the cell pressure (the LS-DEM study's sigma_1 / sigma_3)"},
           {"platen_tilt", "rad", "angle of the top platen's normal from the vertical"},
           {"platen_lateral_x", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), x"},
           {"platen_lateral_y", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), y"},
@@ -496,9 +545,9 @@ std::string TriaxialProtocol::history_values(const World& w) const {
   const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
   const Vec3 lateral = top.point - top_start_;
   const TriaxialMeasures m = measure_triaxial(w, def_, st_);
-  return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+  return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
                      stage_name(st_.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial, m.q, m.p,
-                     m.stress_ratio, tilt, lateral.x, lateral.y, inertial_number(w, def_, st_, m.p), m.porosity);
+                     m.stress_ratio, m.stress_ratio_cell, tilt, lateral.x, lateral.y, inertial_number(w, def_, st_, m.p), m.porosity);
 }
 
 bool TriaxialProtocol::wants_frame(const World& w, bool last) {

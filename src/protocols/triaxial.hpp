@@ -66,6 +66,15 @@ struct TriaxialDef {
   bool rigid_confinement = false;
   double pivot_arm = 0;       // [m]
   double platen_inertia = 0;  // [kg m^2]
+  // The membrane's end rows: free to move radially (their height follows the platen), or
+  // fixed to their platens (every velocity component and the spin follow the platen's rigid
+  // motion), as the LS-DEM study fixes them to represent the membrane's grip.
+  bool end_rows_fixed = false;
+  // Start from the specimen as given (grains placed as a scan's avatars are), without
+  // compaction: at the first step the platens are moved to touch its ends, the membrane is
+  // fitted around it (the mould's radius set to the specimen's outer radius) and the
+  // isotropic stage begins.
+  bool given_specimen = false;
 };
 
 enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
@@ -94,6 +103,7 @@ struct TriaxialMeasures {
   double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
   double sigma_axial = 0, sigma_radial = 0;         // [Pa], compression positive
   double q = 0, p = 0, stress_ratio = 0;
+  double stress_ratio_cell = 0;  // sigma_axial / the cell pressure (the LS-DEM study's sigma_1 / sigma_3) [-]
   double porosity = 0;           // 1 - solid volume / volume [-]
 };
 

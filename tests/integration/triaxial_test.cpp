@@ -189,6 +189,117 @@ TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
   }
 }
 
+// The study's grip of the membrane on its platens (end_rows_fixed): through shearing with a
+// tilting platen, the bottom row stays where it is and the top row moves rigidly with the top
+// platen. Free radially, the same rows move out as the specimen bulges.
+TEST(Triaxial, FixedEndRowsStayOnTheirPlatens) {
+  double free_moved = 0;
+  for (const bool fixed : {true, false}) {
+    auto sc = scenario(kSpecimen);
+    World& w = sc.world;
+    protocols::TriaxialDef def = base_def();
+    def.outer_layer = true;
+    def.membrane_material = 1;
+    def.bond_kn = def.bond_ks = 40;
+    // Held rows carry part of the pressure of this short specimen (sigma_r about 0.82 p):
+    // the isotropic stage is let through at 25 %; the test is about the rows' motion.
+    def.tolerance = 0.25;
+    def.strain_rate = 1.0;
+    def.end_rows_fixed = fixed;
+    def.platen_rotation = true;
+    def.pivot_arm = 0.004;
+    def.platen_inertia = disk_inertia_about_face(0.006, 0.004, 2500);
+    protocols::TriaxialState st = protocols::start_triaxial(w, def);
+    run_until_shear(w, def, st, nullptr);
+    ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear);
+    const ParticleStore& ps = w.particles;
+    const Wall& top = w.walls[1];
+    std::vector<Vec3> bottom0, top0;  // bottom: positions; top: (distance to the pivot, height above the face, radius on it)
+    auto top_frame = [&](std::uint32_t i) {
+      const Vec3 r = ps.pos[i] - top.point;
+      const double h = dot(r, top.normal);
+      return Vec3{norm(ps.pos[i] - st.pivot.pivot), h, norm(r - h * top.normal)};
+    };
+    for (std::uint32_t i : w.membrane.bottom_ring) bottom0.push_back(ps.pos[i]);
+    for (std::uint32_t i : w.membrane.top_ring) top0.push_back(top_frame(i));
+    ASSERT_GT(bottom0.size(), 10u);
+    for (int s = 0; s < 3000; ++s) {
+      protocols::control_triaxial(w, def, st);
+      step(w);
+    }
+    const auto m = protocols::measure_triaxial(w, def, st);
+    EXPECT_GT(m.axial_strain, 0.02);
+    double moved = 0, top_moved = 0;
+    for (std::size_t k = 0; k < bottom0.size(); ++k) moved = std::max(moved, norm(ps.pos[w.membrane.bottom_ring[k]] - bottom0[k]));
+    for (std::size_t k = 0; k < top0.size(); ++k) top_moved = std::max(top_moved, norm(top_frame(w.membrane.top_ring[k]) - top0[k]));
+    if (fixed) {
+      EXPECT_EQ(moved, 0.0) << "the bottom row is held by its platen at rest";
+      EXPECT_LT(top_moved, 1e-9) << "the top row moves rigidly with the top platen";
+      EXPECT_NEAR(m.stress_ratio_cell, m.sigma_axial / def.cell_pressure, 1e-12);
+    } else {
+      free_moved = moved;
+    }
+  }
+  EXPECT_GT(free_moved, 1e-6) << "free radially, the bottom row moves out with the bulge";
+}
+
+// start = "given": a specimen compacted elsewhere (here: by a first test, its grains copied
+// into a fresh world whose mould and top platen are far too wide and high) goes straight to
+// the isotropic stage: platens and membrane fitted to it, the cell pressure reached.
+TEST(Triaxial, GivenSpecimenGoesStraightToTheIsotropicStage) {
+  std::vector<Vec3> x, v;
+  {
+    auto sc = scenario(kSpecimen);
+    World& w = sc.world;
+    protocols::TriaxialDef def = base_def();
+    def.outer_layer = true;
+    def.membrane_material = 1;
+    def.bond_kn = def.bond_ks = 40;
+    protocols::TriaxialState st = protocols::start_triaxial(w, def);
+    prepare(w);
+    for (int s = 0; s < 60000 && st.stage == protocols::TriaxialStage::Compaction; ++s) {
+      protocols::control_triaxial(w, def, st);
+      if (st.stage != protocols::TriaxialStage::Compaction) break;
+      step(w);
+    }
+    ASSERT_NE(st.stage, protocols::TriaxialStage::Compaction);
+    for (std::size_t i = 0; i < w.particles.size(); ++i) x.push_back(w.particles.pos[w.particles.find(std::uint32_t(i))]);
+  }
+  auto sc = scenario(kSpecimen, {"wall.mould.radius=0.006", "wall.top.point=[0, 0, 0.03]"});
+  World& w = sc.world;
+  for (std::size_t i = 0; i < x.size(); ++i) w.particles.pos[w.particles.find(std::uint32_t(i))] = x[i];
+  protocols::TriaxialDef def = base_def();
+  def.given_specimen = true;
+  def.membrane_spheres = 1200;
+  def.membrane_sphere_radius = 2.5e-4;
+  def.membrane_density = 5000;
+  def.membrane_material = 1;
+  def.bond_kn = def.bond_ks = 8;
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
+  prepare(w);
+  protocols::control_triaxial(w, def, st);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Isotropic) << "no compaction";
+  double z_hi = 0, r_out = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    z_hi = std::max(z_hi, x[i].z + w.particles.radius[w.particles.find(std::uint32_t(i))]);
+    r_out = std::max(r_out, std::hypot(x[i].x, x[i].y) + w.particles.radius[w.particles.find(std::uint32_t(i))]);
+  }
+  EXPECT_DOUBLE_EQ(w.walls[1].point.z, z_hi) << "the top platen touches the specimen";
+  EXPECT_DOUBLE_EQ(w.walls[2].radius, r_out) << "the membrane is fitted to the specimen";
+  EXPECT_LT(r_out, 0.0045);
+  std::uint64_t start = w.step;
+  for (int s = 0; s < 60000 && st.stage != protocols::TriaxialStage::Shear; ++s) {
+    protocols::control_triaxial(w, def, st);
+    step(w);
+  }
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear) << "isotropic stage never settled";
+  const auto m = protocols::measure_triaxial(w, def, st);
+  std::printf("given specimen: isotropic in %llu steps, sigma_a %.4g, sigma_r %.4g\n",
+              static_cast<unsigned long long>(w.step - start), m.sigma_axial, m.sigma_radial);
+  EXPECT_NEAR(m.sigma_axial / def.cell_pressure, 1.0, 0.02);
+  EXPECT_NEAR(m.sigma_radial / def.cell_pressure, 1.0, 0.02);
+}
+
 TEST(Triaxial, CompactionToATargetPorosity) {
   // With its own friction (0.3) the specimen settles at porosity ~0.465 under 10 kPa; asked
   // for 0.45, compaction cuts the friction step by step until the settled porosity is below it

@@ -76,5 +76,52 @@ TEST(PivotedPlaten, EccentricLoadTiltsSymmetricLoadDoesNot) {
   }
 }
 
+// A load F up at the distance e from the axis along the face (the point tilts with the face):
+// about the pivot its lever arm is e cos(theta) + arm sin(theta), so
+//   I theta'' = F (e cos(theta) + arm sin(theta)),
+// solved here by RK4 on a fine step; the platen (semi-implicit Euler) follows it to O(dt),
+// and its face stays on the circle of radius arm about the pivot. The inertia is that of the
+// study's platen (Table 1: radius 7.5 mm, height 11.4 mm, density 2500).
+TEST(PivotedPlaten, TiltUnderAnEccentricLoadFollowsTheRigidBodyEquationAboutThePivot) {
+  World w = platen_over({0.1});  // (a particle far from the platen: the load is set by hand)
+  const double arm = 0.0114, inertia = disk_inertia_about_face(0.0075, arm, 2500);
+  const double m = 2500 * 3.14159265358979323846 * 0.0075 * 0.0075 * arm;
+  EXPECT_NEAR(inertia, m * (0.0075 * 0.0075 / 4 + arm * arm / 3), 1e-15);  // disk about a face point
+  PivotedWall pw{{0, 0, 0.00105 + arm}, {0, 0, 1}, arm, inertia, {}};
+  prepare(w);
+  const double F = 0.02, e = 0.004;
+  const int n = 4000;
+  for (int s = 0; s < n; ++s) {
+    Wall& top = w.walls[0];
+    const Vec3 along = cross(Vec3{0, 1, 0}, -1.0 * top.normal);  // the face's x axis
+    top.force = {0, 0, F};
+    top.torque = cross(e * along, top.force);  // about the face centre
+    drive_pivoted_wall(pw, top, {0, 0, 0}, w.dt);
+    step(w);
+  }
+  const Wall& top = w.walls[0];
+  const double t_end = n * w.dt;
+  double th = 0, om = 0;  // the reference
+  const int k = 100000;
+  const double h = t_end / k;
+  auto acc = [&](double x) { return F * (e * std::cos(x) + arm * std::sin(x)) / inertia; };
+  for (int s = 0; s < k; ++s) {
+    const double k1x = om, k1v = acc(th);
+    const double k2x = om + 0.5 * h * k1v, k2v = acc(th + 0.5 * h * k1x);
+    const double k3x = om + 0.5 * h * k2v, k3v = acc(th + 0.5 * h * k2x);
+    const double k4x = om + h * k3v, k4v = acc(th + h * k3x);
+    th += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    om += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  const double theta = std::atan2(top.normal.x, -top.normal.z);
+  EXPECT_GT(theta, 1e-4);
+  EXPECT_NEAR(theta / th, 1.0, 2.0 / n);
+  EXPECT_NEAR(norm(pw.omega) / om, 1.0, 2.0 / n);
+  // Without the lever arm's growth (theta = 1/2 e F t^2 / I) it would be off by more.
+  EXPECT_GT(th / (0.5 * e * F / inertia * t_end * t_end) - 1, 4.0 / n);
+  EXPECT_NEAR(norm(top.point - pw.pivot) / arm, 1.0, 1e-9);
+  EXPECT_NEAR(top.point.x, arm * std::sin(theta), 1e-6 * arm * theta);
+}
+
 }  // namespace
 }  // namespace grainlab::test
