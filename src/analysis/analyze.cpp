@@ -119,7 +119,8 @@ void write_macroscopic(const fs::path& p, const Macroscopic& m, bool tables) {
 // The CSV tables that grow by one block per increment.
 struct Tables {
   std::string bands = "from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,"
-                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished\n";
+                      "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished,"
+                      "explained,contrast,core_share\n";
   std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
                        "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
                        "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z\n";
@@ -414,14 +415,15 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   }
   const std::string kind = band_kind_name(band.kind);
   auto row = [&](const BandSurface* s) {
-    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
+    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
                                 s ? num(s->inclination_deg) : "", s ? num(s->orientation_deg) : "",
                                 s ? num(s->thickness / d50) : "", s ? s->n_grains : band.n_band_grains,
                                 s ? num(s->normal.x) : "", s ? num(s->normal.y) : "", s ? num(s->normal.z) : "",
                                 s ? num(s->point.x) : "", s ? num(s->point.y) : "", s ? num(s->point.z) : "",
                                 num(inc.from.axial_strain), num(inc.to.axial_strain), num(band.threshold),
                                 s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "", num(d50), n,
-                                pr.appeared.size(), pr.vanished.size());
+                                pr.appeared.size(), pr.vanished.size(), num(band.explained), num(band.contrast),
+                                num(band.core_share));
   };
   if (band.surfaces.empty()) row(nullptr);
   for (const auto& s : band.surfaces) row(&s);

@@ -332,7 +332,39 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
     res.surfaces = two.surfaces;
   }
   const double held = res.kind == BandKind::Single ? n1 : double(std::max(n_x, n_cone));
-  if (held < 0.4 * double(sel.size())) {
+  res.explained = held / double(sel.size());
+  {  // the contrast of the band's grains against the rest
+    double s_in = 0, s_out = 0, s2_out = 0;
+    std::size_t n_in = 0, n_out = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!usable[i] || !std::isfinite(field[i])) continue;
+      bool inside = false;
+      for (const BandSurface& s : res.surfaces) inside |= std::fabs(surface_distance(s, x[i])) < half_width(s, w);
+      if (inside) { s_in += field[i]; ++n_in; }
+      else { s_out += field[i]; s2_out += field[i] * field[i]; ++n_out; }
+    }
+    if (n_in > 0 && n_out > 1) {
+      const double mean_out = s_out / double(n_out);
+      const double sd_out = std::sqrt(std::max(0.0, s2_out / double(n_out) - mean_out * mean_out));
+      const double excess = s_in / double(n_in) - mean_out;
+      res.contrast = sd_out > 0 ? excess / sd_out : excess > 0 ? std::numeric_limits<double>::infinity() : 0.0;
+    }
+  }
+  {  // the share of the model's band grains in the specimen's core
+    double r_max = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (usable[i]) r_max = std::max(r_max, std::hypot(x[i].x - centre.x, x[i].y - centre.y));
+    std::size_t held_n = 0, core = 0;
+    for (const Vec3& q : sel) {
+      bool on = false;
+      for (const BandSurface& s : res.surfaces) on |= std::fabs(surface_distance(s, q)) < half_width(s, w);
+      if (!on) continue;
+      ++held_n;
+      core += std::hypot(q.x - centre.x, q.y - centre.y) < kCoreRadius * r_max;
+    }
+    res.core_share = held_n ? double(core) / double(held_n) : 0.0;
+  }
+  if (res.explained < 0.4 || !(res.contrast >= kMinBandContrast) || !(res.core_share >= kMinCoreShare)) {
     res.kind = BandKind::None;
     res.surfaces.clear();
     return res;

@@ -12,7 +12,13 @@
 //            study's rotational "X", two hoppers) or a single one.
 // A surface counts only if its band is resolved (thickness below, at least one D50). The
 // simplest model is kept unless another has 20 % more inliers; none is reported when the
-// best model holds fewer than 40 % of the band grains (scattered, not localised).
+// best model holds fewer than 40 % of the band grains (scattered, not localised), when its
+// contrast is below kMinBandContrast (the mean field of the usable grains inside the band,
+// within its half width of a surface, exceeds the mean outside by under one standard deviation
+// of the outside), or when it does not cross the specimen's core: fewer than kMinCoreShare of
+// its band grains lie within kCoreRadius of the usable grains' largest distance from the
+// vertical axis through their centroid (a layer of strained grains along a membrane fits a
+// vertical plane or a steep "cone" hugging the boundary, which is no band).
 // Inclination: angle between the band plane and the horizontal (x-y) plane, [0, 90] degrees
 // (cone: of its generatrix, atan s). Orientation: azimuth of the horizontal projection of the
 // plane's normal from +x towards +y, [0, 180) (cone: NaN).
@@ -29,6 +35,9 @@
 namespace grainlab::analysis {
 
 enum class BandKind : std::uint8_t { None, Single, X, Cone };
+constexpr double kMinBandContrast = 1.0;  // (mean inside - mean outside) / sd outside
+constexpr double kMinCoreShare = 0.15;    // band grains within the core / band grains held
+constexpr double kCoreRadius = 0.6;       // the core's radius / the specimen's
 const char* band_kind_name(BandKind k);
 
 struct BandSurface {
@@ -57,6 +66,10 @@ struct BandResult {
   std::vector<std::uint8_t> in_band;    // per grain: 1 + index of its surface, 0 not a band grain
   double threshold = std::numeric_limits<double>::quiet_NaN();  // mean + k sd (NaN: too few usable grains)
   std::size_t n_band_grains = 0;
+  // The best model's share of the band grains, and its contrast (see above); NaN without a model.
+  double explained = std::numeric_limits<double>::quiet_NaN();
+  double contrast = std::numeric_limits<double>::quiet_NaN();
+  double core_share = std::numeric_limits<double>::quiet_NaN();
 };
 
 BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& field, const std::vector<std::uint8_t>& usable,

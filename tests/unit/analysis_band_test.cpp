@@ -153,6 +153,33 @@ TEST(AnalysisBand, NoLocalisationIsReportedAsNone) {
   EXPECT_GT(r.n_band_grains, 200u) << "mean + 2 sd of a normal field still selects 2 %";
 }
 
+// The false band of small membrane specimens: random strain inside, and a strained layer of
+// grains along the membrane (all around, or on one side only). No band crosses the specimen,
+// so none must be reported.
+TEST(AnalysisBand, StrainedBoundaryLayerWithoutABandIsNone) {
+  auto all = block(36, 15);
+  std::vector<Vec3> x;
+  for (const Vec3& p : all)
+    if (std::hypot(p.x - 17.5, p.y - 17.5) < 16) x.push_back(p);
+  const auto nb = analysis::delaunay_neighbours(x);
+  for (const bool one_side : {false, true}) {
+    std::mt19937_64 rng(21);
+    std::normal_distribution<double> g(1, 0.1);
+    std::vector<double> f(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double r = std::hypot(x[i].x - 17.5, x[i].y - 17.5);
+      const bool layer = r > 13.5 && (!one_side || x[i].x > 17.5);
+      f[i] = g(rng) + (layer ? 2.0 : 0.0);
+    }
+    analysis::BandOptions opt;
+    opt.d50 = 1;
+    const auto r = analysis::find_bands(x, f, usable_of(nb), opt);
+    EXPECT_EQ(r.kind, analysis::BandKind::None) << (one_side ? "one side: " : "all around: ") << analysis::band_kind_name(r.kind)
+                                                << " inclination " << (r.surfaces.empty() ? 0.0 : r.surfaces[0].inclination_deg)
+                                                << ", contrast " << r.contrast;
+  }
+}
+
 TEST(AnalysisBand, ProfileWidthOfATopHat) {
   analysis::Profile p;
   for (int b = -20; b <= 20; ++b) {
