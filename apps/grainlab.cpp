@@ -318,6 +318,10 @@ int main(int argc, char** argv) {
   ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation")
       ->check(CLI::IsMember({"eps_s", "rotation"}))
       ->capture_default_str();
+  ana->add_option("--band-thickness", an.band_thickness,
+                  "band volume: grains within half this many D50 of the band (0: its measured half width; the LS-DEM study: 10)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   ana->add_option("--spheres", an.spheres, "CSV x,y,z,radius of porosity measurement spheres (default: three on the axis)");
   ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
       ->check(CLI::IsMember({"last", "all", "none"}))

@@ -218,6 +218,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   BandOptions bo;
   bo.k = opt.k;
   bo.d50 = d50;
+  bo.thickness_d50 = opt.band_thickness;
   const BandResult band = find_bands(x0, field, usable, bo);
   const double t_band = seconds_since(t3);
 

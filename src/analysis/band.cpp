@@ -374,7 +374,8 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t s = 0; s < res.surfaces.size(); ++s) {
       const double d = std::fabs(surface_distance(res.surfaces[s], x[i]));
-      if (d < half_width(res.surfaces[s], w) && d < best) {
+      const double hw = opt.thickness_d50 > 0 ? 0.5 * opt.thickness_d50 * opt.d50 : half_width(res.surfaces[s], w);
+      if (d < hw && d < best) {
         best = d;
         res.in_band[i] = std::uint8_t(1 + s);
       }

@@ -58,12 +58,15 @@ struct BandOptions {
   double k = 2;      // band grains: field > mean + k sd
   double d50 = 0;    // [length], > 0
   std::uint64_t seed = 1;
+  // The band volume (in_band): the grains within half this thickness [D50] of a surface, as
+  // the LS-DEM study's 10 D50; 0: within each surface's half width (max(1.5 D50, FWHM / 2)).
+  double thickness_d50 = 0;
 };
 
 struct BandResult {
   BandKind kind = BandKind::None;
   std::vector<BandSurface> surfaces;    // 1 (single, cone) or 2 (x)
-  std::vector<std::uint8_t> in_band;    // per grain: 1 + index of its surface, 0 not a band grain
+  std::vector<std::uint8_t> in_band;    // per grain: 1 + index of its surface, 0 outside the band volume
   double threshold = std::numeric_limits<double>::quiet_NaN();  // mean + k sd (NaN: too few usable grains)
   std::size_t n_band_grains = 0;
   // The best model's share of the band grains, and its contrast (see above); NaN without a model.

@@ -93,6 +93,31 @@ std::vector<double> banded_field(const std::vector<Vec3>& x, double t, Dist&& di
   return f;
 }
 
+// The band volume of a given thickness (the LS-DEM study's 10 D50): every usable grain within
+// 5 D50 of the found plane, and no other.
+TEST(AnalysisBand, BandVolumeOfAGivenThickness) {
+  const auto x = block(36, 16);
+  const auto nb = analysis::delaunay_neighbours(x);
+  const Vec3 c{17.5, 17.5, 17.5}, nrm = unit_normal(50, 60);
+  const auto f = banded_field(x, 3, [&](const Vec3& p) { return std::fabs(dot(nrm, p - c)); }, 5);
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  opt.thickness_d50 = 10;
+  const auto usable = usable_of(nb);
+  const auto r = analysis::find_bands(x, f, usable, opt);
+  ASSERT_EQ(r.kind, analysis::BandKind::Single);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!usable[i]) continue;
+    const double d = std::fabs(analysis::surface_distance(r.surfaces[0], x[i]));
+    EXPECT_EQ(r.in_band[i] != 0, d < 5.0) << i << " at " << d;
+    inside += r.in_band[i] != 0;
+  }
+  EXPECT_GT(inside, 5000u);
+  EXPECT_GT(r.contrast, 1.0);
+  EXPECT_GT(r.core_share, 0.15);
+}
+
 TEST(AnalysisBand, TwoCrossingBandsAreReportedAsTwo) {
   const auto x = block(36, 12);
   const auto nb = analysis::delaunay_neighbours(x);
