@@ -123,7 +123,7 @@ struct Tables {
                       "explained,contrast,core_share\n";
   std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
                        "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
-                       "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z\n";
+                       "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z,phi_deg,psi_deg,mohr_coulomb_deg,roscoe_deg\n";
   std::string porosity = "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains\n";
   std::set<std::string> porosity_frames;  // each frame once
   std::vector<std::array<double, 4>> spheres;  // measurement spheres, fixed for all frames
@@ -305,16 +305,24 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
       for (std::size_t i = 0; i < n; ++i)
         if (mask[r][i]) { solid += B.volume.empty() ? kNaN : B.volume[pr.b[i]]; ++grains; }
       if (grains == 0) {  // an empty region (no band): a row of blanks
-        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(27, ','));
+        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(31, ','));
         continue;
       }
+      // The region's angles (the LS-DEM study's eqs 3-4 on the band volume): the mobilised
+      // friction from its average stress, sin phi = (s1 - s3) / (s1 + s3), and the dilatancy
+      // from its best-fit strain increment as one body, sin psi = -(e1 + e3) / (e1 - e3)
+      // (compression positive; the plane-strain form, as a band deforms), so that
+      // theta_MC = 45 + phi / 2 and theta_R = 45 + psi / 2.
+      const double phi = std::asin(std::clamp((ps.s1 - ps.s3) / (ps.s1 + ps.s3), -1.0, 1.0)) * 180 / kPi;
+      const double psi = dilatancy_angle_deg(region_strain(x0, x1, mask[r]));
       tables.stress += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
           region_name[r], grains, num(vol), region_contacts[r], num(sig[0]), num(sig[1]), num(sig[2]), num(sig[3]), num(sig[4]),
           num(sig[5]), num(ps.s1), num(ps.s2), num(ps.s3), num(ps.s1_inclination_deg), num(ps.p), num(ps.q),
           num(vol > 0 ? 1 - solid / vol : kNaN), num(fab[0]), num(fab[1]), num(fab[2]), num(fab[3]), num(fab[4]), num(fab[5]),
           num(normals[r].empty() ? kNaN : pf.s1 - pf.s3), num(grains ? 2.0 * double(region_contacts[r]) / double(grains) : kNaN),
-          num(ps.dir1.x), num(ps.dir1.y), num(ps.dir1.z), num(ps.dir3.x), num(ps.dir3.y), num(ps.dir3.z));
+          num(ps.dir1.x), num(ps.dir1.y), num(ps.dir1.z), num(ps.dir3.x), num(ps.dir3.y), num(ps.dir3.z), num(phi), num(psi),
+          num(45 + phi / 2), num(45 + psi / 2));
       const DirectionHistogram h = direction_histogram(normals[r], forces[r]);
       for (int ic = 0; ic < h.n_cos; ++ic)
         for (int ip = 0; ip < h.n_phi; ++ip) {

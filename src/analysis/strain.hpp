@@ -17,6 +17,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "analysis/delaunay.hpp"
@@ -32,6 +33,20 @@ struct LocalStrain {
 
 // x0, x1: positions of the same grains (same order) in the two frames; nb from x0.
 LocalStrain best_fit_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1);
+
+// The best-fit strain of a region as one body (the LS-DEM study's band-volume strain): the same
+// fit over all grains with mask[i] (U - I; NaN and valid = false if they do not span 3D).
+struct RegionStrain {
+  std::array<double, 6> strain{std::numeric_limits<double>::quiet_NaN(), 0, 0, 0, 0, 0};
+  double eps_v = std::numeric_limits<double>::quiet_NaN(), eps_s = eps_v;
+  bool valid = false;
+};
+RegionStrain region_strain(const std::vector<Vec3>& x0, const std::vector<Vec3>& x1, const std::vector<std::uint8_t>& mask);
+// Its dilatancy angle [deg]: sin psi = (d1 + d3) / (d1 - d3) with d1 >= d3 the extreme principal
+// values of U - I (extension positive), the plane-strain form (a band deforms in its plane of
+// shear): a band sheared by gamma and opening by delta has tan psi = delta / gamma. NaN if invalid
+// or undeformed.
+double dilatancy_angle_deg(const RegionStrain& r);
 
 std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1);
 

@@ -116,6 +116,37 @@ TEST(AnalysisStrain, AffineFieldGivesItsStrainAtEveryGrainAndRotationNone) {
   EXPECT_NEAR(ss.eps_v[500], 0.0, 1e-12);
 }
 
+// A band volume as one body (the LS-DEM study's band-volume strain): the grains of a slab
+// sheared by gamma along t and opened by delta along n give U - I = sym(gamma t n + delta n n)
+// (small increments) and the dilatancy angle atan(delta / gamma); grains outside the mask and
+// a rigid motion added change nothing.
+TEST(AnalysisStrain, RegionStrainOfAShearedDilatingBandGivesItsDilatancyAngle) {
+  const auto x0 = jittered_block(12, 0.2, 4);
+  const Vec3 n = normalized(Vec3{0.3, -0.2, 1}), t = normalized(cross(n, Vec3{1, 0, 0}));
+  const double gamma = 2e-4, delta = 5e-5, w = 1e-4;  // w: a small rigid rotation about z
+  std::vector<Vec3> x1(x0.size());
+  std::vector<std::uint8_t> mask(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    const double h = dot(n, x0[i] - Vec3{5.5, 5.5, 5.5});
+    mask[i] = std::fabs(h) < 2;
+    const Vec3 u = mask[i] ? h * (gamma * t + delta * n) : Vec3{1e-3, 0, 0} * double(i % 7);  // (outside: anything)
+    const Vec3 y = x0[i] + u;
+    x1[i] = Vec3{y.x - w * y.y, y.y + w * y.x, y.z} + Vec3{0.01, 0.02, -0.03};
+  }
+  const auto r = analysis::region_strain(x0, x1, mask);
+  ASSERT_TRUE(r.valid);
+  const double e[6] = {gamma * t.x * n.x + delta * n.x * n.x, gamma * t.y * n.y + delta * n.y * n.y,
+                       gamma * t.z * n.z + delta * n.z * n.z, 0.5 * gamma * (t.x * n.y + t.y * n.x) + delta * n.x * n.y,
+                       0.5 * gamma * (t.x * n.z + t.z * n.x) + delta * n.x * n.z,
+                       0.5 * gamma * (t.y * n.z + t.z * n.y) + delta * n.y * n.z};
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(r.strain[std::size_t(k)], e[k], 2e-7) << k;
+  EXPECT_NEAR(analysis::dilatancy_angle_deg(r), std::atan(delta / gamma) * 180 / M_PI, 0.05);
+  // Compaction (delta < 0): psi < 0.
+  std::vector<Vec3> x2(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) x2[i] = x0[i] + dot(n, x0[i]) * (gamma * t - delta * n);
+  EXPECT_NEAR(analysis::dilatancy_angle_deg(analysis::region_strain(x0, x2, mask)), -std::atan(delta / gamma) * 180 / M_PI, 0.05);
+}
+
 TEST(AnalysisStrain, PairEffectiveStrainOfKnownPairs) {
   // Unchanged: 0. Stretched by lambda along the branch: D = diag(lambda - 1, 0, 0).
   EXPECT_DOUBLE_EQ(analysis::pair_effective_strain({1, 0, 0}, {1, 0, 0}), 0.0);
