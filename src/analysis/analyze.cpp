@@ -407,6 +407,20 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     }
     io::write_points_vtu((dest / ("grains_" + tag + ".vtu")).string(), x0, arrays);
   }
+  {  // Histograms of strain and rotation inside and outside the band volume.
+    std::string hist = "field,bin_lo,bin_hi,inside,outside,inside_fraction,outside_fraction\n";
+    auto put = [&](const char* name, const std::vector<double>& f) {
+      const BandHistogram h = band_histogram(f, usable, band.in_band);
+      std::size_t ni = 0, no = 0;
+      for (std::size_t b = 0; b < h.inside.size(); ++b) { ni += h.inside[b]; no += h.outside[b]; }
+      for (std::size_t b = 0; b < h.inside.size(); ++b)
+        hist += fmt::format("{},{},{},{},{},{},{}\n", name, num(h.edges[b]), num(h.edges[b + 1]), h.inside[b], h.outside[b],
+                            num(ni ? double(h.inside[b]) / double(ni) : kNaN), num(no ? double(h.outside[b]) / double(no) : kNaN));
+    };
+    put("eps_s", st.eps_s);
+    if (rotations) put("rotation_deg", rot_deg);
+    write_text(dest / ("histograms_" + tag + ".csv"), hist);
+  }
   {
     std::string p = "band,distance,distance_d50,count,eps_s,eps_v,effective_strain,rotation_deg\n";
     for (std::size_t s = 0; s < band.surfaces.size(); ++s) {

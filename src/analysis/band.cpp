@@ -195,6 +195,27 @@ Profile band_profile(const BandSurface& s, const std::vector<Vec3>& x, const std
   return p;
 }
 
+BandHistogram band_histogram(const std::vector<double>& field, const std::vector<std::uint8_t>& usable,
+                             const std::vector<std::uint8_t>& in_band, std::size_t bins) {
+  BandHistogram h;
+  std::vector<double> v;
+  for (std::size_t i = 0; i < field.size(); ++i)
+    if (usable[i] && std::isfinite(field[i])) v.push_back(field[i]);
+  if (v.empty() || bins == 0) return h;
+  const std::size_t k = std::min(v.size() - 1, std::size_t(0.99 * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  const double upper = v[k] > 0 ? v[k] : 1.0;
+  for (std::size_t b = 0; b <= bins; ++b) h.edges.push_back(upper * double(b) / double(bins));
+  h.inside.assign(bins, 0);
+  h.outside.assign(bins, 0);
+  for (std::size_t i = 0; i < field.size(); ++i) {
+    if (!usable[i] || !std::isfinite(field[i])) continue;
+    const std::size_t b = field[i] <= 0 ? 0 : std::min(bins - 1, std::size_t(field[i] / upper * double(bins)));
+    ++(in_band[i] ? h.inside : h.outside)[b];
+  }
+  return h;
+}
+
 double profile_fwhm(const Profile& p, double peak_window) {
   constexpr std::size_t kMinCount = 3;
   std::vector<double> filled;

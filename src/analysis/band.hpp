@@ -91,6 +91,16 @@ Profile band_profile(const BandSurface& s, const std::vector<Vec3>& x, const std
 std::vector<std::uint8_t> nearest_to(const BandResult& r, std::size_t s, const std::vector<Vec3>& x,
                                      const std::vector<std::uint8_t>& usable);
 
+// Histograms of `field` inside the band volume (in_band > 0) and outside it, over the usable
+// grains with a finite value, on common bins [0, upper) where upper is the 99th percentile of
+// those values (values beyond it go into the last bin), as the LS-DEM study's Fig. 17.
+struct BandHistogram {
+  std::vector<double> edges;                    // bins + 1 edges
+  std::vector<std::size_t> inside, outside;     // counts per bin
+};
+BandHistogram band_histogram(const std::vector<double>& field, const std::vector<std::uint8_t>& usable,
+                             const std::vector<std::uint8_t>& in_band, std::size_t bins = 40);
+
 // FWHM of a profile (see above); NaN without a peak above the background.
 double profile_fwhm(const Profile& p, double peak_window);
 

@@ -118,6 +118,25 @@ TEST(AnalysisBand, BandVolumeOfAGivenThickness) {
   EXPECT_GT(r.core_share, 0.15);
 }
 
+TEST(AnalysisBand, HistogramsInsideAndOutsideTheBand) {
+  // 1000 grains: values 0 .. 0.999 in steps of 0.001; the upper half is the band.
+  std::vector<double> f(1000);
+  std::vector<std::uint8_t> usable(1000, 1), in_band(1000, 0);
+  for (std::size_t i = 0; i < 1000; ++i) { f[i] = 0.001 * double(i); in_band[i] = i >= 500; }
+  usable[3] = 0;
+  f[7] = std::nan("");
+  const auto h = analysis::band_histogram(f, usable, in_band, 10);
+  ASSERT_EQ(h.edges.size(), 11u);
+  EXPECT_NEAR(h.edges.back(), 0.990, 1e-9);  // value 988 (0-based) of the 998 sorted: the 99th percentile
+  std::size_t ni = 0, no = 0;
+  for (std::size_t b = 0; b < 10; ++b) { ni += h.inside[b]; no += h.outside[b]; }
+  EXPECT_EQ(ni, 500u);
+  EXPECT_EQ(no, 498u);
+  EXPECT_EQ(h.outside[9], 0u);
+  EXPECT_EQ(h.inside[0], 0u);
+  EXPECT_GT(h.inside[9], 50u);  // (the values beyond the 99th percentile are in the last bin)
+}
+
 TEST(AnalysisBand, TwoCrossingBandsAreReportedAsTwo) {
   const auto x = block(36, 12);
   const auto nb = analysis::delaunay_neighbours(x);
