@@ -322,6 +322,10 @@ int main(int argc, char** argv) {
                   "band volume: grains within half this many D50 of the band (0: its measured half width; the LS-DEM study: 10)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  ana->add_option("--slice-thickness", an.slice_thickness,
+                  "write slice_<from>_<to>.csv: every contact with both centres within half this of the section [length] "
+                  "(the LS-DEM study: 1.4 mm)")
+      ->check(CLI::NonNegativeNumber);
   ana->add_option("--spheres", an.spheres, "CSV x,y,z,radius of porosity measurement spheres (default: three on the axis)");
   ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
       ->check(CLI::IsMember({"last", "all", "none"}))

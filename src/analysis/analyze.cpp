@@ -339,8 +339,18 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     std::vector<Vec3> ends;
     std::vector<double> strong_force;
     std::string slice = "ua,za,ub,zb,force,in_band\n";
+    // With --slice-thickness: every grain-grain contact with both centres in the slab about the section.
+    std::string all = "ua,za,ub,zb,force,force_over_mean,in_band\n";
     for (const Pair& pc : pairs) {
       const double f = norm(cs.force[pc.q]);
+      if (opt.slice_thickness > 0) {
+        const double half = 0.5 * opt.slice_thickness;
+        const double da = dot(x1[pc.a] - sec_point, sec_n), db = dot(x1[pc.b] - sec_point, sec_n);
+        if (std::fabs(da) < half && std::fabs(db) < half)
+          all += fmt::format("{},{},{},{},{},{},{}\n", num(dot(x1[pc.a] - sec_point, sec_u)), num(x1[pc.a].z),
+                             num(dot(x1[pc.b] - sec_point, sec_u)), num(x1[pc.b].z), num(f), num(f / mean_force),
+                             int(band.in_band[pc.a] || band.in_band[pc.b]));
+      }
       if (f <= mean_force) continue;
       ends.push_back(x1[pc.a]);
       ends.push_back(x1[pc.b]);
@@ -353,6 +363,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     }
     io::write_lines_vtu((dest / ("strong_" + tag + ".vtu")).string(), ends, {{"force", 1, strong_force}});
     write_text(dest / ("strong_section_" + tag + ".csv"), slice);
+    if (opt.slice_thickness > 0) write_text(dest / ("slice_" + tag + ".csv"), all);
   }
   // Porosity in measurement spheres, at each frame once.
   if (tables.spheres.empty()) tables.spheres = measurement_spheres(opt, x0);

@@ -11,6 +11,7 @@ import sys
 import tempfile
 import time
 import unittest
+import math
 import warnings
 import xml.etree.ElementTree as ET
 
@@ -501,6 +502,30 @@ class Triaxial(unittest.TestCase):
         b = read_csv(os.path.join(self.tmp, "by_strain", "bands.csv"))[0]
         self.assertAlmostEqual(float(b["axial_strain_from"]), 0.04, delta=0.003)
         self.assertAlmostEqual(float(b["axial_strain_to"]), 0.06, delta=0.003)
+        # The LS-DEM study's measures: a band volume of 10 D50, a slice of all contact forces,
+        # histograms inside and outside, the band-volume angles and the band's confidence.
+        study = os.path.join(self.tmp, "study")
+        r = run("analyze", out, "--strains", "0.04", "0.06", "-o", study, "--figures", "none", "--band-thickness", "10",
+                "--slice-thickness", "1.4e-3")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        b = read_csv(os.path.join(study, "bands.csv"))[0]
+        for col in ("explained", "contrast", "core_share"):
+            self.assertIn(col, b)
+        tag = "%s_%s" % (b["from"], b["to"])
+        rows = read_csv(os.path.join(study, "stress.csv"))
+        band_row = [x for x in rows if x["region"] == "band"][0]
+        if b["kind"] != "none":
+            self.assertAlmostEqual(float(band_row["mohr_coulomb_deg"]), 45 + float(band_row["phi_deg"]) / 2, places=5)
+            self.assertGreater(float(band_row["phi_deg"]), 5)
+        spec = [x for x in rows if x["region"] == "specimen"][0]
+        self.assertGreater(float(spec["phi_deg"]), 5)
+        self.assertTrue(math.isfinite(float(spec["psi_deg"])))
+        sl = read_csv(os.path.join(study, "slice_%s.csv" % tag))
+        self.assertGreater(len(sl), 20)
+        self.assertTrue(all(float(x["force"]) >= 0 for x in sl))
+        hist = read_csv(os.path.join(study, "histograms_%s.csv" % tag))
+        self.assertEqual(sorted(set(h["field"] for h in hist)), ["eps_s", "rotation_deg"])
+        self.assertEqual(len([h for h in hist if h["field"] == "eps_s"]), 40)
         # A missing step: exit 2, naming the steps present.
         r = run("analyze", out, "--frames", "1", "2", "-o", dest)
         self.assertEqual(r.returncode, 2)
