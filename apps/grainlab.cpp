@@ -326,6 +326,8 @@ int main(int argc, char** argv) {
                   "write slice_<from>_<to>.csv: every contact with both centres within half this of the section [length] "
                   "(the LS-DEM study: 1.4 mm)")
       ->check(CLI::NonNegativeNumber);
+  ana->add_flag("--peak-band", an.peak_band,
+                "use the band found at the peak stress ratio as the band volume of the increments before it (the LS-DEM study)");
   ana->add_option("--spheres", an.spheres, "CSV x,y,z,radius of porosity measurement spheres (default: three on the axis)");
   ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
       ->check(CLI::IsMember({"last", "all", "none"}))

@@ -46,6 +46,7 @@ struct Source {
   std::string path;
   double axial_strain = kNaN;
   bool table = false;
+  Vec3 platen_lateral{kNaN, kNaN, kNaN};  // the top platen's horizontal travel at the frame (history.csv) [m]
 };
 
 std::vector<Source> list_frames(const fs::path& out) {
@@ -78,6 +79,17 @@ void attach_axial_strain(const TriaxialHistory& h, std::vector<Source>& frames) 
   for (std::size_t r = 0; r < h.step.size(); ++r) {
     if (!h.shearing[r]) last_other = h.step[r];
     else if (std::isfinite(h.axial[r]) && (shear.empty() || h.step[r] > shear.back().first)) shear.push_back({h.step[r], h.axial[r]});
+  }
+  // The platen's travel at each frame, interpolated between the rows around its step.
+  for (Source& s : frames) {
+    const double step = std::stod(s.name);
+    for (std::size_t r = 1; r < h.step.size(); ++r)
+      if (h.step[r - 1] <= step && step <= h.step[r] && h.step[r] > h.step[r - 1]) {
+        const double f = (step - h.step[r - 1]) / (h.step[r] - h.step[r - 1]);
+        s.platen_lateral = {h.lateral_x[r - 1] + f * (h.lateral_x[r] - h.lateral_x[r - 1]),
+                            h.lateral_y[r - 1] + f * (h.lateral_y[r] - h.lateral_y[r - 1]), 0};
+        break;
+      }
   }
   if (shear.size() < 2) return;
   // Shearing starts where the first rows' strain extrapolates to zero.
@@ -120,10 +132,11 @@ void write_macroscopic(const fs::path& p, const Macroscopic& m, bool tables) {
 struct Tables {
   std::string bands = "from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,"
                       "axial_strain_from,axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished,"
-                      "explained,contrast,core_share\n";
+                      "explained,contrast,core_share,platen_dx,platen_dy,platen_azimuth_deg,orientation_from_platen_deg\n";
   std::string stress = "from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,"
                        "sigma1_inclination_deg,p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,"
-                       "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z,phi_deg,psi_deg,mohr_coulomb_deg,roscoe_deg\n";
+                       "fabric_anisotropy,coordination,d1x,d1y,d1z,d3x,d3y,d3z,phi_deg,psi_deg,mohr_coulomb_deg,roscoe_deg,"
+                       "band_source\n";
   std::string porosity = "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains\n";
   std::set<std::string> porosity_frames;  // each frame once
   std::vector<std::array<double, 4>> spheres;  // measurement spheres, fixed for all frames
@@ -164,7 +177,10 @@ std::vector<std::array<double, 4>> measurement_spheres(const AnalyzeOptions& opt
   return s;
 }
 
-void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs::path& dest, Tables& tables, std::ostream& log) {
+// One increment; its band volume from `peak` (the surfaces of the peak increment's band) if
+// given, else from its own band. Returns its own band's surfaces.
+std::vector<BandSurface> analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs::path& dest, Tables& tables,
+                                           std::ostream& log, const std::vector<BandSurface>* peak = nullptr) {
   const auto t0 = clock::now();
   const GrainSet A = inc.from.table ? read_grain_table(inc.from.path) : read_grain_frame(inc.from.path);
   const GrainSet B = inc.to.table ? read_grain_table(inc.to.path) : read_grain_frame(inc.to.path);
@@ -220,6 +236,9 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   bo.d50 = d50;
   bo.thickness_d50 = opt.band_thickness;
   const BandResult band = find_bands(x0, field, usable, bo);
+  // The band volume: the regions, in_band of the grains and contacts, the histograms.
+  const std::vector<std::uint8_t> in_band_of = peak ? band_volume(*peak, x0, usable, bo) : band.in_band;
+  const char* band_source = peak ? "peak" : "own";
   const double t_band = seconds_since(t3);
 
   // State at the end of the increment: Laguerre cells (porosity), stress and fabric.
@@ -263,7 +282,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     for (std::size_t i = 0; i < n; ++i) {
       if (!usable[i] || !std::isfinite(cell[i])) continue;
       mask[0][i] = 1;
-      mask[band.in_band[i] ? 1 : 2][i] = 1;
+      mask[in_band_of[i] ? 1 : 2][i] = 1;
     }
     // Grain-grain contacts by region (band if either grain is in it, outside if both are
     // outside grains), and the strong network (above the mean force).
@@ -305,7 +324,8 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
       for (std::size_t i = 0; i < n; ++i)
         if (mask[r][i]) { solid += B.volume.empty() ? kNaN : B.volume[pr.b[i]]; ++grains; }
       if (grains == 0) {  // an empty region (no band): a row of blanks
-        tables.stress += fmt::format("{},{},{},0,0,0{}\n", inc.from.name, inc.to.name, region_name[r], std::string(31, ','));
+        tables.stress += fmt::format("{},{},{},0,0,0{}{}\n", inc.from.name, inc.to.name, region_name[r], std::string(32, ','),
+                                     band_source);
         continue;
       }
       // The region's angles (the LS-DEM study's eqs 3-4 on the band volume): the mobilised
@@ -316,13 +336,13 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
       const double phi = std::asin(std::clamp((ps.s1 - ps.s3) / (ps.s1 + ps.s3), -1.0, 1.0)) * 180 / kPi;
       const double psi = dilatancy_angle_deg(region_strain(x0, x1, mask[r]));
       tables.stress += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name,
           region_name[r], grains, num(vol), region_contacts[r], num(sig[0]), num(sig[1]), num(sig[2]), num(sig[3]), num(sig[4]),
           num(sig[5]), num(ps.s1), num(ps.s2), num(ps.s3), num(ps.s1_inclination_deg), num(ps.p), num(ps.q),
           num(vol > 0 ? 1 - solid / vol : kNaN), num(fab[0]), num(fab[1]), num(fab[2]), num(fab[3]), num(fab[4]), num(fab[5]),
           num(normals[r].empty() ? kNaN : pf.s1 - pf.s3), num(grains ? 2.0 * double(region_contacts[r]) / double(grains) : kNaN),
           num(ps.dir1.x), num(ps.dir1.y), num(ps.dir1.z), num(ps.dir3.x), num(ps.dir3.y), num(ps.dir3.z), num(phi), num(psi),
-          num(45 + phi / 2), num(45 + psi / 2));
+          num(45 + phi / 2), num(45 + psi / 2), band_source);
       const DirectionHistogram h = direction_histogram(normals[r], forces[r]);
       for (int ic = 0; ic < h.n_cos; ++ic)
         for (int ip = 0; ip < h.n_phi; ++ip) {
@@ -349,7 +369,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
         if (std::fabs(da) < half && std::fabs(db) < half)
           all += fmt::format("{},{},{},{},{},{},{}\n", num(dot(x1[pc.a] - sec_point, sec_u)), num(x1[pc.a].z),
                              num(dot(x1[pc.b] - sec_point, sec_u)), num(x1[pc.b].z), num(f), num(f / mean_force),
-                             int(band.in_band[pc.a] || band.in_band[pc.b]));
+                             int(in_band_of[pc.a] || in_band_of[pc.b]));
       }
       if (f <= mean_force) continue;
       ends.push_back(x1[pc.a]);
@@ -359,7 +379,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
       if (std::fabs(da) < d50 && std::fabs(db) < d50)
         slice += fmt::format("{},{},{},{},{},{}\n", num(dot(x1[pc.a] - sec_point, sec_u)), num(x1[pc.a].z),
                              num(dot(x1[pc.b] - sec_point, sec_u)), num(x1[pc.b].z), num(f / mean_force),
-                             int(band.in_band[pc.a] || band.in_band[pc.b]));
+                             int(in_band_of[pc.a] || in_band_of[pc.b]));
     }
     io::write_lines_vtu((dest / ("strong_" + tag + ".vtu")).string(), ends, {{"force", 1, strong_force}});
     write_text(dest / ("strong_section_" + tag + ".csv"), slice);
@@ -396,7 +416,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     g.reserve(n * 150);
     for (std::size_t i = 0; i < n; ++i)
       g += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", ids[i], num(x0[i].x), num(x0[i].y), num(x0[i].z), num(st.eps_s[i]),
-                       num(st.eps_v[i]), num(eff[i]), num(rot_deg[i]), int(band.in_band[i]), int(nb.boundary[i]), num(porosity[i]),
+                       num(st.eps_v[i]), num(eff[i]), num(rot_deg[i]), int(in_band_of[i]), int(nb.boundary[i]), num(porosity[i]),
                        num(dot(x0[i] - sec_point, sec_u)), num(dot(x0[i] - sec_point, sec_n)));
     write_text(dest / ("grains_" + tag + ".csv"), g);
   }
@@ -405,7 +425,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     std::vector<double> id(n), in_band(n), boundary(n), axis(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
       id[i] = double(ids[i]);
-      in_band[i] = band.in_band[i];
+      in_band[i] = in_band_of[i];
       boundary[i] = nb.boundary[i];
       for (int c = 0; c < 3; ++c) axis[3 * i + std::size_t(c)] = rot_axis[i][c];
     }
@@ -421,7 +441,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
   {  // Histograms of strain and rotation inside and outside the band volume.
     std::string hist = "field,bin_lo,bin_hi,inside,outside,inside_fraction,outside_fraction\n";
     auto put = [&](const char* name, const std::vector<double>& f) {
-      const BandHistogram h = band_histogram(f, usable, band.in_band);
+      const BandHistogram h = band_histogram(f, usable, in_band_of);
       std::size_t ni = 0, no = 0;
       for (std::size_t b = 0; b < h.inside.size(); ++b) { ni += h.inside[b]; no += h.outside[b]; }
       for (std::size_t b = 0; b < h.inside.size(); ++b)
@@ -448,8 +468,19 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
     write_text(dest / ("profiles_" + tag + ".csv"), p);
   }
   const std::string kind = band_kind_name(band.kind);
+  // The band's orientation against the top platen's lateral motion over the increment (the
+  // LS-DEM study's Section 6.2): the azimuth of that motion, modulo 180, and the angle from it
+  // to the band's orientation, folded into [0, 90].
+  const Vec3 platen = inc.to.platen_lateral - inc.from.platen_lateral;
+  const double platen_azimuth = std::hypot(platen.x, platen.y) > 0
+                                    ? std::fmod(std::atan2(platen.y, platen.x) * 180 / kPi + 360.0, 180.0)
+                                    : kNaN;
+  auto orientation_gap = [&](double orientation) {
+    const double d = std::fmod(std::fabs(orientation - platen_azimuth), 180.0);
+    return std::min(d, 180 - d);
+  };
   auto row = [&](const BandSurface* s) {
-    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
+    tables.bands += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", inc.from.name, inc.to.name, kind,
                                 s ? num(s->inclination_deg) : "", s ? num(s->orientation_deg) : "",
                                 s ? num(s->thickness / d50) : "", s ? s->n_grains : band.n_band_grains,
                                 s ? num(s->normal.x) : "", s ? num(s->normal.y) : "", s ? num(s->normal.z) : "",
@@ -457,7 +488,8 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
                                 num(inc.from.axial_strain), num(inc.to.axial_strain), num(band.threshold),
                                 s && s->cone ? num(s->cone_offset) : "", s && s->cone ? num(s->cone_slope) : "", num(d50), n,
                                 pr.appeared.size(), pr.vanished.size(), num(band.explained), num(band.contrast),
-                                num(band.core_share));
+                                num(band.core_share), num(platen.x), num(platen.y), num(platen_azimuth),
+                                s ? num(orientation_gap(s->orientation_deg)) : "");
   };
   if (band.surfaces.empty()) row(nullptr);
   for (const auto& s : band.surfaces) row(&s);
@@ -473,6 +505,7 @@ void analyze_increment(const AnalyzeOptions& opt, const Increment& inc, const fs
                        std::count(nb.boundary.begin(), nb.boundary.end(), 1), n_contacts_read, what,
                        t_read, t_tri, t_strain, t_band, t_cells, t_stress, seconds_since(t0));
   }
+  return band.surfaces;
 }
 
 }  // namespace
@@ -561,10 +594,29 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   const Macroscopic macro = macroscopic_response(history);
   write_macroscopic(dest / "macroscopic.json", macro, !opt.tables.empty());
 
+  // --peak-band: the band of the increment holding the peak stress ratio is the band volume of
+  // the increments before it (found first; its own rows come in order below).
+  std::size_t peak_at = incs.size();
+  std::vector<BandSurface> peak_surfaces;
+  if (opt.peak_band) {
+    if (!std::isfinite(macro.peak_strain))
+      throw InputError("--peak-band needs a triaxial run's history.csv (the axial strain at the peak stress ratio)");
+    for (std::size_t k = 0; k < incs.size() && peak_at == incs.size(); ++k)
+      if (incs[k].from.axial_strain <= macro.peak_strain && macro.peak_strain <= incs[k].to.axial_strain) peak_at = k;
+    if (peak_at == incs.size())
+      throw InputError(fmt::format("--peak-band: no increment holds the peak (axial strain {:.4g})", macro.peak_strain));
+    Tables scratch;
+    std::ostringstream quiet;
+    peak_surfaces = analyze_increment(opt, incs[peak_at], dest, scratch, quiet);
+    if (peak_surfaces.empty())
+      log << fmt::format("warning: --peak-band: no band at the peak (increment {} -> {}); the earlier increments keep their own\n",
+                         incs[peak_at].from.name, incs[peak_at].to.name);
+  }
   Tables tables;
   AnalyzeSummary sum;
-  for (const Increment& inc : incs) {
-    analyze_increment(opt, inc, dest, tables, log);
+  for (std::size_t k = 0; k < incs.size(); ++k) {
+    const Increment& inc = incs[k];
+    analyze_increment(opt, inc, dest, tables, log, k < peak_at && !peak_surfaces.empty() ? &peak_surfaces : nullptr);
     // After every increment: the tables so far stay readable if the run is interrupted.
     write_text(dest / "bands.csv", tables.bands);
     write_text(dest / "stress.csv", tables.stress);

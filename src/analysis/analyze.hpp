@@ -21,6 +21,7 @@ struct AnalyzeOptions {
   std::string band_field = "eps_s";     // eps_s | rotation
   double band_thickness = 0;            // band volume: within half this [D50] of the band (0: its measured half width)
   double slice_thickness = 0;           // [length]: all contacts within half this of the section (0: no slice file)
+  bool peak_band = false;               // the band at the peak stress ratio is the band volume of the increments before it
   std::string spheres;                  // CSV x,y,z,radius of measurement spheres (default: three on the axis)
   std::string figures = "last";         // last | all | none: PNG figures of the last / every increment
   bool quiet = false;

@@ -390,19 +390,27 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
     res.surfaces.clear();
     return res;
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  res.in_band = band_volume(res.surfaces, x, usable, opt);
+  return res;
+}
+
+std::vector<std::uint8_t> band_volume(const std::vector<BandSurface>& surfaces, const std::vector<Vec3>& x,
+                                      const std::vector<std::uint8_t>& usable, const BandOptions& opt) {
+  std::vector<std::uint8_t> in_band(x.size(), 0);
+  const double w = 1.5 * opt.d50;
+  for (std::size_t i = 0; i < x.size(); ++i) {
     if (!usable[i]) continue;
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t s = 0; s < res.surfaces.size(); ++s) {
-      const double d = std::fabs(surface_distance(res.surfaces[s], x[i]));
-      const double hw = opt.thickness_d50 > 0 ? 0.5 * opt.thickness_d50 * opt.d50 : half_width(res.surfaces[s], w);
+    for (std::size_t s = 0; s < surfaces.size(); ++s) {
+      const double d = std::fabs(surface_distance(surfaces[s], x[i]));
+      const double hw = opt.thickness_d50 > 0 ? 0.5 * opt.thickness_d50 * opt.d50 : half_width(surfaces[s], w);
       if (d < hw && d < best) {
         best = d;
-        res.in_band[i] = std::uint8_t(1 + s);
+        in_band[i] = std::uint8_t(1 + s);
       }
     }
   }
-  return res;
+  return in_band;
 }
 
 }  // namespace grainlab::analysis

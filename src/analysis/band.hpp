@@ -78,6 +78,12 @@ struct BandResult {
 BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& field, const std::vector<std::uint8_t>& usable,
                       const BandOptions& opt);
 
+// The band volume of given surfaces (in_band, as find_bands sets it: per usable grain 1 + the
+// index of the nearest surface within its half width, or opt.thickness_d50 / 2, else 0), for
+// a band found in another increment (the peak's, reused before it).
+std::vector<std::uint8_t> band_volume(const std::vector<BandSurface>& surfaces, const std::vector<Vec3>& x,
+                                      const std::vector<std::uint8_t>& usable, const BandOptions& opt);
+
 // Mean of `field` over usable grains in bins of the signed distance from `s` (bin width `bin`,
 // centred on 0, out to +-range), for the profiles of strain and rotation across a band.
 struct Profile {

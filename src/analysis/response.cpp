@@ -24,7 +24,7 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
   if (!f) return h;
   std::string line;
   std::vector<std::string> cols;
-  int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1;
+  int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1, c_lx = -1, c_ly = -1;
   for (std::size_t lineno = 1; std::getline(f, line); ++lineno) {
     if (skip_csv_line(line)) continue;
     const auto fields = split_csv(line);
@@ -36,6 +36,7 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
       };
       c_step = at("step"), c_stage = at("stage"), c_axial = at("axial_strain"), c_vol = at("volumetric_strain");
       c_ratio = at("stress_ratio");
+      c_lx = at("platen_lateral_x"), c_ly = at("platen_lateral_y");
       if (std::min({c_step, c_stage, c_axial, c_vol, c_ratio}) < 0) return h;
       continue;
     }
@@ -45,6 +46,8 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
     h.axial.push_back(number(c_axial));
     h.volumetric.push_back(number(c_vol));
     h.ratio.push_back(number(c_ratio));
+    h.lateral_x.push_back(c_lx >= 0 ? number(c_lx) : std::numeric_limits<double>::quiet_NaN());
+    h.lateral_y.push_back(c_ly >= 0 ? number(c_ly) : std::numeric_limits<double>::quiet_NaN());
     const std::string_view st = fields[std::size_t(c_stage)];
     h.shearing.push_back(st == "shear" || st == "done");
   }

@@ -13,6 +13,7 @@ namespace grainlab::analysis {
 // Throws InputError naming the file and line for a corrupt row.
 struct TriaxialHistory {
   std::vector<double> step, axial, volumetric, ratio;
+  std::vector<double> lateral_x, lateral_y;  // the top platen's horizontal travel (NaN without the columns)
   std::vector<std::uint8_t> shearing;  // stage shear or done
 };
 TriaxialHistory read_triaxial_history(const std::filesystem::path& path);

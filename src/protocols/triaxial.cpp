@@ -24,7 +24,7 @@ using scenarios::turn_layer_into_membrane;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint8_t kStateVersion = 4;  // 4: membrane rows by stable id  // of save_triaxial's bytes
+constexpr std::uint8_t kStateVersion = 5;  // of save_triaxial's bytes; 4: membrane rows by stable id; 5: top_start
 
 // Platen loads leave out the membrane's spheres (contact group st.membrane.group): an
 // outer-layer membrane's spheres touch the platens too.
@@ -163,6 +163,7 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
   if (def.target_porosity < 0 || def.target_porosity >= 1) throw InputError("triaxial: target porosity must be in [0, 1)");
   TriaxialState st;
   st.stage = TriaxialStage::Compaction;
+  st.top_start = top.point;
   st.height0 = dot(top.point - bottom.point, bottom.normal);
   st.volume0 = kPi * mould.radius * mould.radius * st.height0;
   st.solid_volume = solid_volume(w, 0);
@@ -464,6 +465,7 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.pivot);
   w.pod(st.compaction_friction);
   w.pod(st.solid_volume);
+  w.pod(st.top_start);
   return std::move(w.buf);
 }
 
@@ -492,6 +494,7 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.pivot = r.pod<PivotedWall>();
   st.compaction_friction = r.pod<double>();
   st.solid_volume = r.pod<double>();
+  st.top_start = r.pod<Vec3>();
   return st;
 }
 
@@ -513,8 +516,7 @@ double inertial_number(const World& w, const TriaxialDef& def, const TriaxialSta
 
 TriaxialProtocol::TriaxialProtocol(const World& w, const TriaxialDef& def, const std::string& saved)
     : def_(def),
-      st_(saved.empty() ? start_triaxial(w, def) : load_triaxial(saved, "checkpoint (triaxial state)")),
-      top_start_(w.walls[def.top_platen].point) {
+      st_(saved.empty() ? start_triaxial(w, def) : load_triaxial(saved, "checkpoint (triaxial state)")) {
   last_strain_slot_ = def_.frame_every_strain > 0 ? std::floor(shear_axial_strain(w, def_, st_) / def_.frame_every_strain) : 0.0;
   framed_stage_ = st_.stage;
 }
@@ -532,8 +534,8 @@ std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
           {"stress_ratio", "-", "sigma_axial / sigma_radial"},
           {"stress_ratio_cell", "-", "sigma_axial / the cell pressure (the LS-DEM study's sigma_1 / sigma_3)"},
           {"platen_tilt", "rad", "angle of the top platen's normal from the vertical"},
-          {"platen_lateral_x", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), x"},
-          {"platen_lateral_y", "m", "horizontal travel of the top platen's point since this run started (a restart: its own start), y"},
+          {"platen_lateral_x", "m", "horizontal travel of the top platen's point since the test started, x"},
+          {"platen_lateral_y", "m", "horizontal travel of the top platen's point since the test started, y"},
           {"inertial_number", "-", "inertial number of the shear stage (0 before)"},
           {"porosity", "-", "porosity of the specimen"}};
 }
@@ -543,7 +545,7 @@ std::string TriaxialProtocol::history_values(const World& w) const {
   // Tilt: the angle of the top platen's normal from the vertical; lateral: the horizontal
   // travel of its point since the start.
   const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
-  const Vec3 lateral = top.point - top_start_;
+  const Vec3 lateral = top.point - st_.top_start;
   const TriaxialMeasures m = measure_triaxial(w, def_, st_);
   return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
                      stage_name(st_.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial, m.q, m.p,

@@ -94,6 +94,7 @@ struct TriaxialState {
   // force (a restart rebuilds the world from the scenario and applies it again).
   std::vector<double> own_friction;
   PivotedWall pivot;                // the top platen's ram tip (platen_rotation)
+  Vec3 top_start;                   // the top platen's point when the test started (lateral travel) [m]
 };
 
 // What history.csv reports, from the current state.
@@ -163,7 +164,6 @@ class TriaxialProtocol final : public Protocol {
  private:
   TriaxialDef def_;
   TriaxialState st_;
-  Vec3 top_start_;             // top platen point when this run started (lateral travel) [m]
   double last_strain_slot_;    // the frame rule's last multiple of frame_every_strain
   TriaxialStage framed_stage_;
 };

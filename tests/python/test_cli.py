@@ -509,8 +509,12 @@ class Triaxial(unittest.TestCase):
                 "--slice-thickness", "1.4e-3")
         self.assertEqual(r.returncode, 0, r.stderr)
         b = read_csv(os.path.join(study, "bands.csv"))[0]
-        for col in ("explained", "contrast", "core_share"):
+        for col in ("explained", "contrast", "core_share", "platen_dx", "platen_dy", "platen_azimuth_deg",
+                    "orientation_from_platen_deg"):
             self.assertIn(col, b)
+        if b["orientation_from_platen_deg"]:
+            self.assertGreaterEqual(float(b["orientation_from_platen_deg"]), 0)
+            self.assertLessEqual(float(b["orientation_from_platen_deg"]), 90)
         tag = "%s_%s" % (b["from"], b["to"])
         rows = read_csv(os.path.join(study, "stress.csv"))
         band_row = [x for x in rows if x["region"] == "band"][0]
@@ -526,6 +530,25 @@ class Triaxial(unittest.TestCase):
         hist = read_csv(os.path.join(study, "histograms_%s.csv" % tag))
         self.assertEqual(sorted(set(h["field"] for h in hist)), ["eps_s", "rotation_deg"])
         self.assertEqual(len([h for h in hist if h["field"] == "eps_s"]), 40)
+        # The band at the peak as the band volume of the increments before it.
+        peaked = os.path.join(self.tmp, "peaked")
+        r = run("analyze", out, "-o", peaked, "--figures", "none", "--peak-band", "--band-thickness", "10", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        macro = read_json(os.path.join(peaked, "macroscopic.json"))
+        rows = [x for x in read_csv(os.path.join(peaked, "stress.csv")) if x["region"] == "band"]
+        peak_bands = [b for b in read_csv(os.path.join(peaked, "bands.csv"))
+                      if float(b["axial_strain_from"]) <= macro["axial_strain_at_peak"] <= float(b["axial_strain_to"])]
+        self.assertTrue(peak_bands)
+        strains = {(b["from"], b["to"]): float(b["axial_strain_to"]) for b in read_csv(os.path.join(peaked, "bands.csv"))}
+        for x in rows:
+            before = strains[(x["from"], x["to"])] < macro["axial_strain_at_peak"]
+            if peak_bands[0]["kind"] != "none":
+                self.assertEqual(x["band_source"], "peak" if before else "own", x)
+                if before:
+                    self.assertGreater(int(x["n_grains"]), 100, x)
+        if peak_bands[0]["kind"] == "none":  # (this small specimen): the fallback, said
+            self.assertIn("no band at the peak", r.stdout + r.stderr)
+            self.assertTrue(all(x["band_source"] == "own" for x in rows))
         # A missing step: exit 2, naming the steps present.
         r = run("analyze", out, "--frames", "1", "2", "-o", dest)
         self.assertEqual(r.returncode, 2)

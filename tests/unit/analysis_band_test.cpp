@@ -116,6 +116,14 @@ TEST(AnalysisBand, BandVolumeOfAGivenThickness) {
   EXPECT_GT(inside, 5000u);
   EXPECT_GT(r.contrast, 1.0);
   EXPECT_GT(r.core_share, 0.15);
+  // The same surfaces as a band found elsewhere (the peak's, reused): the same volume, and on
+  // moved grains the volume follows the distance rule.
+  EXPECT_EQ(analysis::band_volume(r.surfaces, x, usable, opt), r.in_band);
+  std::vector<Vec3> moved(x);
+  for (Vec3& p : moved) p += 0.7 * r.surfaces[0].normal;
+  const auto v = analysis::band_volume(r.surfaces, moved, usable, opt);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (usable[i]) { EXPECT_EQ(v[i] != 0, std::fabs(analysis::surface_distance(r.surfaces[0], moved[i])) < 5.0) << i; }
 }
 
 TEST(AnalysisBand, HistogramsInsideAndOutsideTheBand) {
