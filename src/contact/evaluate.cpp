@@ -84,6 +84,20 @@ inline narrowphase::ContactGeometry grain_pair(const shapes::LevelSetShape& sa, 
   return narrowphase::rows::from_level_set(lc, pa.x, pb.x);
 }
 
+// The node law on row q's nodes inside: its springs read from the last evaluation, written anew
+// to this thread's buffer (NodeSprings).
+template <bool kShear>
+NodeForces row_node_forces(NodeSprings& ns, std::size_t q, const PairParams& p, const LevelSetOptions& ls, double share,
+                           double m_eff, std::span<const narrowphase::TouchingNode> touched, const NodeBody& a,
+                           const NodeBody& b, double dt) {
+  const std::uint32_t buffer = ns.buffer_of(thread_index());
+  std::vector<NodeSpring>& out = ns.buffers[buffer];
+  const auto begin = std::uint32_t(out.size());
+  const NodeForces f = node_forces<kShear>(p, ls, share, m_eff, touched, a, b, dt, ns.of(q), out);
+  ns.ref[q] = {buffer, begin, std::uint32_t(out.size()) - begin};
+  return f;
+}
+
 // A pair with a level-set grain under a node-based law (contact/node_law.hpp): the nodes
 // inside, by the near-node list of two grains or against a sphere's exact surface, their
 // springs carried over from the last evaluation. Returns false if no node is inside.
@@ -108,14 +122,9 @@ bool node_pair(const PairTable& table, const Shapes& shapes, const ParticleStore
   if (touched.empty()) return false;
   const double inv_m = a.inv_m + ps.contact_inv_mass[j];
   const double m_eff = inv_m > 0 ? 1.0 / inv_m : a.m * ps.mass[j] / (a.m + ps.mass[j]);
-  NodeSprings& ns = c.node_springs;
-  const std::uint32_t buffer = ns.buffer_of(thread_index());
-  std::vector<NodeSpring>& out = ns.buffers[buffer];
-  const auto begin = std::uint32_t(out.size());
   const double share = grain_a && grain_b ? 0.5 : 1.0;
-  const NodeForces f = node_forces<kShear>(table(a.material, ps.material[j]), ls, share, m_eff, touched, {a.x, a.v, a.w},
-                                           {xj, ps.vel[j], ps.omega[j]}, dt, ns.of(q), out);
-  ns.ref[q] = {buffer, begin, std::uint32_t(out.size()) - begin};
+  const NodeForces f = row_node_forces<kShear>(c.node_springs, q, table(a.material, ps.material[j]), ls, share, m_eff, touched,
+                                               {a.x, a.v, a.w}, {xj, ps.vel[j], ps.omega[j]}, dt);
   c.overlap[q] = f.depth;
   c.force[q] = f.force_a;
   c.torque_b[q] = f.torque_b;
@@ -403,14 +412,9 @@ void node_wall_row(const PairTable& table, const Shapes& shapes, const ParticleS
     clear_wall_row(c, q);
     return;
   }
-  NodeSprings& ns = c.node_springs;
-  const std::uint32_t buffer = ns.buffer_of(thread_index());
-  std::vector<NodeSpring>& out = ns.buffers[buffer];
-  const auto begin = std::uint32_t(out.size());
-  const NodeForces f = node_forces<kShear>(table(ps.material[i], w.material), ls, 1.0, ps.mass[i], touched,
-                                           {ps.pos[i], ps.vel[i], ps.omega[i]}, {w.point, w.velocity, w.angular_velocity},
-                                           dt, ns.of(q), out);
-  ns.ref[q] = {buffer, begin, std::uint32_t(out.size()) - begin};
+  const NodeForces f = row_node_forces<kShear>(c.node_springs, q, table(ps.material[i], w.material), ls, 1.0, ps.mass[i],
+                                               touched, {ps.pos[i], ps.vel[i], ps.omega[i]},
+                                               {w.point, w.velocity, w.angular_velocity}, dt);
   c.overlap[q] = f.depth;
   c.force[q] = f.force_a;
   c.torque[q] = f.torque_a;
