@@ -195,11 +195,14 @@ std::optional<PatchEstimate> level_set_patches(const Scenario& sc) {
       material_of[ps.shape[i]] = ps.material[i];
   const contact::LevelSetOptions& ls = w.law.levelset;
   const bool hertz = std::holds_alternative<contact::normal::Hertz>(w.law.normal);
+  // The grains as they are sheared: a grown specimen's at full size.
+  const std::vector<shapes::LevelSetShape>& templates =
+      sc.triaxial && sc.triaxial->grown_specimen ? sc.triaxial->full_templates : w.templates;
   struct Row { double overlap, a, spacing, ratio, nodes; std::size_t t; };
   std::vector<Row> rows;
-  for (std::size_t t = 0; t < w.templates.size(); ++t) {
+  for (std::size_t t = 0; t < templates.size(); ++t) {
     if (material_of[t] == ParticleStore::kNoSlot) continue;
-    const shapes::LevelSetShape& s = w.templates[t];
+    const shapes::LevelSetShape& s = templates[t];
     const contact::PairParams& p = w.pair_table(material_of[t], material_of[t]);
     double area = 0;
     for (const shapes::SurfaceNode& n : s.nodes) area += n.area;
@@ -236,7 +239,7 @@ std::optional<PatchEstimate> level_set_patches(const Scenario& sc) {
   e.nodes = med(&Row::nodes);
   const Row& least = *std::min_element(rows.begin(), rows.end(), [](const Row& x, const Row& y) { return x.ratio < y.ratio; });
   e.least_spacings = least.ratio;
-  e.least_template = w.templates[least.t].name;
+  e.least_template = templates[least.t].name;
   return e;
 }
 

@@ -952,11 +952,38 @@ class ScenarioReader {
     w.law.levelset.node_area = area / nodes;
   }
 
+  // [triaxial] start = "grown": the templates at the size the specimen has at this step
+  // (growth_from for a new run), the [[generate]]d bodies made at it; the test keeps the
+  // full-size templates to grow them.
+  void grown_start() {
+    protocols::TriaxialDef& d = *sc.triaxial;
+    TableReader r(*top.table("triaxial"), "triaxial", name);
+    if (build_particles && ps.size() > 0)
+      r.fail("start", "= \"grown\" grows the [[generate]]d specimen; it takes no [[particle]] or [[load]] bodies");
+    if (generates.empty()) r.fail("start", "= \"grown\" grows the [[generate]]d specimen; the scenario has no [[generate]]");
+    for (const auto& g : generates)
+      if (g.clumps) r.fail("start", "= \"grown\" grows spheres and level-set grains; " + g.where + " makes clumps");
+    d.full_templates = w.templates;
+    const double s = protocols::growth_scale(d, restart ? restart->step : 0);
+    if (!w.templates.empty()) protocols::set_grown_templates(w, d, s);
+    for (auto& g : generates) {
+      g.sphere_scale = s;
+      for (scenarios::GrainKind& k : g.grains) {
+        const shapes::LevelSetShape& t = w.templates[k.shape];
+        k.bounding_radius = t.bounding_radius;
+        k.volume = t.volume;
+        k.inertia_per_density = t.inertia_per_density;
+      }
+    }
+  }
+
   void finish() {
     // [output] (read after the step count is known, below)
     const toml::table* out_table = top.table("output");
     top.finish();
 
+    if (w.law.levelset.nodes()) level_set_nodes();  // (A_ref from the templates at full size)
+    if (sc.triaxial && sc.triaxial->grown_specimen) grown_start();
     if (build_particles) {
       for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
     } else {
@@ -981,7 +1008,6 @@ class ScenarioReader {
     }
     if (ps.size() == 0)
       throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
-    if (w.law.levelset.nodes()) level_set_nodes();
     if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
 
     // Domain: the extent of everything, grown by its size on each side (a particle leaving

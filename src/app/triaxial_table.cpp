@@ -36,10 +36,20 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
     d.compaction_friction = r.number("compaction_friction", std::nullopt, 0.0, 1e3, ">= 0: grain friction while compacting");
   r.known({"compaction_friction"});
   d.target_porosity = r.number("target_porosity", 0.0, 0.0, 0.99, "[-], 0 to 0.99 (0: none)");
-  d.given_specimen = r.choice("start", "compaction", {"compaction", "given"}) == "given";
+  const std::string start = r.choice("start", "compaction", {"compaction", "given", "grown"});
+  d.given_specimen = start == "given";
+  d.grown_specimen = start == "grown";
   if (d.given_specimen)
     for (const char* k : {"compaction_friction", "target_porosity"})
       if (r.has(k)) r.fail(k, "belongs to the compaction stage, which start = \"given\" skips; remove it");
+  if (d.grown_specimen) {
+    d.growth_from = r.number("growth_from", 0.6, 0.05, 1.0, "[-]: the size the grains are placed at, a fraction of their own, 0.05 to 1");
+    d.growth_steps = std::uint64_t(r.integer("growth_steps", 10000, 1, std::int64_t(1) << 40));
+  } else {
+    for (const char* k : {"growth_from", "growth_steps"})
+      if (r.has(k)) r.fail(k, "belongs to start = \"grown\"; remove it or set start = \"grown\"");
+    r.known({"growth_from", "growth_steps"});
+  }
   d.platen_rotation = r.boolean("platen_rotation", false);
   d.pivot_arm = r.number("pivot_arm", 0.0, 0.0, 1e3, "[m], >= 0 (0: the mould radius)");
   d.platen_inertia = r.number("platen_inertia", 0.0, 0.0, 1e30, "[kg m^2], >= 0 (0: a steel disk)");

@@ -24,7 +24,7 @@ using scenarios::turn_layer_into_membrane;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::uint8_t kStateVersion = 5;  // of save_triaxial's bytes; 4: membrane rows by stable id; 5: top_start
+constexpr std::uint8_t kStateVersion = 6;  // of save_triaxial's bytes; 4: membrane rows by stable id; 5: top_start; 6: growth stage
 
 // Platen loads leave out the membrane's spheres (contact group st.membrane.group): an
 // outer-layer membrane's spheres touch the platens too.
@@ -135,10 +135,62 @@ void fit_to_specimen(World& w, const TriaxialDef& def) {
   mould.point.z = mould.normal.z > 0 ? z_lo - margin : z_hi + margin;
   mould.length = z_hi - z_lo + 2 * margin;
 }
+
+// A grown start's first step: the top platen where the full-size grains fill the mould at
+// target_porosity (the grains' current top if that is higher, or if no target is set).
+void place_top_platen_for_growth(World& w, const TriaxialDef& def, const TriaxialState& st) {
+  const ParticleStore& ps = w.particles;
+  double z_top = -1e300;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.fixed[i] != kFixAll || ps.body[i] != ParticleStore::kNoBody) z_top = std::max(z_top, ps.pos[i].z + ps.radius[i]);
+  Wall& top = w.walls[def.top_platen];
+  const Wall& bottom = w.walls[def.bottom_platen];
+  const Wall& mould = w.walls[def.mould];
+  double z = z_top;
+  if (def.target_porosity > 0) {
+    const double s0 = def.growth_from, full = st.solid_volume / (s0 * s0 * s0);
+    z = std::max(z, bottom.point.z + full / ((1 - def.target_porosity) * kPi * mould.radius * mould.radius));
+  }
+  top.point.z = z;
+  w.neighbors.invalidate();
+}
+
+// One growth increment: the templates at `to` of their full size, every free body's radius,
+// mass and inertia scaled from `from`, the neighbour lists rebuilt at the next step (the
+// near-node lists with them).
+void grow_specimen(World& w, const TriaxialDef& def, double from, double to) {
+  set_grown_templates(w, def, to);
+  const double f = to / from, f3 = f * f * f, f5 = f3 * f * f;
+  ParticleStore& ps = w.particles;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.fixed[i] == kFixAll && ps.body[i] == ParticleStore::kNoBody) continue;
+    ps.radius[i] = ps.shape[i] == ParticleStore::kSphere ? f * ps.radius[i] : w.templates[ps.shape[i]].bounding_radius;
+    ps.mass[i] *= f3;
+    ps.inertia[i] = f5 * ps.inertia[i];
+  }
+  update_derived(w);
+  w.neighbors.invalidate();
+}
 }  // namespace
+
+double growth_scale(const TriaxialDef& def, std::uint64_t step) {
+  if (!def.grown_specimen || step == 0) return def.grown_specimen ? def.growth_from : 1.0;
+  const std::uint64_t grown = (step - 1) / kGrowthEvery * kGrowthEvery;
+  if (grown >= def.growth_steps) return 1.0;
+  return def.growth_from + (1 - def.growth_from) * double(grown) / double(def.growth_steps);
+}
+
+void set_grown_templates(World& w, const TriaxialDef& def, double scale) {
+  if (def.full_templates.size() != w.templates.size())
+    throw InputError("triaxial: start = \"grown\" with templates added during the run");
+  for (std::size_t t = 0; t < w.templates.size(); ++t)
+    w.templates[t] = scale == 1.0 ? def.full_templates[t] : shapes::scaled(def.full_templates[t], scale, def.full_templates[t].name);
+  ++w.templates_revision;
+}
 
 const char* stage_name(TriaxialStage s) {
   switch (s) {
+    case TriaxialStage::Growth: return "growth";
     case TriaxialStage::Compaction: return "compaction";
     case TriaxialStage::Isotropic: return "isotropic";
     case TriaxialStage::Shear: return "shear";
@@ -161,8 +213,10 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
     throw InputError("triaxial: the mould must be a vertical cylinder with the specimen inside");
   if (def.membrane_sphere_radius < 0) throw InputError("triaxial: membrane sphere radius must be >= 0 (0: the default)");
   if (def.target_porosity < 0 || def.target_porosity >= 1) throw InputError("triaxial: target porosity must be in [0, 1)");
+  if (def.grown_specimen && !(def.growth_from > 0 && def.growth_from <= 1))
+    throw InputError("triaxial: growth_from must be in (0, 1]");
   TriaxialState st;
-  st.stage = TriaxialStage::Compaction;
+  st.stage = def.grown_specimen ? TriaxialStage::Growth : TriaxialStage::Compaction;
   st.top_start = top.point;
   st.height0 = dot(top.point - bottom.point, bottom.normal);
   st.volume0 = kPi * mould.radius * mould.radius * st.height0;
@@ -178,7 +232,8 @@ double estimated_membrane_spacing(const World& w, const TriaxialDef& def) {
   if (def.outer_layer) return 2 * mean_sphere_radius(w);
   const Wall& mould = w.walls[def.mould];
   const double porosity = def.target_porosity > 0 ? def.target_porosity : 0.4;
-  const double gap = solid_volume(w, 0) / (kPi * mould.radius * mould.radius * (1 - porosity));
+  const double s = growth_scale(def, w.step);  // (a grown specimen: at its full size)
+  const double gap = solid_volume(w, 0) / (s * s * s) / (kPi * mould.radius * mould.radius * (1 - porosity));
   try {
     const MembraneDef md = lattice_def(w, def, gap);
     // The mean bond length: one bond around per sphere, two to the row above (not from the top row).
@@ -294,6 +349,19 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     fit_to_specimen(w, def);
     build_triaxial_membrane(w, def, st);
   }
+  if (st.stage == TriaxialStage::Growth) {
+    apply_compaction_friction(w, def, st);
+    if (w.step == 0) place_top_platen_for_growth(w, def, st);
+    const double now = growth_scale(def, w.step), next = growth_scale(def, w.step + 1);
+    if (next != now) grow_specimen(w, def, now, next);
+    const Wall& mould = w.walls[def.mould];
+    speed = std::min(0.0, servo(kPi * mould.radius * mould.radius));  // held, or retreating to sigma_axial = p
+    if (next == 1.0) {  // full size: compaction from here (the porosity of the grown grains)
+      st.solid_volume = solid_volume(w, 0);
+      st.stage = TriaxialStage::Compaction;
+      st.settled_checks = 0;
+    }
+  }
   if (st.stage == TriaxialStage::Compaction) {
     apply_compaction_friction(w, def, st);
     const Wall& mould = w.walls[def.mould];
@@ -315,7 +383,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     }
     if (st.settled_checks >= def.settle_steps) build_triaxial_membrane(w, def, st);  // -> isotropic
   }
-  if (st.stage == TriaxialStage::Compaction) {
+  if (st.stage == TriaxialStage::Growth || st.stage == TriaxialStage::Compaction) {
     top.velocity = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed) * top.normal;
     return;
   }
@@ -392,7 +460,7 @@ double shear_axial_strain(const World& w, const TriaxialDef& def, const Triaxial
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st) {
   TriaxialMeasures m;
   m.height = platen_gap(w, def);
-  if (def.rigid_confinement || st.stage == TriaxialStage::Compaction) {
+  if (def.rigid_confinement || st.stage == TriaxialStage::Growth || st.stage == TriaxialStage::Compaction) {
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     m.volume = area * m.height;
@@ -407,7 +475,8 @@ TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const 
   m.p = (m.sigma_axial + 2 * m.sigma_radial) / 3;
   m.stress_ratio = m.sigma_radial > 0 ? m.sigma_axial / m.sigma_radial : 0;
   m.stress_ratio_cell = m.sigma_axial / def.cell_pressure;
-  m.porosity = m.volume > 0 ? 1 - st.solid_volume / m.volume : 0;
+  const double solid = st.stage == TriaxialStage::Growth ? solid_volume(w, 0) : st.solid_volume;  // (growing: as they are)
+  m.porosity = m.volume > 0 ? 1 - solid / m.volume : 0;
   return m;
 }
 
@@ -555,7 +624,8 @@ std::string TriaxialProtocol::history_values(const World& w) const {
 bool TriaxialProtocol::wants_frame(const World& w, bool last) {
   // At each multiple of frame_every_strain of the shear stage's axial strain (for analysis by
   // strain increment), at its first step (strain 0) and at the end.
-  if (!(def_.frame_every_strain > 0) || st_.stage == TriaxialStage::Compaction) return false;
+  if (!(def_.frame_every_strain > 0) || st_.stage == TriaxialStage::Growth || st_.stage == TriaxialStage::Compaction)
+    return false;
   const double slot = std::floor(shear_axial_strain(w, def_, st_) / def_.frame_every_strain);
   const bool want = slot > last_strain_slot_ || (st_.stage != framed_stage_ && st_.stage == TriaxialStage::Shear) || last;
   last_strain_slot_ = slot;
@@ -567,6 +637,12 @@ Progress TriaxialProtocol::progress(const World& w) const {
   Progress p;
   p.stage = stage_name(st_.stage);
   switch (st_.stage) {
+    case TriaxialStage::Growth:
+      p.measure = "size";
+      p.value = growth_scale(def_, w.step);
+      p.target = 1.0;
+      p.fraction = 0;
+      break;
     case TriaxialStage::Compaction:
     case TriaxialStage::Isotropic:
       p.fraction = 0;  // consolidation ends when it has settled: no measure to count
@@ -588,7 +664,8 @@ std::string TriaxialProtocol::summary(const World& w) const {
 
 void TriaxialProtocol::finish(const std::string& out_dir, bool /*completed*/) const {
   // The summary plot (matplotlib from Debian; a missing one costs a warning).
-  if (st_.stage == TriaxialStage::Compaction || st_.stage == TriaxialStage::Isotropic) return;
+  if (st_.stage == TriaxialStage::Growth || st_.stage == TriaxialStage::Compaction || st_.stage == TriaxialStage::Isotropic)
+    return;
   const std::string cmd = std::string("/usr/bin/python3 '") + GRAINLAB_SCRIPTS_DIR + "/plot_triaxial.py' '" + out_dir +
                           "' > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0)

@@ -3,6 +3,9 @@
 // made by one of the PFC3D study's two methods: (a) built around the packed specimen, or (b)
 // the specimen's outer layer turned into membrane; or by the mould itself, servo-controlled.
 // Stages:
+//   growth     - (start = "grown") the grains, placed at a fraction of their size, grow in
+//               place to their full size in the mould, platens held (the top one retreats
+//               only to keep sigma_axial <= p); then compaction;
 //   compaction - in the mould, top platen servo-controlled to sigma_axial = p; ends when the
 //               axial stress has been within `tolerance` of p for a while (and the porosity
 //               is down to its target, if one is set); then the membrane is made and the
@@ -75,9 +78,28 @@ struct TriaxialDef {
   // fitted around it (the mould's radius set to the specimen's outer radius) and the
   // isotropic stage begins.
   bool given_specimen = false;
+  // Grow the specimen in place (start = "grown"): its grains were placed at growth_from of
+  // their size and grow linearly to it over growth_steps steps, in increments every
+  // kGrowthEvery steps, in the mould between held platens (the top platen is first moved to
+  // where the full-size grains fill the mould at target_porosity, if one is set). A dense
+  // packing needs no platen travel from a loose pour, only local moves. full_templates are the
+  // level-set templates at full size (the world's are scaled copies while growing).
+  bool grown_specimen = false;
+  double growth_from = 0.6;                         // [-], (0, 1)
+  std::uint64_t growth_steps = 10000;
+  std::vector<shapes::LevelSetShape> full_templates;
 };
+// Growth increments come every this many steps (each rebuilds the neighbour lists).
+inline constexpr std::uint64_t kGrowthEvery = 20;
+// The specimen's size, as a fraction of its full size, during step `steps` (1-based) of a
+// grown start, and so once `steps` steps are done: growth_from up to step kGrowthEvery, then
+// an increment every kGrowthEvery steps, 1 once growth_steps are grown (1 without growth).
+// The scenario scales its templates by it when a run restarts.
+double growth_scale(const TriaxialDef& def, std::uint64_t steps);
+// The world's templates as full_templates scaled by `scale` (1: the full-size ones).
+void set_grown_templates(World& w, const TriaxialDef& def, double scale);
 
-enum class TriaxialStage : std::uint8_t { Compaction, Isotropic, Shear, Done };
+enum class TriaxialStage : std::uint8_t { Growth, Compaction, Isotropic, Shear, Done };
 const char* stage_name(TriaxialStage s);
 
 struct TriaxialState {
@@ -108,7 +130,7 @@ struct TriaxialMeasures {
   double porosity = 0;           // 1 - solid volume / volume [-]
 };
 
-// Checks the walls and starts the compaction stage.
+// Checks the walls and starts the first stage (growth or compaction).
 TriaxialState start_triaxial(const World& w, const TriaxialDef& def);
 // Builds the membrane around the specimen (at the mould, from platen to platen), switches
 // the mould off and starts the isotropic stage (called by control_triaxial after compaction).

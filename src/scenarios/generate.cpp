@@ -47,7 +47,7 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
   for (auto& [r, kind] : drawn) {
     kind = 0;
     if (def.grains.empty()) {
-      r = draw_radius();
+      r = def.sphere_scale * draw_radius();
       continue;
     }
     kind = std::min(templates - 1, std::size_t(rng.uniform() * double(templates)));
@@ -89,7 +89,8 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
       if (++attempts > budget)
         throw InputError(def.where + ": could place only " + std::to_string(placed_x.size() - n_existing) + " of " +
                          std::to_string(def.count) +
-                         " particles without overlap; enlarge the region, reduce count, or raise max_attempts");
+                         " particles without overlap; enlarge the region, reduce count, or raise max_attempts" +
+                         (def.sphere_scale != 1 ? std::string(" (or lower [triaxial] growth_from: they are placed at that size)") : std::string()));
       Vec3 x;
       if (def.region == Region::Box) {
         for (int k = 0; k < (def.planar ? 2 : 3); ++k) x[k] = rng.uniform(def.box_min[k] + r, def.box_max[k] - r);

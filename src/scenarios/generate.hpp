@@ -48,6 +48,9 @@ struct GenerateDef {
   bool planar = false;                         // 2D: centres at z = 0, orientations about z
   std::uint64_t seed = 1;
   std::string where;                           // "file:line" for error messages
+  // Sphere radii are drawn from the distribution above times this (a grown specimen starts
+  // small); grains take the sizes of their kinds, which the scenario scales with their templates.
+  double sphere_scale = 1;
 };
 
 // Appends the particles to ps (avoiding those already there), clumps to `clumps` (their members
