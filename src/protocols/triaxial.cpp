@@ -593,7 +593,7 @@ TriaxialProtocol::TriaxialProtocol(const World& w, const TriaxialDef& def, const
 std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
   // Strains and stresses positive in compression; strains from the start of the stage
   // (shear: of shearing).
-  return {{"stage", "", "triaxial stage: compaction, isotropic, shear, done"},
+  return {{"stage", "", "triaxial stage: growth, compaction, isotropic, shear, done"},
           {"axial_strain", "-", "axial strain of the stage, compression positive"},
           {"volumetric_strain", "-", "volumetric strain of the stage, compression positive (dilation negative)"},
           {"sigma_axial", "Pa", "axial stress on the top platen, compression positive"},
