@@ -806,13 +806,20 @@ class ScenarioReader {
           g.region = scenarios::Region::Cylinder;
           g.cylinder_base = r.vec3("base_center", std::nullopt);
           g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
-          g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig, "[m], > 0");
+          // A grown triaxial specimen without a height: that of the specimen at its target porosity.
+          const bool grown = sc.triaxial && sc.triaxial->grown_specimen && sc.triaxial->target_porosity > 0;
+          if (grown && !r.has("height")) {
+            g.fill_porosity = sc.triaxial->target_porosity;
+          } else {
+            g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig,
+                                         "[m], > 0 (may be left out for [triaxial] start = \"grown\" with target_porosity)");
+            if (!(g.cylinder_height > 2 * r_place))
+              r.fail("height", fmt::format("the cylinder height must exceed the largest particle diameter (bounding sphere); "
+                                           "got {} <= {} [m]", g.cylinder_height, 2 * r_place));
+          }
           if (!(g.cylinder_radius > r_place))
             r.fail("cylinder_radius", fmt::format("the cylinder radius must exceed the largest particle radius (bounding "
                                                   "sphere); got {} <= {} [m]", g.cylinder_radius, r_place));
-          if (!(g.cylinder_height > 2 * r_place))
-            r.fail("height", fmt::format("the cylinder height must exceed the largest particle diameter (bounding sphere); "
-                                         "got {} <= {} [m]", g.cylinder_height, 2 * r_place));
           extend(g.cylinder_base, g.cylinder_radius);
           extend(g.cylinder_base + Vec3{0, 0, g.cylinder_height}, g.cylinder_radius);
         }

@@ -5,6 +5,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "scenarios/spatial_order.hpp"
@@ -81,6 +83,24 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
     for (std::size_t c = 0; c < clumps->size(); ++c) insert(clumps->body.pos[c], clumps->body.radius[c]);
   const std::size_t n_existing = placed_x.size();
 
+  // The region's height from the particles' volume at full size (fill_porosity).
+  double cylinder_height = def.cylinder_height;
+  Vec3 box_max = def.box_max;
+  if (def.fill_porosity > 0) {
+    constexpr double kPi = 3.14159265358979323846;
+    double volume = 0;
+    for (const auto& [r, kind] : drawn) volume += def.grains.empty() ? 4.0 / 3.0 * kPi * r * r * r : def.grains[kind].volume;
+    volume /= def.sphere_scale * def.sphere_scale * def.sphere_scale;
+    const double area = def.region == Region::Cylinder ? kPi * def.cylinder_radius * def.cylinder_radius
+                                                       : (def.box_max.x - def.box_min.x) * (def.box_max.y - def.box_min.y);
+    const double height = volume / ((1 - def.fill_porosity) * area);
+    if (def.region == Region::Cylinder) cylinder_height = height;
+    else box_max.z = def.box_min.z + height;
+    if (!(height > 2 * r_big))
+      throw InputError(def.where + fmt::format(": at porosity {:.3g} the particles fill only {:.3g} m of height, less than "
+                                               "the largest one's diameter; narrow the region or add particles",
+                                               def.fill_porosity, height));
+  }
   const std::size_t budget = def.max_attempts ? def.max_attempts : 200 * std::max<std::size_t>(def.count, 1);
   std::size_t attempts = 0;
   for (double r : radii) {
@@ -93,12 +113,12 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
                          (def.sphere_scale != 1 ? std::string(" (or lower [triaxial] growth_from: they are placed at that size)") : std::string()));
       Vec3 x;
       if (def.region == Region::Box) {
-        for (int k = 0; k < (def.planar ? 2 : 3); ++k) x[k] = rng.uniform(def.box_min[k] + r, def.box_max[k] - r);
+        for (int k = 0; k < (def.planar ? 2 : 3); ++k) x[k] = rng.uniform(def.box_min[k] + r, box_max[k] - r);
       } else {
         const double rr = def.cylinder_radius - r;
         double u, v;
         do { u = rng.uniform(-1, 1); v = rng.uniform(-1, 1); } while (u * u + v * v > 1.0);
-        x = def.cylinder_base + Vec3{rr * u, rr * v, rng.uniform(r, def.cylinder_height - r)};
+        x = def.cylinder_base + Vec3{rr * u, rr * v, rng.uniform(r, cylinder_height - r)};
       }
       ok = true;
       const long cx = grid.c(x.x), cy = grid.c(x.y), cz = grid.c(x.z);

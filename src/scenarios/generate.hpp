@@ -51,6 +51,9 @@ struct GenerateDef {
   // Sphere radii are drawn from the distribution above times this (a grown specimen starts
   // small); grains take the sizes of their kinds, which the scenario scales with their templates.
   double sphere_scale = 1;
+  // > 0: the region's height (cylinder; a box's z extent from box_min.z) is set so that the
+  // drawn particles at full size (their volume / sphere_scale^3) fill it at this porosity.
+  double fill_porosity = 0;
 };
 
 // Appends the particles to ps (avoiding those already there), clumps to `clumps` (their members

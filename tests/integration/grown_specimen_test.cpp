@@ -13,7 +13,7 @@ namespace grainlab::test {
 namespace {
 
 // 150 sand grains (equivalent radius 0.18-0.22 mm) placed at 0.6 of their size in a mould of
-// radius 1 mm, 2.9 mm high: at full size they would fill it at porosity ~0.42. Soft contacts
+// radius 1 mm, in the height (no `height` given) they fill at full size at porosity 0.45. Soft contacts
 // (the growth, not the grains' stiffness, is under test) keep it a few seconds' run.
 const char* kGrown = R"([simulation]
 steps = 1
@@ -72,7 +72,6 @@ size_classes = 2
 region = "cylinder"
 base_center = [0, 0, 0]
 cylinder_radius = 0.001
-height = 0.0029
 [triaxial]
 cell_pressure = 1e4
 max_platen_speed = 0.2
@@ -127,13 +126,23 @@ TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
   }
   std::vector<Vec3> x0(ps.size());
   for (std::size_t i = 0; i < ps.size(); ++i) x0[ps.id[i]] = ps.pos[i];
+  double solid = 0, z_top = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    solid += def.full_templates[ps.shape[i]].volume;
+    z_top = std::max(z_top, ps.pos[i].z + ps.radius[i]);
+  }
+  const double height = solid / ((1 - def.target_porosity) * kPi * 1e-6);
+  EXPECT_LT(z_top, height) << "placed in the height of the specimen at the target porosity";
+  EXPECT_GT(z_top, 0.9 * height);
   protocols::TriaxialState st = protocols::start_triaxial(w, def);
   ASSERT_EQ(st.stage, protocols::TriaxialStage::Growth);
   prepare(w);
+  protocols::control_triaxial(w, def, st);
+  EXPECT_NEAR(w.walls[1].point.z / height, 1.0, 1e-9) << "the top platen where they fill the mould at the target";
   double grown_porosity = 0;
   std::uint64_t growth_end = 0;
   for (int s = 0; s < 60000 && st.stage != protocols::TriaxialStage::Isotropic; ++s) {
-    protocols::control_triaxial(w, def, st);
+    if (s > 0) protocols::control_triaxial(w, def, st);
     if (!growth_end && st.stage != protocols::TriaxialStage::Growth) {
       growth_end = w.step;
       grown_porosity = protocols::measure_triaxial(w, def, st).porosity;
@@ -161,9 +170,6 @@ TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
   // held, it leaves them there unless they push it back (then looser).
   EXPECT_NEAR(grown_porosity, def.target_porosity, 0.03);
   ASSERT_EQ(st.stage, protocols::TriaxialStage::Isotropic) << "the grown specimen never compacted";
-  double solid = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if (ps.group[i] != st.membrane.group) solid += def.full_templates[ps.shape[i]].volume;
   EXPECT_NEAR(st.solid_volume / solid, 1.0, 1e-3) << "porosity counts the full-size grains";
 }
 
