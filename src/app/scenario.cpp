@@ -971,7 +971,8 @@ class ScenarioReader {
     for (const auto& g : generates)
       if (g.clumps) r.fail("start", "= \"grown\" grows spheres and level-set grains; " + g.where + " makes clumps");
     d.full_templates = w.templates;
-    const double s = protocols::growth_scale(d, restart ? restart->step : 0);
+    // (a restart: the size the test had reached, from its state in the checkpoint)
+    const double s = restart ? protocols::load_triaxial(restart->controller, name + ": checkpoint").growth_scale : d.growth_from;
     if (!w.templates.empty()) protocols::set_grown_templates(w, d, s);
     for (auto& g : generates) {
       g.sphere_scale = s;

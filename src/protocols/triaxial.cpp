@@ -157,7 +157,11 @@ void place_top_platen_for_growth(World& w, const TriaxialDef& def, const Triaxia
 
 // One growth increment: the templates at `to` of their full size, every free body's radius,
 // mass and inertia scaled from `from`, the neighbour lists rebuilt at the next step (the
-// near-node lists with them).
+// near-node lists with them), and the grains brought to rest. An increment of size is a jump
+// of overlap whose elastic energy would otherwise come back as speed (some 10x the growth's
+// own): collisions are elastic without contact damping and local damping does not slow a free
+// grain, so the packing would heat up into a gas. At rest after each increment it relaxes
+// instead, as in the grow-and-relax protocols of jamming studies (O'Hern et al. 2003).
 void grow_specimen(World& w, const TriaxialDef& def, double from, double to) {
   set_grown_templates(w, def, to);
   const double f = to / from, f3 = f * f * f, f5 = f3 * f * f;
@@ -167,18 +171,13 @@ void grow_specimen(World& w, const TriaxialDef& def, double from, double to) {
     ps.radius[i] = ps.shape[i] == ParticleStore::kSphere ? f * ps.radius[i] : w.templates[ps.shape[i]].bounding_radius;
     ps.mass[i] *= f3;
     ps.inertia[i] = f5 * ps.inertia[i];
+    ps.vel[i] = {};
+    ps.omega[i] = {};
   }
   update_derived(w);
   w.neighbors.invalidate();
 }
 }  // namespace
-
-double growth_scale(const TriaxialDef& def, std::uint64_t step) {
-  if (!def.grown_specimen || step == 0) return def.grown_specimen ? def.growth_from : 1.0;
-  const std::uint64_t grown = (step - 1) / kGrowthEvery * kGrowthEvery;
-  if (grown >= def.growth_steps) return 1.0;
-  return def.growth_from + (1 - def.growth_from) * double(grown) / double(def.growth_steps);
-}
 
 void set_grown_templates(World& w, const TriaxialDef& def, double scale) {
   if (def.full_templates.size() != w.templates.size())
@@ -222,6 +221,7 @@ TriaxialState start_triaxial(const World& w, const TriaxialDef& def) {
   st.volume0 = kPi * mould.radius * mould.radius * st.height0;
   st.solid_volume = solid_volume(w, 0);
   st.compaction_friction = def.compaction_friction;
+  if (def.grown_specimen) st.growth_scale = def.growth_from;
   if (def.target_porosity > 0 && st.compaction_friction < 0)  // start from the grains' own
     for (std::size_t i = 0; i < w.materials.size(); ++i)
       if (!is_membrane_material(def, i)) st.compaction_friction = std::max(st.compaction_friction, w.materials[i].friction);
@@ -232,7 +232,7 @@ double estimated_membrane_spacing(const World& w, const TriaxialDef& def) {
   if (def.outer_layer) return 2 * mean_sphere_radius(w);
   const Wall& mould = w.walls[def.mould];
   const double porosity = def.target_porosity > 0 ? def.target_porosity : 0.4;
-  const double s = growth_scale(def, w.step);  // (a grown specimen: at its full size)
+  const double s = def.grown_specimen ? def.growth_from : 1.0;  // (before the run; a grown specimen: at its full size)
   const double gap = solid_volume(w, 0) / (s * s * s) / (kPi * mould.radius * mould.radius * (1 - porosity));
   try {
     const MembraneDef md = lattice_def(w, def, gap);
@@ -352,11 +352,16 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   if (st.stage == TriaxialStage::Growth) {
     apply_compaction_friction(w, def, st);
     if (w.step == 0) place_top_platen_for_growth(w, def, st);
-    const double now = growth_scale(def, w.step), next = growth_scale(def, w.step + 1);
-    if (next != now) grow_specimen(w, def, now, next);
     const Wall& mould = w.walls[def.mould];
-    speed = std::min(0.0, servo(kPi * mould.radius * mould.radius));  // held, or retreating to sigma_axial = p
-    if (next == 1.0) {  // full size: compaction from here (the porosity of the grown grains)
+    const double area = kPi * mould.radius * mould.radius;
+    const bool below_p = plane_load(w, def.top_platen, 0).force < p * area;
+    if (w.step > 0 && w.step % kGrowthEvery == 0 && below_p) {
+      const double next = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
+      grow_specimen(w, def, st.growth_scale, next);
+      st.growth_scale = next;
+    }
+    speed = std::min(0.0, servo(area));  // held, or retreating to sigma_axial = p
+    if (st.growth_scale == 1.0) {  // full size: compaction from here (the porosity of the grown grains)
       st.solid_volume = solid_volume(w, 0);
       st.stage = TriaxialStage::Compaction;
       st.settled_checks = 0;
@@ -535,6 +540,7 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.compaction_friction);
   w.pod(st.solid_volume);
   w.pod(st.top_start);
+  w.pod(st.growth_scale);
   return std::move(w.buf);
 }
 
@@ -564,6 +570,7 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.compaction_friction = r.pod<double>();
   st.solid_volume = r.pod<double>();
   st.top_start = r.pod<Vec3>();
+  st.growth_scale = r.pod<double>();
   return st;
 }
 
@@ -639,7 +646,7 @@ Progress TriaxialProtocol::progress(const World& w) const {
   switch (st_.stage) {
     case TriaxialStage::Growth:
       p.measure = "size";
-      p.value = growth_scale(def_, w.step);
+      p.value = st_.growth_scale;
       p.target = 1.0;
       p.fraction = 0;
       break;

@@ -79,23 +79,21 @@ struct TriaxialDef {
   // isotropic stage begins.
   bool given_specimen = false;
   // Grow the specimen in place (start = "grown"): its grains were placed at growth_from of
-  // their size and grow linearly to it over growth_steps steps, in increments every
-  // kGrowthEvery steps, in the mould between held platens (the top platen is first moved to
-  // where the full-size grains fill the mould at target_porosity, if one is set). A dense
-  // packing needs no platen travel from a loose pour, only local moves. full_templates are the
-  // level-set templates at full size (the world's are scaled copies while growing).
+  // their size and grow to it in equal increments every kGrowthEvery steps, growth_steps steps
+  // in all if nothing holds them back, in the mould between held platens (the top platen is
+  // first moved to where the full-size grains fill the mould at target_porosity, if one is
+  // set). While sigma_axial exceeds the cell pressure the growth waits and the top platen
+  // retreats: a packing that jams before full size goes on growing at the pace it can relax.
+  // A dense packing needs no platen travel from a loose pour, only local moves.
+  // full_templates are the level-set templates at full size (the world's are scaled copies
+  // while growing).
   bool grown_specimen = false;
-  double growth_from = 0.6;                         // [-], (0, 1)
+  double growth_from = 0.6;                         // [-], (0, 1]
   std::uint64_t growth_steps = 10000;
   std::vector<shapes::LevelSetShape> full_templates;
 };
 // Growth increments come every this many steps (each rebuilds the neighbour lists).
 inline constexpr std::uint64_t kGrowthEvery = 20;
-// The specimen's size, as a fraction of its full size, during step `steps` (1-based) of a
-// grown start, and so once `steps` steps are done: growth_from up to step kGrowthEvery, then
-// an increment every kGrowthEvery steps, 1 once growth_steps are grown (1 without growth).
-// The scenario scales its templates by it when a run restarts.
-double growth_scale(const TriaxialDef& def, std::uint64_t steps);
 // The world's templates as full_templates scaled by `scale` (1: the full-size ones).
 void set_grown_templates(World& w, const TriaxialDef& def, double scale);
 
@@ -117,6 +115,7 @@ struct TriaxialState {
   std::vector<double> own_friction;
   PivotedWall pivot;                // the top platen's ram tip (platen_rotation)
   Vec3 top_start;                   // the top platen's point when the test started (lateral travel) [m]
+  double growth_scale = 1;          // start = "grown": the grains' size as a share of their own [-]
 };
 
 // What history.csv reports, from the current state.

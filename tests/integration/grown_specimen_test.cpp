@@ -91,22 +91,6 @@ bond_shear_stiffness = 8
 
 constexpr double kPi = 3.14159265358979323846;
 
-TEST(GrownSpecimen, GrowthScheduleRisesInIncrementsToFullSize) {
-  protocols::TriaxialDef d;
-  EXPECT_EQ(protocols::growth_scale(d, 0), 1.0) << "no growth: full size";
-  d.grown_specimen = true;
-  d.growth_from = 0.5;
-  d.growth_steps = 100;
-  const std::uint64_t e = protocols::kGrowthEvery;
-  EXPECT_EQ(protocols::growth_scale(d, 0), 0.5);
-  EXPECT_EQ(protocols::growth_scale(d, e), 0.5) << "the first increment comes after kGrowthEvery steps";
-  EXPECT_DOUBLE_EQ(protocols::growth_scale(d, e + 1), 0.5 + 0.5 * double(e) / 100);
-  EXPECT_DOUBLE_EQ(protocols::growth_scale(d, 2 * e), 0.5 + 0.5 * double(e) / 100);
-  EXPECT_EQ(protocols::growth_scale(d, 100), 0.5 + 0.5 * double(80) / 100);
-  EXPECT_EQ(protocols::growth_scale(d, 101), 1.0);
-  EXPECT_EQ(protocols::growth_scale(d, 1000000), 1.0);
-}
-
 TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "a minute under the address sanitizer; the Release run covers it";
@@ -139,10 +123,16 @@ TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
   prepare(w);
   protocols::control_triaxial(w, def, st);
   EXPECT_NEAR(w.walls[1].point.z / height, 1.0, 1e-9) << "the top platen where they fill the mould at the target";
-  double grown_porosity = 0;
-  std::uint64_t growth_end = 0;
+  double grown_porosity = 0, last_scale = def.growth_from;
+  std::uint64_t growth_end = 0, increments = 0;
   for (int s = 0; s < 60000 && st.stage != protocols::TriaxialStage::Isotropic; ++s) {
     if (s > 0) protocols::control_triaxial(w, def, st);
+    if (st.growth_scale != last_scale) {  // an increment: every kGrowthEvery steps, of equal size
+      EXPECT_EQ(w.step % protocols::kGrowthEvery, 0u);
+      EXPECT_NEAR(st.growth_scale - last_scale, std::min(0.4 * 20 / 2000, 1 - last_scale), 1e-12);
+      last_scale = st.growth_scale;
+      ++increments;
+    }
     if (!growth_end && st.stage != protocols::TriaxialStage::Growth) {
       growth_end = w.step;
       grown_porosity = protocols::measure_triaxial(w, def, st).porosity;
@@ -164,8 +154,8 @@ TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
     }
     step(w);
   }
-  EXPECT_GE(growth_end, def.growth_steps);
-  EXPECT_LE(growth_end, def.growth_steps + protocols::kGrowthEvery);
+  EXPECT_EQ(increments, def.growth_steps / protocols::kGrowthEvery);
+  EXPECT_GE(growth_end, def.growth_steps) << "(increments wait while sigma_axial > p)";
   // The top platen started where the full-size grains fill the mould at the target porosity;
   // held, it leaves them there unless they push it back (then looser).
   EXPECT_NEAR(grown_porosity, def.target_porosity, 0.03);
