@@ -155,6 +155,21 @@ void place_top_platen_for_growth(World& w, const TriaxialDef& def, const Triaxia
   w.neighbors.invalidate();
 }
 
+// The mean stress the grains' pair contacts carry, (1 / 3V) sum f . d over the mould's
+// contents [Pa], compression positive. Growth is gated by it rather than by the platen's load:
+// in a tall specimen brought to rest at every increment, the platen feels a jammed interior
+// only after many increments, by when the overlaps (and the stress) far exceed their target.
+double interior_mean_stress(const World& w, const TriaxialDef& def) {
+  const ParticleStore& ps = w.particles;
+  const PairContacts& c = w.contacts;
+  double sum = 0;
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
+    if (c.overlap[q] > 0) sum += dot(c.force[q], ps.pos[c.a[q]] - ps.pos[c.b[q]]);
+  });
+  const double r = w.walls[def.mould].radius;
+  return sum / (3 * kPi * r * r * platen_gap(w, def));
+}
+
 // One growth increment: the templates at `to` of their full size, every free body's radius,
 // mass and inertia scaled from `from`, the neighbour lists rebuilt at the next step (the
 // near-node lists with them), and the grains brought to rest. An increment of size is a jump
@@ -354,8 +369,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     if (w.step == 0) place_top_platen_for_growth(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
-    const bool below_p = plane_load(w, def.top_platen, 0).force < p * area;
-    if (w.step > 0 && w.step % kGrowthEvery == 0 && below_p) {
+    if (w.step > 0 && w.step % kGrowthEvery == 0 && interior_mean_stress(w, def) < p) {
       const double next = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
       grow_specimen(w, def, st.growth_scale, next);
       st.growth_scale = next;
