@@ -82,8 +82,9 @@ struct TriaxialDef {
   // their size and grow to it in equal increments every kGrowthEvery steps, growth_steps steps
   // in all if nothing holds them back, in the mould between held platens (the top platen is
   // first moved to where the full-size grains fill the mould at target_porosity, if one is
-  // set). While sigma_axial exceeds the cell pressure the growth waits and the top platen
-  // retreats: a packing that jams before full size goes on growing at the pace it can relax.
+  // set). While the mean stress of the grains' contacts exceeds the cell pressure the growth
+  // waits (and while sigma_axial does, the top platen retreats): a packing that jams before
+  // full size goes on growing at the pace it can relax.
   // A dense packing needs no platen travel from a loose pour, only local moves.
   // full_templates are the level-set templates at full size (the world's are scaled copies
   // while growing).
