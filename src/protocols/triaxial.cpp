@@ -24,6 +24,9 @@ using scenarios::turn_layer_into_membrane;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// The unbalanced-force ratio below which a grown specimen counts as relaxed (YADE's triaxial
+// scripts take 0.01-0.05 as static).
+constexpr double kGrowthRelaxed = 0.05;
 constexpr std::uint8_t kStateVersion = 6;  // of save_triaxial's bytes; 4: membrane rows by stable id; 5: top_start; 6: growth stage
 
 // Platen loads leave out the membrane's spheres (contact group st.membrane.group): an
@@ -369,13 +372,28 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     if (w.step == 0) place_top_platen_for_growth(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
-    if (w.step > 0 && w.step % kGrowthEvery == 0 && interior_mean_stress(w, def) < p) {
-      const double next = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
-      grow_specimen(w, def, st.growth_scale, next);
-      st.growth_scale = next;
+    bool relaxed = false;
+    if (w.step > 0 && w.step % kGrowthEvery == 0) {
+      if (st.growth_scale < 1.0 && interior_mean_stress(w, def) < p) {
+        const double next = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
+        grow_specimen(w, def, st.growth_scale, next);
+        st.growth_scale = next;
+      } else {
+        // Full size (or waiting): relaxed when the net forces are small against the contact
+        // forces; until then brought to rest like after an increment, so that the overlaps
+        // the growth left relax instead of springing the packing apart.
+        // (Or loose: the contacts carry less than `tolerance` of the cell pressure, nothing is
+        // left to relax and the compaction stage will densify it.)
+        relaxed = st.growth_scale == 1.0 &&
+                  (unbalanced_force(w) < kGrowthRelaxed || interior_mean_stress(w, def) < def.tolerance * p);
+        for (std::size_t i = 0; i < w.particles.size(); ++i) {
+          w.particles.vel[i] = {};
+          w.particles.omega[i] = {};
+        }
+      }
     }
     speed = std::min(0.0, servo(area));  // held, or retreating to sigma_axial = p
-    if (st.growth_scale == 1.0) {  // full size: compaction from here (the porosity of the grown grains)
+    if (relaxed) {  // full size and relaxed: compaction from here (the porosity of the grown grains)
       st.solid_volume = solid_volume(w, 0);
       st.stage = TriaxialStage::Compaction;
       st.settled_checks = 0;
