@@ -173,7 +173,7 @@ void advance(World& w, protocols::TriaxialProtocol& test, std::uint64_t steps) {
 
 TEST(GrownSpecimen, ARestartDuringGrowthContinuesInTheSameBits) {
   GRAINLAB_SKIP_UNDER_SANITIZER();
-  const std::uint64_t stop = 1234, end = 2600;  // mid-increment, then past the growth's end
+  const std::uint64_t stop = 1234, end = 2600;  // mid-increment, then past the last increment (into the relaxation)
   auto whole = scenario(kGrown);
   protocols::TriaxialProtocol t1(whole.world, *whole.triaxial);
   prepare(whole.world);
@@ -195,7 +195,8 @@ TEST(GrownSpecimen, ARestartDuringGrowthContinuesInTheSameBits) {
   restore(second.world, c);
   protocols::TriaxialProtocol resumed(second.world, *second.triaxial, c.controller);
   advance(second.world, resumed, end - stop);
-  EXPECT_NE(t1.stage(), "growth");
+  EXPECT_EQ(t1.state().growth_scale, 1.0) << "the increments end between the restart and the end";
+  EXPECT_EQ(resumed.state().growth_scale, 1.0);
   EXPECT_EQ(resumed.stage(), t1.stage());
   EXPECT_EQ(state_hash(second.world), state_hash(whole.world)) << "across a restart during growth";
 }
