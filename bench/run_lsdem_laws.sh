@@ -4,6 +4,9 @@
 # and sheared to STRAIN (default 0.15) once with each of contact.levelset = "node_springs" (the
 # study's law), "node_volume" and "equivalent_sphere", on 2 threads, one after the other.
 # usage: bench/run_lsdem_laws.sh [GRAINS] [STRAIN]
+# The membrane's 0.22 mm spheres (the study's) on this narrow specimen carry ~12 % of the cell
+# pressure in hoop compression: sigma_radial settles at ~0.88 p, so the isotropic stage's
+# tolerance is widened to 0.15 here (the 20,000-grain example's 0.08 holds there).
 # Writes bench/results/lsdem-laws-<host>.csv (peak stress ratio and its strain, volumetric
 # strain at the end, porosity at the start of shearing, wall time per stage and per grain-step)
 # and lsdem-laws-<host>.png (stress ratio and volumetric strain against axial strain).
@@ -22,7 +25,8 @@ for law in node_springs node_volume equivalent_sphere; do
   rm -rf "$WORK/$law"
   "$GL" run "$ROOT/examples/triaxial_lsdem_study.toml" -o "$WORK/$law" -q -j 2 --set "contact.levelset=\"$law\"" \
     --set "generate.0.count=$GRAINS" --set "generate.0.cylinder_radius=$R" --set "wall.mould.radius=$R" \
-    --set "triaxial.target_axial_strain=$STRAIN" --set "triaxial.frame_every_strain=0" --set "output.frame_every=0"
+    --set "triaxial.target_axial_strain=$STRAIN" --set "triaxial.frame_every_strain=0" --set "output.frame_every=0" \
+    --set "triaxial.tolerance=0.15"
 done
 
 /usr/bin/python3 - "$WORK" "$ROOT/bench/results/lsdem-laws-$HOST" "$GRAINS" <<'PY'

@@ -298,24 +298,22 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     std::sort(found.begin(), found.end());
     for (auto& f : found) kept_checkpoints.push_back(f.second);
   }
-  // Level-set templates once per folder, next to the checkpoints that refer to them by hash.
+  // Level-set templates once per folder, next to the checkpoints that refer to them by hash:
+  // the scenario's (a grown specimen's at full size; its test keeps the size they have).
+  const std::vector<shapes::LevelSetShape>& library =
+      sc.triaxial && sc.triaxial->grown_specimen ? sc.triaxial->full_templates : w.templates;
   std::uint64_t templates_hash = 0;
-  std::size_t templates_saved = w.templates.size();
-  std::uint64_t revision_saved = w.templates_revision;
-  if (!w.templates.empty()) {
-    templates_hash = shapes::template_library_hash(w.templates);
+  std::size_t templates_saved = library.size();
+  if (!library.empty()) {
+    templates_hash = shapes::template_library_hash(library);
     const std::string lib = templates_file((out / "checkpoints").string());
-    if (!opt.restart || opt.restart->templates.empty() || !fs::exists(lib)) shapes::write_template_library(lib, w.templates);
+    if (!opt.restart || opt.restart->templates.empty() || !fs::exists(lib)) shapes::write_template_library(lib, library);
   }
   auto checkpoint = [&]() {
-    // Shapes made or changed during the run: a library of their own (once per distinct set).
-    if (w.templates.size() != templates_saved || w.templates_revision != revision_saved) {
-      const std::uint64_t hash = shapes::template_library_hash(w.templates);
-      const std::string lib = templates_file((out / "checkpoints").string(), hash);
-      if (hash != templates_hash && !fs::exists(lib)) shapes::write_template_library(lib, w.templates);
-      templates_hash = hash;
-      templates_saved = w.templates.size();
-      revision_saved = w.templates_revision;
+    if (library.size() != templates_saved) {  // shapes made during the run: a library of their own
+      templates_hash = shapes::template_library_hash(library);
+      shapes::write_template_library(templates_file((out / "checkpoints").string(), templates_hash), library);
+      templates_saved = library.size();
     }
     const std::string p = (out / "checkpoints" / fmt::format("step_{:012}.ckpt", w.step)).string();
     write_checkpoint(capture(w, sc.text, sc.name, templates_hash, test ? test->save() : std::string()), p);

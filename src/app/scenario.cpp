@@ -1008,7 +1008,10 @@ class ScenarioReader {
       for (std::uint32_t s : ps.shape)
         if (s != ParticleStore::kSphere && s >= w.templates.size())
           throw InputError(name + ": the checkpoint refers to more [[template]] shapes than the scenario has");
-      if (restart->templates_hash != 0 && shapes::template_library_hash(w.templates) != restart->templates_hash)
+      // (A grown specimen's checkpoints refer to its templates at full size.)
+      const bool grown = sc.triaxial && sc.triaxial->grown_specimen;
+      if (restart->templates_hash != 0 &&
+          shapes::template_library_hash(grown ? sc.triaxial->full_templates : w.templates) != restart->templates_hash)
         throw InputError(name + ": the level-set templates " +
                          (restart->templates.empty() ? std::string("rebuilt from the scenario") : std::string("of the scenario")) +
                          " differ from those the checkpoint was made with (a source file or a [[template]] key changed?); "

@@ -202,7 +202,6 @@ void set_grown_templates(World& w, const TriaxialDef& def, double scale) {
     throw InputError("triaxial: start = \"grown\" with templates added during the run");
   for (std::size_t t = 0; t < w.templates.size(); ++t)
     w.templates[t] = scale == 1.0 ? def.full_templates[t] : shapes::scaled(def.full_templates[t], scale, def.full_templates[t].name);
-  ++w.templates_revision;
 }
 
 const char* stage_name(TriaxialStage s) {
@@ -360,8 +359,12 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   bottom.velocity = {};
   const double p = def.cell_pressure;
   double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
+  // The loads of the last step's contact forces: as measured after it (after_triaxial_step; a
+  // restart has them from the checkpoint), or here if that was in another stage or not done.
+  const bool measured = st.measured_step == w.step && st.measured_stage == st.stage;
+  const BoundaryLoad top_load = measured ? st.top_load : plane_load(w, def.top_platen, st.membrane.group);
   auto servo = [&](double area) {  // top platen towards sigma_axial = p on this cross-section
-    return servo_velocity(servo_of(def), p * area, plane_load(w, def.top_platen, st.membrane.group), w.dt);
+    return servo_velocity(servo_of(def), p * area, top_load, w.dt);
   };
   if (st.stage == TriaxialStage::Compaction && def.given_specimen) {  // no compaction: fitted, then isotropic
     fit_to_specimen(w, def);
@@ -372,26 +375,20 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     if (w.step == 0) place_top_platen_for_growth(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
-    bool relaxed = false;
-    if (w.step > 0 && w.step % kGrowthEvery == 0) {
-      if (st.growth_scale < 1.0 && interior_mean_stress(w, def) < p) {
-        const double next = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
-        grow_specimen(w, def, st.growth_scale, next);
-        st.growth_scale = next;
-      } else {
-        // Full size (or waiting): relaxed when the net forces are small against the contact
-        // forces; until then brought to rest like after an increment, so that the overlaps
-        // the growth left relax instead of springing the packing apart.
-        // (Or loose: the contacts carry less than `tolerance` of the cell pressure, nothing is
-        // left to relax and the compaction stage will densify it.)
-        relaxed = st.growth_scale == 1.0 &&
-                  (unbalanced_force(w) < kGrowthRelaxed || interior_mean_stress(w, def) < def.tolerance * p);
-        for (std::size_t i = 0; i < w.particles.size(); ++i) {
-          w.particles.vel[i] = {};
-          w.particles.omega[i] = {};
-        }
+    using Next = TriaxialState::GrowthNext;
+    const Next next = st.growth_next;  // (after_triaxial_step's verdict on the last step)
+    st.growth_next = Next::None;
+    if (next == Next::Grow) {
+      const double to = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kGrowthEvery) / double(def.growth_steps));
+      grow_specimen(w, def, st.growth_scale, to);
+      st.growth_scale = to;
+    } else if (next != Next::None) {  // waiting or relaxing: brought to rest as after an increment
+      for (std::size_t i = 0; i < w.particles.size(); ++i) {
+        w.particles.vel[i] = {};
+        w.particles.omega[i] = {};
       }
     }
+    const bool relaxed = next == Next::Relaxed;
     speed = std::min(0.0, servo(area));  // held, or retreating to sigma_axial = p
     if (relaxed) {  // full size and relaxed: compaction from here (the porosity of the grown grains)
       st.solid_volume = solid_volume(w, 0);
@@ -404,7 +401,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);
-    const bool settled = std::fabs(plane_load(w, def.top_platen, 0).force / (p * area) - 1) < def.tolerance;
+    const bool settled = std::fabs(top_load.force / (p * area) - 1) < def.tolerance;  // (no membrane yet: group 0)
     st.settled_checks = settled ? st.settled_checks + 1 : 0;
     if (st.settled_checks >= def.settle_steps && def.target_porosity > 0) {
       const double n = measure_triaxial(w, def, st).porosity;
@@ -428,7 +425,8 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   // membrane's faces, serial) only while consolidating.
   const double height = platen_gap(w, def);
   if (st.stage == TriaxialStage::Isotropic) {
-    const TriaxialMeasures m = measure_triaxial(w, def, st);
+    const bool fresh = st.measured_step == w.step && st.measured_stage == TriaxialStage::Isotropic;
+    const TriaxialMeasures m = fresh ? st.measures : measure_triaxial(w, def, st);
     speed = servo(m.volume / m.height);  // p x the current cross-section
     // Windows of settle_steps steps: the stresses' means over a window (node contacts of
     // level-set grains make them noisy) within tolerance and the volume steady end the stage.
@@ -464,7 +462,8 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   }
   if (def.rigid_confinement) {  // mould radius servo towards sigma_radial = p
     Wall& mould = w.walls[def.mould];
-    const double rate = servo_velocity(servo_of(def), p * 2 * kPi * mould.radius * height, radial_load(w, def.mould), w.dt);
+    const BoundaryLoad mould_load = measured ? st.mould_load : radial_load(w, def.mould);
+    const double rate = servo_velocity(servo_of(def), p * 2 * kPi * mould.radius * height, mould_load, w.dt);
     mould.radial_velocity = st.stage == TriaxialStage::Done ? 0.0 : -rate;
     return;
   }
@@ -485,6 +484,27 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   ride(w.membrane.top_ring, top);
   ride(w.membrane.bottom_ring, bottom);
   w.membrane.pressure = p;
+}
+
+void after_triaxial_step(const World& w, const TriaxialDef& def, TriaxialState& st) {
+  st.measured_step = w.step;
+  st.measured_stage = st.stage;
+  st.top_load = plane_load(w, def.top_platen, st.membrane.group);
+  if (def.rigid_confinement) st.mould_load = radial_load(w, def.mould);
+  if (st.stage == TriaxialStage::Isotropic) st.measures = measure_triaxial(w, def, st);
+  if (st.stage != TriaxialStage::Growth || w.step % kGrowthEvery != 0) return;
+  using Next = TriaxialState::GrowthNext;
+  const double p = def.cell_pressure, interior = interior_mean_stress(w, def);
+  if (st.growth_scale < 1.0) {  // an increment while the interior is below the cell pressure
+    st.growth_next = interior < p ? Next::Grow : Next::Rest;
+    return;
+  }
+  // Full size: relaxed when the net forces are small against the contact forces, or loose (the
+  // contacts carry less than `tolerance` of the cell pressure: nothing is left to relax and
+  // compaction will densify it); until then brought to rest every kGrowthEvery steps, so that
+  // the overlaps the growth left relax instead of springing the packing apart.
+  const bool relaxed = unbalanced_force(w) < kGrowthRelaxed || interior < def.tolerance * p;
+  st.growth_next = relaxed ? Next::Relaxed : Next::Rest;
 }
 
 static void measure_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st, TriaxialMeasures& m);
@@ -573,6 +593,12 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(st.solid_volume);
   w.pod(st.top_start);
   w.pod(st.growth_scale);
+  w.pod(std::uint8_t(st.growth_next));
+  w.pod(st.measured_step);
+  w.pod(std::uint8_t(st.measured_stage));
+  w.pod(st.top_load);
+  w.pod(st.mould_load);
+  w.pod(st.measures);
   return std::move(w.buf);
 }
 
@@ -603,6 +629,16 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   st.solid_volume = r.pod<double>();
   st.top_start = r.pod<Vec3>();
   st.growth_scale = r.pod<double>();
+  const auto next = r.pod<std::uint8_t>();
+  if (next > std::uint8_t(TriaxialState::GrowthNext::Relaxed)) throw InputError(what + ": corrupt triaxial state (growth)");
+  st.growth_next = TriaxialState::GrowthNext(next);
+  st.measured_step = r.pod<std::uint64_t>();
+  const auto measured_stage = r.pod<std::uint8_t>();
+  if (measured_stage > std::uint8_t(TriaxialStage::Done)) throw InputError(what + ": corrupt triaxial state (measured stage)");
+  st.measured_stage = TriaxialStage(measured_stage);
+  st.top_load = r.pod<BoundaryLoad>();
+  st.mould_load = r.pod<BoundaryLoad>();
+  st.measures = r.pod<TriaxialMeasures>();
   return st;
 }
 

@@ -25,6 +25,7 @@
 
 #include "boundaries/pivot.hpp"
 #include "protocols/protocol.hpp"
+#include "protocols/servo.hpp"
 #include "scenarios/membrane.hpp"
 #include "sim/world.hpp"
 
@@ -101,6 +102,17 @@ void set_grown_templates(World& w, const TriaxialDef& def, double scale);
 enum class TriaxialStage : std::uint8_t { Growth, Compaction, Isotropic, Shear, Done };
 const char* stage_name(TriaxialStage s);
 
+// What history.csv reports, from the current state.
+struct TriaxialMeasures {
+  double height = 0;             // platen gap [m]
+  double volume = 0;             // specimen volume inside the membrane [m^3]
+  double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
+  double sigma_axial = 0, sigma_radial = 0;         // [Pa], compression positive
+  double q = 0, p = 0, stress_ratio = 0;
+  double stress_ratio_cell = 0;  // sigma_axial / the cell pressure (the LS-DEM study's sigma_1 / sigma_3) [-]
+  double porosity = 0;           // 1 - solid volume / volume [-]
+};
+
 struct TriaxialState {
   TriaxialStage stage = TriaxialStage::Compaction;
   scenarios::Membrane membrane;
@@ -117,17 +129,18 @@ struct TriaxialState {
   PivotedWall pivot;                // the top platen's ram tip (platen_rotation)
   Vec3 top_start;                   // the top platen's point when the test started (lateral travel) [m]
   double growth_scale = 1;          // start = "grown": the grains' size as a share of their own [-]
-};
-
-// What history.csv reports, from the current state.
-struct TriaxialMeasures {
-  double height = 0;             // platen gap [m]
-  double volume = 0;             // specimen volume inside the membrane [m^3]
-  double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
-  double sigma_axial = 0, sigma_radial = 0;         // [Pa], compression positive
-  double q = 0, p = 0, stress_ratio = 0;
-  double stress_ratio_cell = 0;  // sigma_axial / the cell pressure (the LS-DEM study's sigma_1 / sigma_3) [-]
-  double porosity = 0;           // 1 - solid volume / volume [-]
+  // What the growth does at the next increment, judged after the step that precedes it from
+  // the contact forces of that step (they are not in checkpoints: judged before a restart, the
+  // verdict is).
+  enum class GrowthNext : std::uint8_t { None, Grow, Rest, Relaxed };
+  GrowthNext growth_next = GrowthNext::None;
+  // The boundary loads (and, while isotropic, the measures) of the contact forces after step
+  // measured_step in stage measured_stage, for the control before the next step: contact
+  // forces are not in checkpoints, these are, so a restart controls as the run did.
+  std::uint64_t measured_step = ~std::uint64_t(0);
+  TriaxialStage measured_stage = TriaxialStage::Done;
+  BoundaryLoad top_load, mould_load;
+  TriaxialMeasures measures;
 };
 
 // Checks the walls and starts the first stage (growth or compaction).
@@ -149,6 +162,9 @@ MembraneVerdict judge_membrane(const bonds::MembraneStability& s, bool estimated
 // Before each step: the stage's platen velocity (servo or strain rate), the membrane's end
 // rows moving with their platens, the cell pressure; stage changes.
 void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st);
+// After each step: the measures the next control needs that come from the step's contact
+// forces (the growth's verdict every kGrowthEvery steps).
+void after_triaxial_step(const World& w, const TriaxialDef& def, TriaxialState& st);
 TriaxialMeasures measure_triaxial(const World& w, const TriaxialDef& def, const TriaxialState& st);
 // Axial strain of the shear stage from the platen gap alone (cheap; 0 before shearing).
 double shear_axial_strain(const World& w, const TriaxialDef& def, const TriaxialState& st);
@@ -170,6 +186,7 @@ class TriaxialProtocol final : public Protocol {
   TriaxialProtocol(const World& w, const TriaxialDef& def, const std::string& saved = {});
   const char* name() const override { return "triaxial"; }
   void before_step(World& w) override { control_triaxial(w, def_, st_); }
+  void after_step(World& w) override { after_triaxial_step(w, def_, st_); }
   bool done() const override { return st_.stage == TriaxialStage::Done; }
   std::string stage() const override { return stage_name(st_.stage); }
   std::vector<HistoryColumn> history_columns() const override;

@@ -44,9 +44,6 @@ struct World {
   ClumpStore clumps;                 // bodies made of several member shapes
   std::vector<ClumpShape> clump_shapes;
   std::vector<shapes::LevelSetShape> templates;  // shared shapes of level-set grains
-  // Bumped by whatever changes templates in place (a grown specimen's growth), so that the
-  // next checkpoint saves the library it was made with.
-  std::uint64_t templates_revision = 0;
   std::vector<Material> materials;
   std::vector<MaterialPairOverride> material_pairs;
   contact::ContactLaw law;

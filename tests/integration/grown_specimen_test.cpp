@@ -126,7 +126,10 @@ TEST(GrownSpecimen, GrainsGrowInPlaceToTheirFullSizeAndTheTargetPorosity) {
   double grown_porosity = 0, last_scale = def.growth_from;
   std::uint64_t growth_end = 0, increments = 0;
   for (int s = 0; s < 60000 && st.stage != protocols::TriaxialStage::Isotropic; ++s) {
-    if (s > 0) protocols::control_triaxial(w, def, st);
+    if (s > 0) {
+      protocols::after_triaxial_step(w, def, st);
+      protocols::control_triaxial(w, def, st);
+    }
     if (st.growth_scale != last_scale) {  // an increment: every kGrowthEvery steps, of equal size
       EXPECT_EQ(w.step % protocols::kGrowthEvery, 0u);
       EXPECT_NEAR(st.growth_scale - last_scale, std::min(0.4 * 20 / 2000, 1 - last_scale), 1e-12);
@@ -168,6 +171,7 @@ void advance(World& w, protocols::TriaxialProtocol& test, std::uint64_t steps) {
   for (std::uint64_t s = 0; s < steps; ++s) {
     test.before_step(w);
     step(w);
+    test.after_step(w);
   }
 }
 
@@ -184,14 +188,17 @@ TEST(GrownSpecimen, ARestartDuringGrowthContinuesInTheSameBits) {
   prepare(first.world);
   advance(first.world, t2, stop);
   const std::string path = (std::filesystem::temp_directory_path() / "grainlab_grown_restart.ckpt").string();
-  write_checkpoint(capture(first.world, first.text, first.name, shapes::template_library_hash(first.world.templates), t2.save()),
+  // (as the runner does: the library of the templates at full size; the test keeps the size)
+  write_checkpoint(capture(first.world, first.text, first.name, shapes::template_library_hash(first.triaxial->full_templates),
+                           t2.save()),
                    path);
   const Checkpoint c = read_checkpoint(path);
   std::remove(path.c_str());
-  // The scenario rebuilds the templates at the size they had at the checkpoint's step: the
-  // same library (it checks the hash).
+  // The scenario rebuilds the templates at full size (it checks the hash) and scales them to
+  // the size the test had reached.
   auto second = app::load_scenario(c.scenario_text, "restart", {}, &c);
-  EXPECT_EQ(shapes::template_library_hash(second.world.templates), c.templates_hash);
+  EXPECT_EQ(shapes::template_library_hash(second.triaxial->full_templates), c.templates_hash);
+  EXPECT_EQ(shapes::template_library_hash(second.world.templates), shapes::template_library_hash(first.world.templates));
   restore(second.world, c);
   protocols::TriaxialProtocol resumed(second.world, *second.triaxial, c.controller);
   advance(second.world, resumed, end - stop);
