@@ -555,6 +555,35 @@ class Triaxial(unittest.TestCase):
         self.assertIn("no frame at step 1", r.stderr)
 
 
+@unittest.skipIf(QUICK, "GRAINLAB_TEST_QUICK")
+class GrownSpecimen(unittest.TestCase):
+    """The LS-DEM study's example, shrunk to 150 grains: a specimen grown in place
+    (start = "grown") restarted from checkpoints during the growth, at its end and during the
+    relaxation continues in the same bits as the uninterrupted run."""
+
+    def test_restart_during_growth_is_bitwise(self):
+        tmp = tempfile.mkdtemp(prefix="grainlab_grown_")
+        sets = []
+        for kv in ("generate.0.count=150", "generate.0.cylinder_radius=0.0008", "wall.mould.radius=0.0008",
+                   "triaxial.growth_steps=1000", "simulation.steps=1400", "output.checkpoint_every=250",
+                   "output.checkpoints_kept=10", "output.history_every=50", "template.0.variants=2"):
+            sets += ["--set", kv]
+        whole = os.path.join(tmp, "whole")
+        r = run("run", os.path.join(EXAMPLES, "triaxial_lsdem_study.toml"), "-o", whole, "-q", "-j", "1", *sets)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        rows = read_csv(os.path.join(whole, "history.csv"))
+        self.assertEqual({r["stage"] for r in rows}, {"growth"})
+        with open(os.path.join(whole, "history.csv")) as f:
+            last = f.read().splitlines()[-1]
+        for ck in (500, 1000, 1250):
+            out = os.path.join(tmp, "from_%d" % ck)
+            r = run("run", "--restart", os.path.join(whole, "checkpoints", "step_%012d.ckpt" % ck), "-o", out, "-q",
+                    "-j", "2")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "history.csv")) as f:
+                self.assertEqual(f.read().splitlines()[-1], last, "restart from step %d" % ck)
+
+
 class AnalyzeTables(unittest.TestCase):
     """`grainlab analyze --tables` on measured-style grain tables: a synthetic shear band with
     known plane, thickness and grain rotations; bad tables give exit 2 with file and line."""
