@@ -7,12 +7,13 @@
 # and strain rate) in core-hours, beside the study's 480 cores x 17 h = 8,160 core-hours.
 # usage: bench/run_lsdem_study.sh [GRAINS]      (default 53939; the mould radius scales with
 #                                               GRAINS^(1/3), height 2 x diameter)
-# PREP (default 16000 steps: growth and the start of compaction, a dense jammed specimen),
-# STEPS (default 200). Writes bench/results/lsdem-study-<host>.csv.
+# PREP (default 32000 steps: growth, relaxation and compaction to 100 kPa, a dense specimen as
+# sheared; the 20,000-grain example reaches it at ~30,000 steps), STEPS (default 200). The
+# preparation takes about an hour on 2 cores. Writes bench/results/lsdem-study-<host>.csv.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 GRAINS=${1:-53939}
-PREP=${PREP:-16000}
+PREP=${PREP:-32000}
 STEPS=${STEPS:-200}
 WORK=${GRAINLAB_BENCH_DIR:-/tmp/grainlab_bench_lsdem_study}
 mkdir -p "$WORK" "$ROOT/bench/results"
