@@ -503,7 +503,7 @@ void after_triaxial_step(const World& w, const TriaxialDef& def, TriaxialState& 
   // contacts carry less than `tolerance` of the cell pressure: nothing is left to relax and
   // compaction will densify it); until then brought to rest every kGrowthEvery steps, so that
   // the overlaps the growth left relax instead of springing the packing apart.
-  const bool relaxed = unbalanced_force(w) < kGrowthRelaxed || interior < def.tolerance * p;
+  const bool relaxed = interior < def.tolerance * p || unbalanced_force(w) < kGrowthRelaxed;  // (the cheap test first)
   st.growth_next = relaxed ? Next::Relaxed : Next::Rest;
 }
 
