@@ -10,9 +10,14 @@ Per increment FROM_TO (the last one, or all):
   profiles_FROM_TO.png   eps_s and rotation against distance from the band's centre surface
   rose_FROM_TO.png       contact-force density against direction, in and outside the band
   strong_FROM_TO.png     strong force chains (above the mean force) in the section
+  histograms_FROM_TO.png eps_s and rotation inside and outside the band volume
 Over all increments:
   inclination.png        band inclination against axial strain, with the Mohr-Coulomb, Roscoe
-                         and Arthur angles of the macroscopic response
+                         and Arthur angles of the macroscopic response and, per increment, the
+                         Mohr-Coulomb and Roscoe angles of the band volume (stress.csv)
+  orientation.png        band orientation and the top platen's lateral motion per increment
+  regions.png            per increment, in the band volume and outside it: the inclination of
+                         sigma_1 from horizontal and the stress ratio sigma_1 / sigma_3
   porosity.png           porosity in the measurement spheres against axial strain
 
 Strains are shown in %, lengths in mm for a run's frames (metres) and in the input's own unit
@@ -38,6 +43,22 @@ EPS_S = "incremental deviatoric strain $\\varepsilon_s$ [%]"
 def read_csv(path):
     with open(path) as f:
         return list(csv.DictReader(l for l in f if not l.startswith("#")))
+
+
+def read_csv_if(path):
+    """The rows of path, or none if it is not there (an older analysis, or no contacts)."""
+    return read_csv(path) if os.path.exists(path) else []
+
+
+def strain_axis(bands):
+    """Per bands.csv row: the axial strain at the increment's end in %, or the increment's
+    number when the frames carry no strain (grain tables); and the axis label."""
+    e = col(bands, "axial_strain_to") * 100
+    if not np.all(np.isnan(e)):
+        return e, "axial strain at the end of the increment [%]"
+    tags = tags_of(bands)
+    return (np.array([float(tags.index(f"{b['from']}_{b['to']}")) for b in bands]),
+            "increment [number, from 0]")
 
 
 def col(rows, name):
@@ -210,13 +231,7 @@ def strong(d, tag, bands):
 
 
 def inclination(d, bands):
-    e = col(bands, "axial_strain_to") * 100
-    if np.all(np.isnan(e)):
-        tags = tags_of(bands)
-        e = np.array([float(tags.index(f"{b['from']}_{b['to']}")) for b in bands])
-        xl = "increment [number, from 0]"
-    else:
-        xl = "axial strain at the end of the increment [%]"
+    e, xl = strain_axis(bands)
     inc = col(bands, "inclination_deg")
     kinds = np.array([b["kind"] for b in bands])
     fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
@@ -236,6 +251,15 @@ def inclination(d, bands):
                               ("roscoe_band_deg", "Roscoe 45° + ψ/2", ":"), ("arthur_band_deg", "Arthur 45° + (φ + ψ)/4", "-.")):
             if m.get(key) is not None:
                 ax.axhline(m[key], ls=ls, color="k", lw=1, label=f"{name} = {m[key]:.1f}°")
+    # The same angles from the band volume's own stress and strain, increment by increment.
+    band = [r for r in read_csv_if(os.path.join(d, "stress.csv")) if r["region"] == "band"]
+    if band and "roscoe_deg" in band[0]:
+        at = {f"{b['from']}_{b['to']}": x for b, x in zip(bands, e)}
+        x = np.array([at.get(f"{r['from']}_{r['to']}", np.nan) for r in band])
+        for key, name, mk in (("mohr_coulomb_deg", "Mohr-Coulomb, band volume", "v"), ("roscoe_deg", "Roscoe, band volume", "D")):
+            y = col(band, key)
+            if np.isfinite(y).any():
+                ax.plot(x, y, mk, mfc="none", color="0.3", ms=5, label=name)
     ax.set_xlabel(xl)
     if "number" in xl:
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -243,6 +267,88 @@ def inclination(d, bands):
     ax.set_ylim(0, 90)
     ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))  # outside: clear of the baseline marks
     ax.set_title("band inclination per increment")
+    return fig
+
+
+def histograms(d, tag, bands):
+    """eps_s and rotation inside and outside the band volume (the LS-DEM study's Fig. 16c-d)."""
+    h = read_csv_if(os.path.join(d, f"histograms_{tag}.csv"))
+    fields = [(f, lab, k) for f, lab, k in (("eps_s", EPS_S, 100), ("rotation_deg", "incremental rotation [deg]", 1))
+              if any(r["field"] == f for r in h)]
+    if not fields:
+        return None
+    fig, axes = plt.subplots(1, len(fields), figsize=(5.5 * len(fields), 4.2), constrained_layout=True, squeeze=False)
+    for ax, (f, lab, k) in zip(axes[0], fields):
+        rows = [r for r in h if r["field"] == f]
+        lo, hi = col(rows, "bin_lo") * k, col(rows, "bin_hi") * k
+        mid = (lo + hi) / 2
+        for region, colour in (("inside", "tab:red"), ("outside", "tab:blue")):
+            frac, n = col(rows, f"{region}_fraction"), col(rows, region)
+            if not np.isfinite(frac).any():
+                continue
+            mean = np.nansum(mid * n) / max(np.nansum(n), 1)  # from bin centres: the last bin holds the tail
+            ax.stairs(np.nan_to_num(frac), np.append(lo, hi[-1]), color=colour,
+                      label=f"{'in the band' if region == 'inside' else 'outside'}: {int(np.nansum(n))} grains, "
+                            f"mean ≈ {mean:.3g}")
+        ax.set_xlabel(lab)
+        ax.set_ylabel("fraction of the region's grains [-]")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{title(band_rows(bands, tag)[0])}: inside and outside the band volume")
+    return fig
+
+
+def orientation(d, bands):
+    """The band's orientation (the azimuth of its normal, the way it dips) against the top platen's lateral
+    motion over each increment (the LS-DEM study's Fig. 15)."""
+    if not bands or "platen_azimuth_deg" not in bands[0]:
+        return None
+    e, xl = strain_axis(bands)
+    orient, plat = col(bands, "orientation_deg"), col(bands, "platen_azimuth_deg")
+    if not (np.isfinite(orient).any() or np.isfinite(plat).any()):
+        return None
+    fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
+    ax.plot(e, orient, "o", label="band orientation (azimuth of the plane's normal, from +x)")
+    ax.plot(e, plat, "k+", ms=9, mew=1.5, label="top platen's lateral motion over the increment")
+    ax.set_xlabel(xl)
+    if "number" in xl:
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_ylabel("azimuth modulo 180 [deg]")
+    ax.set_ylim(0, 180)
+    ax.legend(fontsize=8)
+    ax.set_title("band orientation against the platen's motion")
+    return fig
+
+
+def regions(d, bands):
+    """Per increment, in the band volume, outside it and over the specimen: the inclination of
+    sigma_1 from horizontal (90 deg: vertical; the LS-DEM study's Fig. 19) and sigma_1/sigma_3."""
+    st = read_csv_if(os.path.join(d, "stress.csv"))
+    if not st:
+        return None
+    e, xl = strain_axis(bands)
+    at = {f"{b['from']}_{b['to']}": x for b, x in zip(bands, e)}
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    for region, style, name in (("band", "r-o", "band volume"), ("outside", "b-s", "outside"), ("specimen", "k:", "specimen")):
+        rows = [r for r in st if r["region"] == region]
+        if not rows:
+            continue
+        x = np.array([at.get(f"{r['from']}_{r['to']}", np.nan) for r in rows])
+        s1, s3 = col(rows, "sigma1"), col(rows, "sigma3")
+        peak = np.array([r.get("band_source") == "peak" for r in rows])
+        for ax, y in ((a, 90 - col(rows, "sigma1_inclination_deg")), (b, s1 / np.where(s3 > 0, s3, np.nan))):
+            ax.plot(x, y, style, ms=4, label=name)
+            if peak.any():  # before the peak, the peak's band stands in for a band not yet formed
+                ax.plot(x[peak], y[peak], "o", color="0.6", ms=6, zorder=3)
+    if any(r.get("band_source") == "peak" for r in st):
+        a.plot([], [], "o", color="0.6", label="the peak's band volume (before the peak)")
+    a.set_ylabel("inclination of $\\sigma_1$ from horizontal [deg]")
+    b.set_ylabel("stress ratio $\\sigma_1/\\sigma_3$ of the region [-]")
+    for ax in (a, b):
+        ax.set_xlabel(xl)
+        if "number" in xl:
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.legend(fontsize=8)
+    fig.suptitle("average stress (Christoffersen) in and outside the band")
     return fig
 
 
@@ -286,9 +392,11 @@ def main():
     tags = tags_of(bands)
     for tag in (tags if which == "all" else tags[-1:]):
         for name, make in (("section", section), ("horizontal", horizontal), ("profiles", profiles), ("rose", rose),
-                           ("strong", strong)):
+                           ("strong", strong), ("histograms", histograms)):
             save(make(d, tag, bands), os.path.join(d, f"{name}_{tag}.png"))
     save(inclination(d, bands), os.path.join(d, "inclination.png"))
+    save(orientation(d, bands), os.path.join(d, "orientation.png"))
+    save(regions(d, bands), os.path.join(d, "regions.png"))
     save(porosity(d), os.path.join(d, "porosity.png"))
 
 

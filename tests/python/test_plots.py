@@ -24,7 +24,11 @@ pa = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pa)
 
 BANDS = ("from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,axial_strain_from,"
-         "axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished").split(",")
+         "axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished,explained,contrast,core_share,"
+         "platen_dx,platen_dy,platen_azimuth_deg,orientation_from_platen_deg").split(",")
+STRESS = ("from,to,region,n_grains,volume,n_contacts,sxx,syy,szz,sxy,sxz,syz,sigma1,sigma2,sigma3,sigma1_inclination_deg,"
+          "p,q,porosity,fabric_xx,fabric_yy,fabric_zz,fabric_xy,fabric_xz,fabric_yz,fabric_anisotropy,coordination,"
+          "d1x,d1y,d1z,d3x,d3y,d3z,phi_deg,psi_deg,mohr_coulomb_deg,roscoe_deg,band_source").split(",")
 D50 = 0.002  # metres, as in a run's frames
 
 
@@ -38,7 +42,16 @@ def write_csv(path, header, rows):
 def band_row(f, t, kind, inc, e0, e1):
     """A bands.csv row; inc None and e0/e1 "" for a row without a band or without strains."""
     plane = [inc, 0, 10, 40, 0.5, 0, 0.866, 0, 0, 0.02] if inc is not None else ["", "", "", 40, "", "", "", "", "", ""]
-    return [f, t, kind, *plane, e0, e1, 0.01, "", "", D50, 200, 0, 0]
+    # The platen slid along azimuth 20 deg; the band dips towards 0 deg (its orientation).
+    return [f, t, kind, *plane, e0, e1, 0.01, "", "", D50, 200, 0, 0, 0.6, 2, 0.8, 1e-6, 3.6e-7, 20, 20]
+
+
+def stress_row(f, t, region, s1, s3, incl, source="own"):
+    """A stress.csv row: principal stresses s1, s3 [Pa], sigma_1 at incl deg from the vertical."""
+    row = dict.fromkeys(STRESS, 0)
+    row.update({"from": f, "to": t, "region": region, "sigma1": s1, "sigma2": s3, "sigma3": s3,
+                "sigma1_inclination_deg": incl, "mohr_coulomb_deg": 62, "roscoe_deg": 52, "band_source": source})
+    return [row[k] for k in STRESS]
 
 
 def make_folder(d, bands, tags, unit="m"):
@@ -65,6 +78,19 @@ def make_folder(d, bands, tags, unit="m"):
                    for c in range(4) for p in range(4)])
         write_csv(os.path.join(d, f"strong_section_{tag}.csv"), "ua,za,ub,zb,force,in_band".split(","),
                   [[0, 0.01, 0.002, 0.012, 1.5, 1], [0.004, 0.02, 0.005, 0.022, 2, 0]])
+        # eps_s: 30 grains in the band at 0.03-0.04, 70 outside at 0-0.01; rotations likewise in degrees.
+        write_csv(os.path.join(d, f"histograms_{tag}.csv"),
+                  "field,bin_lo,bin_hi,inside,outside,inside_fraction,outside_fraction".split(","),
+                  [[f, k * w, (k + 1) * w, 30 * (k == 3), 70 * (k == 0), float(k == 3), float(k == 0)]
+                   for f, w in (("eps_s", 0.01), ("rotation_deg", 1.0)) for k in range(4)])
+    # sigma_1 tilts in the band (5 deg from vertical) and not outside; before the first band the
+    # peak's band stands in.
+    rows = []
+    for i, tag in enumerate(tags):
+        f, t = tag.split("_")
+        rows += [stress_row(f, t, "specimen", 3e5, 1e5, 1), stress_row(f, t, "band", 2.5e5, 1e5, 5, "peak" if i == 0 else "own"),
+                 stress_row(f, t, "outside", 3.2e5, 1e5, 1)]
+    write_csv(os.path.join(d, "stress.csv"), STRESS, rows)
     write_csv(os.path.join(d, "porosity.csv"), "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains".split(","),
               [[f, e, s, 0, 0, 0.01 * s, 0.004, 0.38 + e, 40] for f, e in (("100", 0.03), ("200", 0.04), ("300", 0.05))
                for s in (1, 2, 3)])
@@ -112,7 +138,10 @@ class Plots(unittest.TestCase):
     def figures(self, d, tag):
         bands = pa.read_csv(os.path.join(d, "bands.csv"))
         figs = {name: getattr(pa, name)(d, tag, bands) for name in ("section", "horizontal", "profiles", "rose", "strong")}
+        figs["histograms"] = pa.histograms(d, tag, bands)
         figs["inclination"] = pa.inclination(d, bands)
+        figs["orientation"] = pa.orientation(d, bands)
+        figs["regions"] = pa.regions(d, bands)
         figs["porosity"] = pa.porosity(d)
         for name, fig in figs.items():
             if not (name == "profiles" and band_rows_kind(bands, tag) == "none"):  # no band, no profile
@@ -123,11 +152,12 @@ class Plots(unittest.TestCase):
     def test_run_titles_give_strain_ranges_in_percent(self):
         for tag, rng in zip(self.tags, ("3.0–4.0 %", "4.0–5.0 %", "5.0–6.0 %")):
             for name, fig in self.figures(self.run_dir, tag).items():
-                if name in ("inclination", "porosity"):
+                if name in ("inclination", "orientation", "regions", "porosity"):
                     continue
                 title = " ".join(texts(fig)[:1] + [ax.get_title() for ax in fig.axes])
                 self.assertIn(f"axial strain {rng}", title, name)
                 self.assertNotRegex(title, r"increment \d+_\d+:", name)  # not the bare step numbers
+            plt.close("all")
 
     def test_run_lengths_in_mm_strains_in_percent(self):
         figs = self.figures(self.run_dir, "100_200")
@@ -174,6 +204,45 @@ class Plots(unittest.TestCase):
         self.assertTrue(np.all(np.isfinite(lines["no band"].get_ydata())))
         self.assertIn("no band", [t.get_text() for t in ax.get_legend().get_texts()])
 
+    def test_inclination_has_the_band_volume_angles(self):
+        lines = {l.get_label(): l for l in self.figures(self.run_dir, "100_200")["inclination"].axes[0].lines}
+        for name, y in (("Mohr-Coulomb, band volume", 62), ("Roscoe, band volume", 52)):
+            np.testing.assert_allclose(lines[name].get_xdata(), [4, 5, 6])  # one per increment
+            np.testing.assert_allclose(lines[name].get_ydata(), [y] * 3)
+
+    def test_histograms_inside_and_outside_in_percent(self):
+        fig = self.figures(self.run_dir, "100_200")["histograms"]
+        a, b = fig.axes
+        self.assertIn("[%]", a.get_xlabel())
+        self.assertIn("[deg]", b.get_xlabel())
+        legend = [t.get_text() for t in a.get_legend().get_texts()]
+        self.assertIn("in the band: 30 grains", legend[0])
+        self.assertIn("mean ≈ 3.5", legend[0])  # the bin 3-4 %: strains are shown in %
+        self.assertIn("outside: 70 grains", legend[1])
+        edges = a.patches[0].get_data().edges
+        np.testing.assert_allclose(edges, [0, 1, 2, 3, 4])
+
+    def test_orientation_against_the_platen(self):
+        fig = self.figures(self.run_dir, "100_200")["orientation"]
+        band, platen = fig.axes[0].lines
+        np.testing.assert_allclose(band.get_xdata(), [4, 5, 6, 6])
+        np.testing.assert_allclose(band.get_ydata()[[0, 2, 3]], [0, 0, 0])
+        self.assertTrue(np.isnan(band.get_ydata()[1]))  # no band, no orientation
+        np.testing.assert_allclose(platen.get_ydata(), [20] * 4)
+        self.assertIn("[%]", fig.axes[0].get_xlabel())
+
+    def test_regions_sigma1_from_horizontal_and_stress_ratio(self):
+        a, b = self.figures(self.run_dir, "100_200")["regions"].axes
+        la = {l.get_label(): l for l in a.lines}
+        np.testing.assert_allclose(la["band volume"].get_ydata(), [85] * 3)
+        np.testing.assert_allclose(la["outside"].get_ydata(), [89] * 3)
+        np.testing.assert_allclose(la["band volume"].get_xdata(), [4, 5, 6])
+        lb = {l.get_label(): l for l in b.lines}
+        np.testing.assert_allclose(lb["band volume"].get_ydata(), [2.5] * 3)
+        np.testing.assert_allclose(lb["specimen"].get_ydata(), [3] * 3)
+        self.assertIn("the peak's band volume (before the peak)", la)  # the first increment's band is the peak's
+        self.assertIn("from horizontal [deg]", a.get_ylabel())
+
     def test_porosity_legend_has_unit(self):
         ax = self.figures(self.run_dir, "100_200")["porosity"].axes[0]
         legend = [t.get_text() for t in ax.get_legend().get_texts()]
@@ -212,11 +281,11 @@ class Plots(unittest.TestCase):
             pa.main()
         finally:
             sys.argv = argv
-        for name in ("section", "horizontal", "profiles", "rose", "strong"):
+        for name in ("section", "horizontal", "profiles", "rose", "strong", "histograms"):
             for tag in self.tags:
                 made = os.path.exists(os.path.join(self.run_dir, f"{name}_{tag}.png"))
                 self.assertEqual(made, not (name == "profiles" and tag == "200_300"), (name, tag))
-        for name in ("inclination", "porosity"):
+        for name in ("inclination", "orientation", "regions", "porosity"):
             self.assertTrue(os.path.exists(os.path.join(self.run_dir, f"{name}.png")))
 
 
