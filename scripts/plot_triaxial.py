@@ -25,7 +25,12 @@ def main(out):
     ratio = [float(r["stress_ratio"]) for r in shear]
     ev = [100 * float(r["volumetric_strain"]) for r in shear]
     fig, (a, b) = plt.subplots(2, 1, figsize=(6, 7), sharex=True)
-    a.plot(ea, ratio, color="tab:blue")
+    a.plot(ea, ratio, color="tab:blue", label=r"measured: $\sigma_{axial}/\sigma_{radial}$")
+    # The LS-DEM study's definition: the axial stress over the applied cell pressure.
+    if "stress_ratio_cell" in shear[0] and shear[0]["stress_ratio_cell"] != "":
+        a.plot(ea, [float(r["stress_ratio_cell"]) for r in shear], color="tab:green", lw=1,
+               label=r"$\sigma_{axial}$ / cell pressure")
+        a.legend(fontsize=8, loc="lower right")
     a.set_ylabel(r"stress ratio $\sigma_1/\sigma_3$ [-]")
     a.grid(alpha=0.3)
     b.plot(ea, ev, color="tab:red")
