@@ -41,7 +41,7 @@ target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp sim/topology.cpp)
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds PRIVATE fmt::fmt)
 
-add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
+add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/lattice.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
             scenarios/membrane_layer.cpp scenarios/planar.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 

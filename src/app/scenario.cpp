@@ -686,7 +686,26 @@ class ScenarioReader {
         TableReader r(*t, ordinal_path("generate", i), name);
         scenarios::GenerateDef g;
         g.where = r.where();
-        g.count = std::size_t(r.integer("count", std::nullopt, 0, 100'000'000));
+        // lattice = "fcc" | "hcp": spheres of one radius on a close-packed lattice filling the
+        // region; their count is what fits.
+        if (r.has("lattice")) {
+          const std::string lat = r.choice("lattice", std::nullopt, {"fcc", "hcp"});
+          g.lattice = lat == "fcc" ? scenarios::Lattice::Fcc : scenarios::Lattice::Hcp;
+          if (w.dimension == 2) r.fail("lattice", "lattices are 3D close packings; a 2D run places discs at random");
+          for (const char* k : {"count", "template", "clump", "radius_range", "radius_median", "radius_sigma", "distribution",
+                                "size_classes", "max_attempts"})
+            if (r.has(k))
+              r.fail(k, std::string("a lattice fills its region with spheres of one radius") +
+                            (std::string(k) == "count" ? ": their count is what fits; remove count" : "; remove this key"));
+          if (!r.has("radius")) r.fail("lattice", "needs radius [m] (the spheres touch: the lattice spacing is 2 radius)");
+          g.position_noise = r.number("position_noise", 0.0, 0.0, 0.5,
+                                      "[radii]: centres moved up to this, every sphere shrunk by as much; 0 to 0.5");
+          g.radius_noise = r.number("radius_noise", 0.0, 0.0, 0.5, "[-]: radii drawn down to (1 - this) of the largest; 0 to 0.5");
+        } else {
+          for (const char* k : {"position_noise", "radius_noise"})
+            if (r.has(k)) r.fail(k, "only for a lattice (lattice = \"fcc\" or \"hcp\")");
+          g.count = std::size_t(r.integer("count", std::nullopt, 0, 100'000'000));
+        }
         g.material = material_of(r);
         g.density = w.materials[g.material].density;
         // template = "name" | ["a", "b", ...]: level-set grains of these templates (drawn at random)
@@ -808,7 +827,7 @@ class ScenarioReader {
           g.cylinder_radius = r.number("cylinder_radius", std::nullopt, 1e-300, kBig, "[m], > 0");
           // A grown triaxial specimen without a height: that of the specimen at its target porosity.
           const bool grown = sc.triaxial && sc.triaxial->grown_specimen && sc.triaxial->target_porosity > 0;
-          if (grown && !r.has("height")) {
+          if (grown && !r.has("height") && g.lattice == scenarios::Lattice::None) {
             g.fill_porosity = sc.triaxial->target_porosity;
           } else {
             g.cylinder_height = r.number("height", std::nullopt, 1e-300, kBig,
@@ -968,8 +987,11 @@ class ScenarioReader {
     if (build_particles && ps.size() > 0)
       r.fail("start", "= \"grown\" grows the [[generate]]d specimen; it takes no [[particle]] or [[load]] bodies");
     if (generates.empty()) r.fail("start", "= \"grown\" grows the [[generate]]d specimen; the scenario has no [[generate]]");
-    for (const auto& g : generates)
+    for (const auto& g : generates) {
       if (g.clumps) r.fail("start", "= \"grown\" grows spheres and level-set grains; " + g.where + " makes clumps");
+      if (g.lattice != scenarios::Lattice::None)
+        r.fail("start", "= \"grown\" grows a random packing; " + g.where + " is a lattice, already dense: use start = \"mould\"");
+    }
     d.full_templates = w.templates;
     // (a restart: the size the test had reached, from its state in the checkpoint)
     const double s = restart ? protocols::load_triaxial(restart->controller, name + ": checkpoint").growth_scale : d.growth_from;

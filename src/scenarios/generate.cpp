@@ -24,10 +24,84 @@ struct HashGrid {
   long c(double v) const { return long(std::floor(v / h)); }
 };
 
+// The spheres placed so far (those already in the store first), hashed on cells of twice the
+// largest radius, so that an overlap test looks at 27 cells.
+struct Occupied {
+  HashGrid grid;
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  void insert(const Vec3& p, double radius) {
+    x.push_back(p);
+    r.push_back(radius);
+    grid.cells[HashGrid::key(grid.c(p.x), grid.c(p.y), grid.c(p.z))].push_back(std::uint32_t(x.size() - 1));
+  }
+  bool free(const Vec3& p, double radius) const {
+    const long cx = grid.c(p.x), cy = grid.c(p.y), cz = grid.c(p.z);
+    for (long dz = -1; dz <= 1; ++dz)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dx = -1; dx <= 1; ++dx) {
+          auto it = grid.cells.find(HashGrid::key(cx + dx, cy + dy, cz + dz));
+          if (it == grid.cells.end()) continue;
+          for (std::uint32_t j : it->second) {
+            const double s = radius + r[j];
+            if (norm2(p - x[j]) < s * s) return false;
+          }
+        }
+    return true;
+  }
+};
+
+// The free bodies of ps and the clumps' bounding spheres (a clump is kept apart by its
+// bounding sphere, not by its members), for new bodies up to radius r_new.
+Occupied occupied_by(const ParticleStore& ps, const ClumpStore* clumps, double r_new) {
+  double r_existing = 0;
+  for (double r : ps.radius) r_existing = std::max(r_existing, r);
+  if (clumps)
+    for (double r : clumps->body.radius) r_existing = std::max(r_existing, r);
+  Occupied o{HashGrid{2.0 * std::max(r_new, r_existing), {}}, {}, {}};
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody) o.insert(ps.pos[i], ps.radius[i]);
+  if (clumps)
+    for (std::size_t c = 0; c < clumps->size(); ++c) o.insert(clumps->body.pos[c], clumps->body.radius[c]);
+  return o;
+}
+
+// Spheres on a close-packed lattice filling the region (GenerateDef::lattice).
+void generate_lattice(const GenerateDef& def, ParticleStore& ps, const ClumpStore* clumps) {
+  const double radius = def.radius_max, d = 2 * radius;
+  const std::vector<Vec3> sites =
+      def.region == Region::Box
+          ? lattice_sites_box(def.lattice, d, radius, def.box_min, def.box_max)
+          : lattice_sites_cylinder(def.lattice, d, radius, def.cylinder_base, def.cylinder_radius, def.cylinder_height);
+  const Occupied occupied = occupied_by(ps, clumps, radius);
+  Rng rng(def.seed);
+  const double r_top = radius * (1 - def.position_noise), jiggle = radius * def.position_noise;
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  x.reserve(sites.size());
+  r.reserve(sites.size());
+  for (const Vec3& site : sites) {
+    if (!occupied.free(site, radius)) continue;
+    Vec3 p = site;
+    if (jiggle > 0) {  // uniform in a ball of radius jiggle
+      Vec3 u;
+      do { u = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)}; } while (norm2(u) > 1.0);
+      p = site + jiggle * u;
+    }
+    x.push_back(p);
+    r.push_back(def.radius_noise > 0 ? r_top * (1 - def.radius_noise * rng.uniform()) : r_top);
+  }
+  if (x.empty())
+    throw InputError(def.where + fmt::format(": no lattice site of spacing {} m fits in the region (or every one is on a "
+                                             "particle already there); enlarge the region or lower the radius", d));
+  append_spheres(ps, x, r, def.density, def.material, def.velocity);
+}
+
 }  // namespace
 
 void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* clumps,
                         const std::vector<ClumpShape>* clump_shapes) {
+  if (def.lattice != Lattice::None) return generate_lattice(def, ps, clumps);
   Rng rng(def.seed);
   // Radii first, largest first: large particles are the hardest to place. For grains the
   // radius is the bounding radius of the template drawn for the particle.
@@ -65,23 +139,8 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
   });
   for (std::size_t k = 0; k < drawn.size(); ++k) radii[k] = drawn[k].first;
   const double r_big = radii.empty() ? 1.0 : radii.front();
-  double r_existing = 0;
-  for (double r : ps.radius) r_existing = std::max(r_existing, r);
-  if (clumps)  // a clump is kept apart by its bounding sphere, not by its members
-    for (double r : clumps->body.radius) r_existing = std::max(r_existing, r);
-  HashGrid grid{2.0 * std::max(r_big, r_existing), {}};
-  std::vector<Vec3> placed_x;
-  std::vector<double> placed_r;
-  auto insert = [&](const Vec3& x, double r) {
-    placed_x.push_back(x);
-    placed_r.push_back(r);
-    grid.cells[HashGrid::key(grid.c(x.x), grid.c(x.y), grid.c(x.z))].push_back(std::uint32_t(placed_x.size() - 1));
-  };
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if (ps.body[i] == ParticleStore::kNoBody) insert(ps.pos[i], ps.radius[i]);
-  if (clumps)
-    for (std::size_t c = 0; c < clumps->size(); ++c) insert(clumps->body.pos[c], clumps->body.radius[c]);
-  const std::size_t n_existing = placed_x.size();
+  Occupied placed = occupied_by(ps, clumps, r_big);
+  const std::size_t n_existing = placed.x.size();
 
   // The region's height from the particles' volume at full size (fill_porosity).
   double cylinder_height = def.cylinder_height;
@@ -107,7 +166,7 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
     bool ok = false;
     while (!ok) {
       if (++attempts > budget)
-        throw InputError(def.where + ": could place only " + std::to_string(placed_x.size() - n_existing) + " of " +
+        throw InputError(def.where + ": could place only " + std::to_string(placed.x.size() - n_existing) + " of " +
                          std::to_string(def.count) +
                          " particles without overlap; enlarge the region, reduce count, or raise max_attempts" +
                          (def.sphere_scale != 1 ? std::string(" (or lower [triaxial] growth_from: they are placed at that size)") : std::string()));
@@ -120,24 +179,13 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
         do { u = rng.uniform(-1, 1); v = rng.uniform(-1, 1); } while (u * u + v * v > 1.0);
         x = def.cylinder_base + Vec3{rr * u, rr * v, rng.uniform(r, cylinder_height - r)};
       }
-      ok = true;
-      const long cx = grid.c(x.x), cy = grid.c(x.y), cz = grid.c(x.z);
-      for (long dz = -1; dz <= 1 && ok; ++dz)
-        for (long dy = -1; dy <= 1 && ok; ++dy)
-          for (long dx = -1; dx <= 1 && ok; ++dx) {
-            auto it = grid.cells.find(HashGrid::key(cx + dx, cy + dy, cz + dz));
-            if (it == grid.cells.end()) continue;
-            for (std::uint32_t j : it->second) {
-              const double s = r + placed_r[j];
-              if (norm2(x - placed_x[j]) < s * s) { ok = false; break; }
-            }
-          }
-      if (ok) insert(x, r);
+      ok = placed.free(x, r);
+      if (ok) placed.insert(x, r);
     }
   }
-  const std::vector<Vec3> new_x(placed_x.begin() + n_existing, placed_x.end());
+  const std::vector<Vec3> new_x(placed.x.begin() + std::ptrdiff_t(n_existing), placed.x.end());
   if (def.grains.empty()) {
-    append_spheres(ps, new_x, std::vector<double>(placed_r.begin() + n_existing, placed_r.end()), def.density,
+    append_spheres(ps, new_x, std::vector<double>(placed.r.begin() + std::ptrdiff_t(n_existing), placed.r.end()), def.density,
                    def.material, def.velocity);
     return;
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "scenarios/lattice.hpp"
 #include "state/clumps.hpp"
 #include "state/particles.hpp"
 
@@ -54,6 +55,13 @@ struct GenerateDef {
   // > 0: the region's height (cylinder; a box's z extent from box_min.z) is set so that the
   // drawn particles at full size (their volume / sphere_scale^3) fill it at this porosity.
   double fill_porosity = 0;
+  // Not None: spheres of radius radius_max on the sites of this lattice that fit in the region
+  // (count is what fits; sites on particles already there are left empty). position_noise
+  // moves each centre by up to that many radii (uniform in a ball) and shrinks every sphere
+  // by as much, so none overlap; radius_noise then draws each radius uniformly down to
+  // (1 - radius_noise) of that.
+  Lattice lattice = Lattice::None;
+  double radius_noise = 0, position_noise = 0;
 };
 
 // Appends the particles to ps (avoiding those already there), clumps to `clumps` (their members
