@@ -22,6 +22,9 @@ SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "s
 spec = importlib.util.spec_from_file_location("plot_analysis", SCRIPT)
 pa = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pa)
+spec = importlib.util.spec_from_file_location("band_table", os.path.join(os.path.dirname(SCRIPT), "band_table.py"))
+bt = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(bt)
 
 BANDS = ("from,to,kind,inclination_deg,orientation_deg,thickness_d50,n_band_grains,nx,ny,nz,cx,cy,cz,axial_strain_from,"
          "axial_strain_to,threshold,cone_offset,cone_slope,d50,matched,appeared,vanished,explained,contrast,core_share,"
@@ -273,6 +276,17 @@ class Plots(unittest.TestCase):
         self.assertEqual(pa.length_unit(self.scan), ("input length unit", 1.0))
         os.remove(os.path.join(out, "macroscopic.json"))  # unknown: left as it is
         self.assertEqual(pa.length_unit(out), ("input length unit", 1.0))
+
+    def test_band_table_one_row_per_band(self):
+        rows = bt.table(self.run_dir).splitlines()
+        self.assertEqual(len(rows), 2 + len(self.bands))
+        first = [c.strip() for c in rows[2].strip("|").split("|")]
+        self.assertEqual(first[:3], ["3.0–4.0", "single", "55.0"])
+        self.assertEqual(first[3:5], ["62.0 (peak's band)", "52.0 (peak's band)"])  # the first increment uses the peak's
+        self.assertEqual(first[5:8], ["0.0", "20.0", "20.0"])  # orientation, platen motion, their difference
+        self.assertEqual(first[-1], "2.50 / 3.20")  # sigma_1 / sigma_3 in the band and outside
+        none = [c.strip() for c in rows[3].strip("|").split("|")]
+        self.assertEqual(none[1:3], ["none", "–"])
 
     def test_main_writes_pngs(self):
         argv = sys.argv
