@@ -51,6 +51,7 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
     r.known({"growth_from", "growth_steps"});
   }
   d.platen_rotation = r.boolean("platen_rotation", false);
+  d.symmetric_loading = r.choice("loading", "top", {"top", "symmetric"}) == "symmetric";
   d.pivot_arm = r.number("pivot_arm", 0.0, 0.0, 1e3, "[m], >= 0 (0: the mould radius)");
   d.platen_inertia = r.number("platen_inertia", 0.0, 0.0, 1e30, "[kg m^2], >= 0 (0: a steel disk)");
   // The platen as a solid cylinder whose top face holds the ram tip (the study's Table 1).

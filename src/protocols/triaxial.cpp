@@ -353,12 +353,22 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   st.volume0 = m.volume;
 }
 
+// The platens close the gap at `speed` [m/s]: the top one alone, or (symmetric_loading) each at
+// half of it. The top one is driven about its ram tip when it may tilt.
+static void drive_platens(World& w, const TriaxialDef& def, TriaxialState& st, double speed, bool pivoted) {
+  Wall& top = w.walls[def.top_platen];
+  Wall& bottom = w.walls[def.bottom_platen];
+  const double top_share = def.symmetric_loading ? 0.5 : 1.0;
+  if (pivoted) drive_pivoted_wall(st.pivot, top, -top_share * speed * st.pivot.axis, w.dt);
+  else top.velocity = top_share * speed * top.normal;
+  bottom.velocity = (1 - top_share) * speed * bottom.normal;
+}
+
 void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
   Wall& top = w.walls[def.top_platen];
   Wall& bottom = w.walls[def.bottom_platen];
-  bottom.velocity = {};
   const double p = def.cell_pressure;
-  double speed = 0;  // of the top platen along its normal (into the specimen) [m/s]
+  double speed = 0;  // at which the platens close the gap [m/s]
   // The loads of the last step's contact forces: as measured after it (after_triaxial_step; a
   // restart has them from the checkpoint), or here if that was in another stage or not done.
   const bool measured = st.measured_step == w.step && st.measured_stage == st.stage;
@@ -418,7 +428,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     if (st.settled_checks >= def.settle_steps) build_triaxial_membrane(w, def, st);  // -> isotropic
   }
   if (st.stage == TriaxialStage::Growth || st.stage == TriaxialStage::Compaction) {
-    top.velocity = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed) * top.normal;
+    drive_platens(w, def, st, std::clamp(speed, -def.max_platen_speed, def.max_platen_speed), false);
     return;
   }
   // Shearing needs only the platen gap; the full measures (a pass over all contacts and the
@@ -454,12 +464,8 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     if ((st.height0 - height) / st.height0 >= def.target_axial_strain) st.stage = TriaxialStage::Done;
   }
   if (st.stage == TriaxialStage::Done) speed = 0;
-  speed = std::clamp(speed, -def.max_platen_speed, def.max_platen_speed);
-  if (def.platen_rotation && !def.rigid_confinement) {
-    drive_pivoted_wall(st.pivot, top, -speed * st.pivot.axis, w.dt);
-  } else {
-    top.velocity = speed * top.normal;
-  }
+  drive_platens(w, def, st, std::clamp(speed, -def.max_platen_speed, def.max_platen_speed),
+                def.platen_rotation && !def.rigid_confinement);
   if (def.rigid_confinement) {  // mould radius servo towards sigma_radial = p
     Wall& mould = w.walls[def.mould];
     const BoundaryLoad mould_load = measured ? st.mould_load : radial_load(w, def.mould);

@@ -65,6 +65,9 @@ struct TriaxialDef {
   // the axis `pivot_arm` above its face (0: the mould radius), with this moment of inertia
   // about the pivot (0: a steel disk of the mould's radius and the arm's thickness).
   bool platen_rotation = false;
+  // Both platens move, each at half the closing speed (the PFC3D membrane study's loading),
+  // instead of the top one alone.
+  bool symmetric_loading = false;
   // Confinement after compaction: the bonded membrane (method (a)), or the rigid mould itself
   // with its radius servo-controlled to sigma_radial = p (for comparison with rigid-wall codes).
   bool rigid_confinement = false;

@@ -243,6 +243,47 @@ TEST(Triaxial, FixedEndRowsStayOnTheirPlatens) {
   EXPECT_GT(free_moved, 1e-6) << "free radially, the bottom row moves out with the bulge";
 }
 
+// loading = "symmetric": both platens close the gap, each at half its speed, in every stage;
+// the membrane's fixed bottom row rides up with its platen, and the specimen's middle stays.
+TEST(Triaxial, SymmetricLoadingMovesBothPlatensByHalf) {
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  protocols::TriaxialDef def = base_def();
+  def.outer_layer = true;
+  def.membrane_material = 1;
+  def.bond_kn = def.bond_ks = 40;
+  def.tolerance = 0.25;  // (as FixedEndRowsStayOnTheirPlatens: the held rows carry part of p)
+  def.strain_rate = 1.0;
+  def.end_rows_fixed = true;
+  def.symmetric_loading = true;
+  const double top0 = w.walls[1].point.z, bottom0 = w.walls[0].point.z;
+  protocols::TriaxialState st = protocols::start_triaxial(w, def);
+  run_until_shear(w, def, st, nullptr);
+  ASSERT_EQ(st.stage, protocols::TriaxialStage::Shear);
+  const Wall &top = w.walls[1], &bottom = w.walls[0];
+  EXPECT_GT(bottom.point.z - bottom0, 1e-4) << "compaction moved the bottom platen up";
+  EXPECT_NEAR(bottom.point.z - bottom0, top0 - top.point.z, 1e-12);
+  const ParticleStore& ps = w.particles;
+  std::vector<double> ring0;
+  for (std::uint32_t i : w.membrane.bottom_ring) ring0.push_back(ps.pos[i].z);
+  ASSERT_GT(ring0.size(), 10u);
+  const double lift0 = bottom.point.z;
+  for (int s = 0; s < 3000; ++s) {
+    protocols::control_triaxial(w, def, st);
+    step(w);
+  }
+  const auto m = protocols::measure_triaxial(w, def, st);
+  EXPECT_NEAR(m.axial_strain, 3000 * 1e-5 * 1.0, 2e-3);  // the strain rate as with the top alone
+  EXPECT_NEAR(bottom.point.z - bottom0, top0 - top.point.z, 1e-12);
+  for (std::size_t k = 0; k < ring0.size(); ++k)
+    EXPECT_NEAR(ps.pos[w.membrane.bottom_ring[k]].z - ring0[k], bottom.point.z - lift0, 1e-12) << "the fixed row rides up";
+  double zc = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.material[i] == 0) { zc += ps.pos[i].z; ++n; }
+  EXPECT_NEAR(zc / double(n), 0.5 * (top.point.z + bottom.point.z), 0.02 * (top.point.z - bottom.point.z));
+}
+
 // start = "given": a specimen compacted elsewhere (here: by a first test, its grains copied
 // into a fresh world whose mould and top platen are far too wide and high) goes straight to
 // the isotropic stage: platens and membrane fitted to it, the cell pressure reached.
