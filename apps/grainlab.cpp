@@ -315,8 +315,8 @@ int main(int argc, char** argv) {
   ana->add_option("-o,--output", an.dest, "folder to write (default OUT/analysis, or ./analysis for tables)");
   ana->add_option("--k", an.k, "band grains: field above mean + k standard deviations")->capture_default_str();
   ana->add_option("--d50", an.d50, "median grain diameter [length unit of the input] (default: from volumes or radii)");
-  ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation")
-      ->check(CLI::IsMember({"eps_s", "rotation"}))
+  ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation | effective_strain")
+      ->check(CLI::IsMember({"eps_s", "rotation", "effective_strain"}))
       ->capture_default_str();
   ana->add_option("--band-thickness", an.band_thickness,
                   "band volume: grains within half this many D50 of the band (0: its measured half width; the LS-DEM study: 10)")
@@ -328,6 +328,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   ana->add_flag("--peak-band", an.peak_band,
                 "use the band found at the peak stress ratio as the band volume of the increments before it (the LS-DEM study)");
+  ana->add_option("--effective-rotation", an.effective_rotation,
+                  "the pair rotation of the effective strain: smallest | spherical (the PFC3D study's, from the branch's "
+                  "spherical angles)")
+      ->check(CLI::IsMember({"smallest", "spherical"}))
+      ->capture_default_str();
+  ana->add_flag("--cumulative", an.cumulative,
+                "every increment starts at the first shear frame (strain since shearing began), not at the previous one");
   ana->add_option("--spheres", an.spheres, "CSV x,y,z,radius of porosity measurement spheres (default: three on the axis)");
   ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
       ->check(CLI::IsMember({"last", "all", "none"}))

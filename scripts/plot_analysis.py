@@ -6,7 +6,9 @@ usage: plot_analysis.py DIR [last|all]
 Per increment FROM_TO (the last one, or all):
   section_FROM_TO.png    band-aligned vertical section: grains within one D50 of it, coloured by
                          eps_s, by rotation and by porosity, with the band's trace
-  horizontal_FROM_TO.png horizontal sections at 1/4, 1/2 and 3/4 of the height, by eps_s
+  sections_FROM_TO.png   eps_s and effective strain in the vertical sections through the axis along x
+                         and along y, and in transverse sections at 1/4, 3/8, 1/2, 5/8 and 3/4 of
+                         the height (the PFC3D membrane study's maps)
   profiles_FROM_TO.png   eps_s and rotation against distance from the band's centre surface
   rose_FROM_TO.png       contact-force density against direction, in and outside the band
   strong_FROM_TO.png     strong force chains (above the mean force) in the section
@@ -136,25 +138,59 @@ def section(d, tag, bands):
     return fig
 
 
-def horizontal(d, tag, bands):
+# The PFC3D membrane study's sections (its Figs 9-15): vertical through the axis in x and in y,
+# and transverse at these fractions of the height.
+SECTION_HEIGHTS = (0.25, 0.375, 0.5, 0.625, 0.75)
+SECTION_FIELDS = (("eps_s", EPS_S), ("effective_strain", "effective strain $\\gamma_e$ [%]"))
+
+
+def section_points(g, plane, d50, height=0.5):
+    """Grains of table g (first-frame positions) within D50/2 of a section: plane "x" (the
+    vertical plane through the axis along x, y = axis), "y" (x = axis) or "z" (horizontal, at
+    `height` of the grains' span). Returns (in-plane coordinates u, v, the mask), u and v
+    relative to the axis (x and y in the transverse section; x or y and z in the vertical)."""
+    x, y, z = col(g, "x"), col(g, "y"), col(g, "z")
+    xc, yc = np.nanmean(x), np.nanmean(y)
+    if plane == "x":
+        return x - xc, z, np.abs(y - yc) < d50 / 2
+    if plane == "y":
+        return y - yc, z, np.abs(x - xc) < d50 / 2
+    lo, hi = np.nanmin(z), np.nanmax(z)
+    return x - xc, y - yc, np.abs(z - (lo + height * (hi - lo))) < d50 / 2
+
+
+def sections(d, tag, bands):
+    """eps_s and the effective strain in the vertical sections along x and y and in the five
+    transverse sections: the PFC3D study's maps."""
     unit, s = length_unit(d)
     g = read_csv(os.path.join(d, f"grains_{tag}.csv"))
     row = band_rows(bands, tag)[0]
-    d50 = float(row["d50"]) * s
-    x, y, z, e = col(g, "x") * s, col(g, "y") * s, col(g, "z") * s, col(g, "eps_s") * 100
-    lo, hi = np.nanmin(z), np.nanmax(z)
-    vmax = np.nanpercentile(e, 99)
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.5), constrained_layout=True)
-    for ax, f in zip(axes, (0.25, 0.5, 0.75)):
-        h = lo + f * (hi - lo)
-        keep = np.abs(z - h) < d50 / 2
-        sc = ax.scatter(x[keep], y[keep], c=e[keep], s=16, cmap="viridis", vmin=0, vmax=vmax)
-        ax.set_aspect("equal")
-        ax.set_title(f"z = {h:.4g} {unit} ({f:.2f} H)")
-        ax.set_xlabel(f"x [{unit}]")
-        ax.set_ylabel(f"y [{unit}]")
-    fig.colorbar(sc, ax=axes, label=EPS_S)
-    fig.suptitle(f"{title(row)}: horizontal sections (|z - h| < D50 / 2)")
+    d50 = float(row["d50"])
+    cuts = [("x", 0.5), ("y", 0.5)] + [("z", h) for h in SECTION_HEIGHTS]
+    fig, axes = plt.subplots(len(SECTION_FIELDS), len(cuts), figsize=(24, 8.5), constrained_layout=True,
+                             gridspec_kw={"width_ratios": [0.6, 0.6] + [1] * len(SECTION_HEIGHTS)})
+    z = col(g, "z")
+    for r, (name, label) in enumerate(SECTION_FIELDS):
+        v = col(g, name) * 100
+        vmax = np.nanpercentile(v, 99) if np.any(np.isfinite(v)) else 1
+        for c, (plane, h) in enumerate(cuts):
+            ax = axes[r][c]
+            u, w, keep = section_points(g, plane, d50, h)
+            sc = ax.scatter(u[keep] * s, w[keep] * s, c=v[keep], s=14, cmap="viridis", vmin=0, vmax=vmax)
+            ax.set_aspect("equal")
+            ax.locator_params(axis="x", nbins=4)
+            if plane == "z":
+                zh = np.nanmin(z) + h * (np.nanmax(z) - np.nanmin(z))
+                ax.set_title(f"z = {zh * s:.4g} {unit} ({h:g} H)")
+                ax.set_xlabel(f"x [{unit}]")
+                ax.set_ylabel(f"y [{unit}]")
+            else:
+                ax.set_title(f"vertical, along {plane}")
+                ax.set_xlabel(f"{plane} from the axis [{unit}]")
+                ax.set_ylabel(f"z [{unit}]")
+        fig.colorbar(sc, ax=list(axes[r]), label=label)
+    fig.suptitle(f"{title(row)}: sections through the grains' axis (|d| < D50 / 2 = {d50 * s / 2:.3g} {unit}; "
+                 "first-frame positions)")
     return fig
 
 
@@ -391,7 +427,7 @@ def main():
     bands = read_csv(os.path.join(d, "bands.csv"))
     tags = tags_of(bands)
     for tag in (tags if which == "all" else tags[-1:]):
-        for name, make in (("section", section), ("horizontal", horizontal), ("profiles", profiles), ("rose", rose),
+        for name, make in (("section", section), ("sections", sections), ("profiles", profiles), ("rose", rose),
                            ("strong", strong), ("histograms", histograms)):
             save(make(d, tag, bands), os.path.join(d, f"{name}_{tag}.png"))
     save(inclination(d, bands), os.path.join(d, "inclination.png"))

@@ -213,7 +213,8 @@ std::vector<BandSurface> analyze_increment(const AnalyzeOptions& opt, const Incr
   const double t_tri = seconds_since(t1);
   const auto t2 = clock::now();
   const LocalStrain st = best_fit_strain(nb, x0, x1);
-  const std::vector<double> eff = effective_strain(nb, x0, x1);
+  const std::vector<double> eff = effective_strain(
+      nb, x0, x1, opt.effective_rotation == "spherical" ? PairRotation::Spherical : PairRotation::Smallest);
   std::vector<double> rot_deg(n, kNaN);
   std::vector<Vec3> rot_axis(n);
   if (rotations)
@@ -230,7 +231,7 @@ std::vector<BandSurface> analyze_increment(const AnalyzeOptions& opt, const Incr
   for (std::size_t i = 0; i < n; ++i) usable[i] = !nb.boundary[i] && st.valid[i];
   if (opt.band_field == "rotation" && !rotations)
     throw InputError(A.source + ": --band-field rotation needs orientations in both frames");
-  const std::vector<double>& field = opt.band_field == "rotation" ? rot_deg : st.eps_s;
+  const std::vector<double>& field = opt.band_field == "rotation" ? rot_deg : opt.band_field == "effective_strain" ? eff : st.eps_s;
   BandOptions bo;
   bo.k = opt.k;
   bo.d50 = d50;
@@ -512,8 +513,12 @@ std::vector<BandSurface> analyze_increment(const AnalyzeOptions& opt, const Incr
 
 AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
   const auto t_all = clock::now();
-  if (opt.band_field != "eps_s" && opt.band_field != "rotation")
-    throw InputError("--band-field: '" + opt.band_field + "' is not one of eps_s, rotation");
+  if (opt.band_field != "eps_s" && opt.band_field != "rotation" && opt.band_field != "effective_strain")
+    throw InputError("--band-field: '" + opt.band_field + "' is not one of eps_s, rotation, effective_strain");
+  if (opt.effective_rotation != "smallest" && opt.effective_rotation != "spherical")
+    throw InputError("--effective-rotation: '" + opt.effective_rotation + "' is not one of smallest, spherical");
+  if (opt.cumulative && (!opt.frames.empty() || !opt.strains.empty() || !opt.tables.empty()))
+    throw InputError("--cumulative pairs a run's shear frames by --increment; not with --frames, --strains or --tables");
   if (!(opt.k > 0)) throw InputError("--k must be > 0");
   if (opt.d50 < 0) throw InputError("--d50 must be > 0");
   if (!opt.frames.empty() && opt.frames.size() != 2) throw InputError("--frames takes two steps: FROM TO");
@@ -575,12 +580,26 @@ AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
           throw InputError(fmt::format("{}: --increment needs frames during a triaxial shear stage (history.csv "
                                        "with stage and axial_strain; {} frame(s) found in shearing)",
                                        opt.out, sheared.size()));
-        std::size_t a = 0;
-        for (std::size_t b = 1; b < sheared.size(); ++b)
-          if (sheared[b].axial_strain >= sheared[a].axial_strain + 0.9 * inc) {
-            incs.push_back({sheared[a], sheared[b]});
-            a = b;
+        if (opt.cumulative) {
+          // From the first shear frame to the frame nearest to each multiple of the increment.
+          const double e0 = sheared[0].axial_strain;
+          std::size_t last = 0;
+          for (int k = 1; e0 + (k - 0.5) * inc <= sheared.back().axial_strain; ++k) {
+            std::size_t best = last;
+            for (std::size_t b = last + 1; b < sheared.size(); ++b)
+              if (std::fabs(sheared[b].axial_strain - e0 - k * inc) < std::fabs(sheared[best].axial_strain - e0 - k * inc)) best = b;
+            if (best == last) continue;  // frames sparser than the increment
+            incs.push_back({sheared[0], sheared[best]});
+            last = best;
           }
+        } else {
+          std::size_t a = 0;
+          for (std::size_t b = 1; b < sheared.size(); ++b)
+            if (sheared[b].axial_strain >= sheared[a].axial_strain + 0.9 * inc) {
+              incs.push_back({sheared[a], sheared[b]});
+              a = b;
+            }
+        }
         if (incs.empty())
           throw InputError(fmt::format("{}: no two shear frames {} of axial strain apart (last at {:.4g}); "
                                        "use a smaller --increment",

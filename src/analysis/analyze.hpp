@@ -18,7 +18,9 @@ struct AnalyzeOptions {
   std::string dest;                     // default OUT/analysis, or ./analysis for tables
   double k = 2;                         // band grains: field > mean + k sd
   double d50 = 0;                       // [length]; 0: from the grain volumes
-  std::string band_field = "eps_s";     // eps_s | rotation
+  std::string band_field = "eps_s";     // eps_s | rotation | effective_strain
+  std::string effective_rotation = "smallest";  // smallest | spherical: the pair rotation of the effective strain
+  bool cumulative = false;              // --increment: every increment from the first shear frame
   double band_thickness = 0;            // band volume: within half this [D50] of the band (0: its measured half width)
   double slice_thickness = 0;           // [length]: all contacts within half this of the section (0: no slice file)
   bool peak_band = false;               // the band at the peak stress ratio is the band volume of the increments before it

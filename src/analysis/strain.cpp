@@ -98,16 +98,45 @@ double dilatancy_angle_deg(const RegionStrain& r) {
   return std::asin(std::clamp((d1 + d3) / (d1 - d3), -1.0, 1.0)) * 180 / 3.14159265358979323846;
 }
 
-double pair_effective_strain(const Vec3& d0, const Vec3& d1) {
-  // |D|^2 = (lambda - 1)^2 + (lambda + 1) |e0 - e1|^2 (e the unit branch vectors; the same as
-  // lambda^2 + 3 - 2 (lambda + 1) cos theta, without the cancellation near theta = 0).
-  const double l0 = norm(d0), l1 = norm(d1);
-  const double lambda = l1 / l0;
-  const double dd = norm2(d0 / l0 - d1 / l1);
-  return std::sqrt(2.0 / 3.0 * ((lambda - 1) * (lambda - 1) + (lambda + 1) * dd));
+namespace {
+
+// |Q2 diag(lambda, 1, 1) Q1^T - I|^2 with Q the branch's spherical-angle frame: the branch e,
+// the horizontal h = (-sin gamma, cos gamma, 0) normal to it (gamma its azimuth, 0 for a vertical
+// branch), and v = e x h.
+double spherical_pair_d2(const Vec3& e0, const Vec3& e1, double lambda) {
+  auto frame = [](const Vec3& e, Vec3& h, Vec3& v) {
+    const double az = std::atan2(e.y, e.x);
+    h = {-std::sin(az), std::cos(az), 0};
+    v = cross(e, h);
+  };
+  Vec3 h0, v0, h1, v1;
+  frame(e0, h0, v0);
+  frame(e1, h1, v1);
+  const double a[3] = {e1.x, e1.y, e1.z}, b[3] = {h1.x, h1.y, h1.z}, c[3] = {v1.x, v1.y, v1.z};
+  const double p[3] = {e0.x, e0.y, e0.z}, q[3] = {h0.x, h0.y, h0.z}, r[3] = {v0.x, v0.y, v0.z};
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double d = lambda * a[i] * p[j] + b[i] * q[j] + c[i] * r[j] - (i == j ? 1.0 : 0.0);
+      d2 += d * d;
+    }
+  return d2;
 }
 
-std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1) {
+}  // namespace
+
+double pair_effective_strain(const Vec3& d0, const Vec3& d1, PairRotation rotation) {
+  const double l0 = norm(d0), l1 = norm(d1);
+  const double lambda = l1 / l0;
+  const Vec3 e0 = d0 / l0, e1 = d1 / l1;
+  if (rotation == PairRotation::Spherical) return std::sqrt(2.0 / 3.0 * spherical_pair_d2(e0, e1, lambda));
+  // The smallest rotation: |D|^2 = (lambda - 1)^2 + (lambda + 1) |e0 - e1|^2 (the same as
+  // lambda^2 + 3 - 2 (lambda + 1) cos theta, without the cancellation near theta = 0).
+  return std::sqrt(2.0 / 3.0 * ((lambda - 1) * (lambda - 1) + (lambda + 1) * norm2(e0 - e1)));
+}
+
+std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1,
+                                     PairRotation rotation) {
   const std::size_t n = nb.size();
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
 #pragma omp parallel for schedule(static)
@@ -117,7 +146,7 @@ std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<
     double sum = 0;
     for (std::size_t k = nb.offset[i]; k < nb.offset[i + 1]; ++k) {
       const std::uint32_t j = nb.adj[k];
-      sum += pair_effective_strain(x0[j] - x0[i], x1[j] - x1[i]);
+      sum += pair_effective_strain(x0[j] - x0[i], x1[j] - x1[i], rotation);
     }
     out[i] = sum / double(m);
   }

@@ -14,6 +14,14 @@
 // gamma_AB = sqrt(2/3 D_ij D_ij) = sqrt(2/3 (lambda^2 + 3 - 2 (lambda + 1) cos theta)) (the
 // rotation of the branch counts: the paper's D = F - I);
 // a grain's effective strain is the mean of gamma_AB over its neighbours.
+// The paper builds the rotation from the branch's spherical angles instead (its eqs 5-8): a
+// frame per branch (the branch, the horizontal normal to it, and their cross product; from
+// the elevation beta and azimuth gamma), and F_AB = Q2 diag(lambda, 1, 1) Q1^T carries the first
+// frame onto the second. It agrees with the smallest rotation when only the elevation or only
+// a horizontal branch's azimuth changes; otherwise it turns the branch's vertical plane with the
+// branch, so an azimuth change of dgamma counts 4 (1 - cos dgamma) in |D|^2 whatever the
+// elevation (the smallest rotation: cos^2 beta of it), and a near-vertical branch tipping over
+// the pole counts a half turn.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -48,9 +56,13 @@ RegionStrain region_strain(const std::vector<Vec3>& x0, const std::vector<Vec3>&
 // or undeformed.
 double dilatancy_angle_deg(const RegionStrain& r);
 
-std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1);
+// The rotation that carries a neighbour pair's branch onto its new direction.
+enum class PairRotation { Smallest, Spherical };
+
+std::vector<double> effective_strain(const Neighbourhood& nb, const std::vector<Vec3>& x0, const std::vector<Vec3>& x1,
+                                     PairRotation rotation = PairRotation::Smallest);
 
 // gamma_AB of one pair (branch vectors at the two frames).
-double pair_effective_strain(const Vec3& d0, const Vec3& d1);
+double pair_effective_strain(const Vec3& d0, const Vec3& d1, PairRotation rotation = PairRotation::Smallest);
 
 }  // namespace grainlab::analysis

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "scenarios/membrane.hpp"
 
 namespace grainlab::scenarios {
@@ -78,11 +79,18 @@ Membrane turn_layer_into_membrane(const LayerMembraneDef& def, ParticleStore& ps
     if (z < z_lo + 4 * spacing) points.emplace_back(Kernel::Point_2(s_, 2 * below - z), kImage);
     if (z > z_hi - 4 * spacing) points.emplace_back(Kernel::Point_2(s_, 2 * above - z), kImage);
   };
+  // A lattice's layer has many co-circular quadruples (a cubic lattice is mirror-symmetric
+  // about the seam), whose diagonal the triangulation picks by insertion order: the seam's
+  // copies could then be split the other way and their triangles overlap. A jitter of 1e-6
+  // spacings per sphere (by id, the same for its copies) moves the triangulation's points only
+  // (not the spheres) so that no four are co-circular.
   for (std::uint32_t k = 0; k < n; ++k) {
-    const Kernel::Point_2& p = unrolled[k];
-    add(p.x(), p.y(), k);
-    if (p.x() < margin) add(p.x() + L, p.y(), k);
-    if (p.x() >= L - margin) add(p.x() - L, p.y(), k);
+    Rng jitter(layer[k]);
+    const double js = (jitter.uniform() - 0.5) * 1e-6 * spacing, jz = (jitter.uniform() - 0.5) * 1e-6 * spacing;
+    const double ps_ = unrolled[k].x() + js, pz = unrolled[k].y() + jz;
+    add(ps_, pz, k);
+    if (ps_ < margin) add(ps_ + L, pz, k);
+    if (ps_ >= L - margin) add(ps_ - L, pz, k);
   }
   Delaunay dt;
   dt.insert(points.begin(), points.end());

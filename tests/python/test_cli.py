@@ -486,7 +486,7 @@ class Triaxial(unittest.TestCase):
         eps = vtk_to_numpy(pd.GetArray("eps_s"))
         self.assertEqual(len(eps), len(grains))
         self.assertEqual(pd.GetArray("rotation_axis").GetNumberOfComponents(), 3)
-        for png in ("section_%s.png" % tag, "horizontal_%s.png" % tag, "profiles_%s.png" % tag, "rose_%s.png" % tag,
+        for png in ("section_%s.png" % tag, "sections_%s.png" % tag, "profiles_%s.png" % tag, "rose_%s.png" % tag,
                     "strong_%s.png" % tag, "inclination.png", "porosity.png"):
             with open(os.path.join(dest, png), "rb") as f:
                 self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", png)
@@ -549,6 +549,28 @@ class Triaxial(unittest.TestCase):
         if peak_bands[0]["kind"] == "none":  # (this small specimen): the fallback, said
             self.assertIn("no band at the peak", r.stdout + r.stderr)
             self.assertTrue(all(x["band_source"] == "own" for x in rows))
+        # The PFC3D study's maps: strain since shearing began (every increment from the first
+        # shear frame), the band marked by the effective strain of the spherical-angle rotation.
+        cum = os.path.join(self.tmp, "cumulative")
+        r = run("analyze", out, "-o", cum, "--figures", "none", "--cumulative", "--increment", "0.02",
+                "--band-field", "effective_strain", "--effective-rotation", "spherical", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        rows = read_csv(os.path.join(cum, "bands.csv"))
+        incs = sorted(set((int(b["from"]), int(b["to"])) for b in rows), key=lambda p: p[1])
+        self.assertEqual(len(set(a for a, _ in incs)), 1, incs)  # one start
+        e0 = float(rows[0]["axial_strain_from"])
+        ends = sorted(set(float(b["axial_strain_to"]) for b in rows))
+        for k, e in enumerate(ends, 1):
+            self.assertAlmostEqual(e - e0, 0.02 * k, delta=0.006, msg=ends)
+        # The effective strain grows as the strain accumulates (its mean over the grains).
+        def mean_eff(pair):
+            g = read_csv(os.path.join(cum, "grains_%d_%d.csv" % pair))
+            v = [float(x["effective_strain"]) for x in g if x["effective_strain"]]
+            return sum(v) / len(v)
+        self.assertLess(mean_eff(incs[0]), mean_eff(incs[-1]))
+        r = run("analyze", out, "-o", cum, "--cumulative", "--strains", "0.04", "0.06")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--cumulative", r.stderr)
         # A missing step: exit 2, naming the steps present.
         r = run("analyze", out, "--frames", "1", "2", "-o", dest)
         self.assertEqual(r.returncode, 2)

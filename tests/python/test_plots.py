@@ -4,6 +4,7 @@ in mm (a run) or in the input's unit (grain tables), strain ranges in titles, un
 axis and colour bar, increments without a band kept in the inclination plot.
 Usage: test_plots.py (Debian's python3 with matplotlib)."""
 import csv
+import math
 import importlib.util
 import json
 import os
@@ -120,6 +121,78 @@ def colourbar_labels(fig):
     return [c.colorbar.ax.get_ylabel() for ax in fig.axes for c in ax.collections if getattr(c, "colorbar", None)]
 
 
+class Sections(unittest.TestCase):
+    """The PFC3D study's section maps of a known field: grains on a 1 mm grid in a 20 mm x 40 mm
+    cylinder whose effective strain is 1 inside a band z = 20 mm + x (45 deg, dipping along x,
+    2 mm thick) and 0 outside; eps_s is 1 inside a horizontal band at z = 10 mm."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix="grainlab_sections_")
+        cls.d = os.path.join(cls.tmp, "analysis")
+        g = np.arange(-9.5, 10, 1.0) * 1e-3
+        gz = np.arange(0.5, 40, 1.0) * 1e-3
+        X, Y, Z = (a.ravel() for a in np.meshgrid(g, g, gz, indexing="ij"))
+        keep = np.hypot(X, Y) < 0.01
+        cls.x, cls.y, cls.z = X[keep], Y[keep], Z[keep]
+        eff = (np.abs(cls.z - 0.02 - cls.x) < 0.001 * math.sqrt(2)).astype(float)
+        eps = (np.abs(cls.z - 0.01) < 0.001).astype(float)
+        make_folder(cls.d, [band_row("0", "1", "single", 45, 0.0, 0.05)], ["0_1"])
+        write_csv(os.path.join(cls.d, "grains_0_1.csv"),
+                  "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d".split(","),
+                  [[i, cls.x[i], cls.y[i], cls.z[i], eps[i], 0, eff[i], 0, 0, 0, 0.3, 0, 0] for i in range(len(cls.x))])
+        bands = pa.read_csv(os.path.join(cls.d, "bands.csv"))
+        cls.fig = pa.sections(cls.d, "0_1", bands)
+
+    @classmethod
+    def tearDownClass(cls):
+        plt.close("all")
+        shutil.rmtree(cls.tmp)
+
+    def panel(self, row, col):
+        """(u, v) in mm and the values in % of one panel's scatter."""
+        axes = [ax for ax in self.fig.axes if ax.collections and ax.get_title()]
+        ax = axes[row * 7 + col]
+        c = ax.collections[0]
+        return c.get_offsets().data, np.asarray(c.get_array()), ax.get_title()
+
+    def test_vertical_section_along_x_shows_the_band_as_its_trace(self):
+        uv, v, t = self.panel(1, 0)
+        self.assertIn("along x", t)
+        hot = uv[v > 50]
+        self.assertGreater(len(hot), 10)
+        np.testing.assert_allclose(hot[:, 1], 20 + hot[:, 0], atol=1.5)  # z = 20 mm + x
+        self.assertTrue(np.all(v[np.abs(uv[:, 1] - 20 - uv[:, 0]) > 2] < 1))
+
+    def test_vertical_section_along_y_shows_the_band_flat_at_its_height(self):
+        uv, v, t = self.panel(1, 1)
+        self.assertIn("along y", t)
+        hot = uv[v > 50]
+        self.assertGreater(len(hot), 10)
+        np.testing.assert_allclose(hot[:, 1], 20, atol=1.5)  # x = 0 there: z = 20 mm
+        self.assertGreater(np.ptp(hot[:, 0]), 15)  # across the whole width
+
+    def test_transverse_sections_cross_the_band_where_it_passes(self):
+        for k, h in enumerate(pa.SECTION_HEIGHTS):
+            uv, v, t = self.panel(1, 2 + k)
+            zh = 0.5 + h * 39  # the grains span 0.5-39.5 mm
+            self.assertIn(f"{zh:.4g}", t)
+            hot = uv[v > 50]
+            if abs(zh - 20) > 9:  # the band meets the wall there
+                continue
+            self.assertGreater(len(hot), 3, h)
+            # x = z - 20 mm, within the slab (1 mm each side) and the band (1.4 mm)
+            np.testing.assert_allclose(hot[:, 0], zh - 20, atol=2.5, err_msg=str(h))
+            self.assertAlmostEqual(np.mean(hot[:, 0]), zh - 20, delta=0.6)
+
+    def test_first_row_is_eps_s(self):
+        uv, v, _ = self.panel(0, 0)
+        np.testing.assert_allclose(uv[v > 50][:, 1], 10, atol=1.01)
+        labels = colourbar_labels(self.fig)
+        self.assertIn("varepsilon_s", labels[0])
+        self.assertIn("gamma_e", labels[1])
+
+
 class Plots(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -140,7 +213,7 @@ class Plots(unittest.TestCase):
 
     def figures(self, d, tag):
         bands = pa.read_csv(os.path.join(d, "bands.csv"))
-        figs = {name: getattr(pa, name)(d, tag, bands) for name in ("section", "horizontal", "profiles", "rose", "strong")}
+        figs = {name: getattr(pa, name)(d, tag, bands) for name in ("section", "sections", "profiles", "rose", "strong")}
         figs["histograms"] = pa.histograms(d, tag, bands)
         figs["inclination"] = pa.inclination(d, bands)
         figs["orientation"] = pa.orientation(d, bands)
@@ -167,7 +240,7 @@ class Plots(unittest.TestCase):
         for name, fig in figs.items():
             for t in texts(fig) + colourbar_labels(fig):
                 self.assertNotIn("[length]", t, name)
-        for name in ("section", "horizontal", "strong"):
+        for name in ("section", "sections", "strong"):
             for ax in figs[name].axes:
                 if ax.get_xlabel():
                     self.assertIn("[mm]", ax.get_xlabel(), name)
@@ -187,8 +260,8 @@ class Plots(unittest.TestCase):
 
     def test_colour_bars_have_units(self):
         figs = self.figures(self.run_dir, "100_200")
-        labels = colourbar_labels(figs["section"]) + colourbar_labels(figs["horizontal"])
-        self.assertEqual(len(labels), 4)  # eps_s, rotation, porosity; eps_s
+        labels = colourbar_labels(figs["section"]) + colourbar_labels(figs["sections"])
+        self.assertEqual(len(labels), 5)  # eps_s, rotation, porosity; eps_s, effective strain
         for label in labels:
             self.assertRegex(label, r"\[(%|deg|-)\]$")
         self.assertIn("[%]", labels[0])
@@ -261,7 +334,7 @@ class Plots(unittest.TestCase):
         for name, fig in figs.items():
             for t in texts(fig) + colourbar_labels(fig):
                 self.assertNotIn("[length]", t, name)
-                self.assertNotIn("mm", t, name)  # the unit of a table is not known
+                self.assertNotRegex(t, r"\bmm\b", name)  # the unit of a table is not known
         self.assertIn("[input length unit]", figs["section"].axes[0].get_xlabel())
         self.assertIn("input length unit", " ".join(texts(figs["porosity"])))
         self.assertIn("axial strain n/a", figs["section"]._suptitle.get_text())
@@ -295,7 +368,7 @@ class Plots(unittest.TestCase):
             pa.main()
         finally:
             sys.argv = argv
-        for name in ("section", "horizontal", "profiles", "rose", "strong", "histograms"):
+        for name in ("section", "sections", "profiles", "rose", "strong", "histograms"):
             for tag in self.tags:
                 made = os.path.exists(os.path.join(self.run_dir, f"{name}_{tag}.png"))
                 self.assertEqual(made, not (name == "profiles" and tag == "200_300"), (name, tag))

@@ -167,6 +167,52 @@ TEST(AnalysisStrain, PairEffectiveStrainOfKnownPairs) {
   for (double g : iso) EXPECT_NEAR(g, std::sqrt(2.0 / 3.0) * 0.01, 1e-12);
 }
 
+// The paper's rotation from the branch's spherical angles (eqs 5-8) against the smallest one.
+TEST(AnalysisStrain, PairEffectiveStrainWithTheSphericalAngleRotation) {
+  using analysis::PairRotation;
+  auto gamma = [](const Vec3& a, const Vec3& b, PairRotation r) { return analysis::pair_effective_strain(a, b, r); };
+  auto dir = [](double elevation, double azimuth) {
+    return Vec3{std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
+  };
+  // A stretch along the branch, in any direction: the same, sqrt(2/3) |lambda - 1|.
+  const Vec3 e = dir(0.4, 1.1);
+  EXPECT_NEAR(gamma(e, 1.05 * e, PairRotation::Spherical), std::sqrt(2.0 / 3.0) * 0.05, 1e-14);
+  EXPECT_NEAR(gamma(e, e, PairRotation::Spherical), 0.0, 1e-15);
+  // A change of elevation only (in the branch's vertical plane): the same as the smallest.
+  const double th = 0.3;
+  EXPECT_NEAR(gamma(dir(0.2, 0.7), dir(0.2 + th, 0.7), PairRotation::Spherical), std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(th))), 1e-14);
+  EXPECT_NEAR(gamma(dir(0.2, 0.7), dir(0.2 + th, 0.7), PairRotation::Smallest), std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(th))), 1e-14);
+  // An azimuth change dg at elevation b: the frame turns about z by dg, |D|^2 = 4 (1 - cos dg);
+  // the smallest rotation turns the branch by theta, cos theta = cos^2 b cos dg + sin^2 b.
+  for (double b : {0.0, 0.5, 1.2}) {
+    const double dg = 0.25;
+    const double ct = std::cos(b) * std::cos(b) * std::cos(dg) + std::sin(b) * std::sin(b);
+    EXPECT_NEAR(gamma(dir(b, 0.3), dir(b, 0.3 + dg), PairRotation::Spherical), std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(dg))), 1e-14) << b;
+    EXPECT_NEAR(gamma(dir(b, 0.3), dir(b, 0.3 + dg), PairRotation::Smallest), std::sqrt(2.0 / 3.0 * 4 * (1 - ct)), 1e-14) << b;
+    // With a stretch lambda too, F = Rz(dg) (I + (lambda - 1) e e^T):
+    // |D|^2 = lambda^2 + 5 - 2 (1 + 2 cos dg) - 2 (lambda - 1) cos theta.
+    const double l = 1.02;
+    EXPECT_NEAR(gamma(dir(b, 0.3), l * dir(b, 0.3 + dg), PairRotation::Spherical),
+                std::sqrt(2.0 / 3.0 * (l * l + 5 - 2 * (1 + 2 * std::cos(dg)) - 2 * (l - 1) * ct)), 1e-13) << b;
+  }
+  // A near-vertical branch tipping over the pole by 0.02 rad: its azimuth turns by pi, so the
+  // spherical frame turns a half turn about z (|D|^2 close to 8); the smallest rotation is 0.02.
+  const Vec3 a0 = dir(M_PI / 2 - 0.01, 0.0), a1 = dir(M_PI / 2 - 0.01, M_PI);
+  EXPECT_NEAR(gamma(a0, a1, PairRotation::Smallest), std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(0.02))), 1e-12);
+  EXPECT_GT(gamma(a0, a1, PairRotation::Spherical), std::sqrt(2.0 / 3.0 * 7.9));
+  // A vertical branch has azimuth 0: its frame is (z, y, z x y = -x); stretching it is a stretch.
+  EXPECT_NEAR(gamma({0, 0, 1}, {0, 0, 1.1}, PairRotation::Spherical), std::sqrt(2.0 / 3.0) * 0.1, 1e-14);
+  // The grain means use the chosen rotation: a rigid turn about z by 0.1 rad gives every pair
+  // 4 (1 - cos 0.1) with the spherical frame.
+  const auto x0 = jittered_block(5, 0.2, 4);
+  const auto nb = analysis::delaunay_neighbours(x0);
+  std::vector<Vec3> x1(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i)
+    x1[i] = {std::cos(0.1) * x0[i].x - std::sin(0.1) * x0[i].y, std::sin(0.1) * x0[i].x + std::cos(0.1) * x0[i].y, x0[i].z};
+  for (double g : analysis::effective_strain(nb, x0, x1, PairRotation::Spherical))
+    EXPECT_NEAR(g, std::sqrt(2.0 / 3.0 * 4 * (1 - std::cos(0.1))), 1e-12);
+}
+
 TEST(AnalysisStrain, IncrementalRotationOfKnownQuaternionPairs) {
   const Vec3 axis = normalized(Vec3{0, 1, 1});
   const Quat q0 = quat_from_rotation_vector(Vec3{0.3, -0.1, 0.2});

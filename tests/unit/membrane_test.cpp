@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "helpers.hpp"
+#include "scenarios/lattice.hpp"
 #include "scenarios/membrane.hpp"
 #include "sim/step.hpp"
 
@@ -369,6 +370,35 @@ TEST(Membrane, OuterLayerOfASpecimenBecomesAClosedBand) {
   }
   EXPECT_LT(std::hypot(total.x, total.y), 1e-3 * inward);
   EXPECT_NEAR(inward / (1e5 * bonds::total_face_area(mf, ps)), 1.0, 0.02) << "p x area, inward";
+}
+
+TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
+  // The outer layer of an FCC lattice in a cylinder (the PFC3D study's method (b) specimen, here
+  // 6 mm x 16 mm of 2 mm spheres): a lattice mirror-symmetric about the seam at theta = 0, with
+  // co-circular points in the unrolled layer. The triangulation must split them the same way on
+  // both sides of the seam: an annulus (V - E + F = 0), every sphere in a face, faces outward.
+  ParticleStore ps;
+  for (const Vec3& p : scenarios::lattice_sites_cylinder(scenarios::Lattice::Fcc, 2e-3, 1e-3, {0, 0, 0}, 6e-3, 16e-3))
+    ps.add_sphere(p, 1e-3, 2650, 0);
+  double R = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) R = std::max(R, std::hypot(ps.pos[i].x, ps.pos[i].y) + ps.radius[i]);
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  scenarios::LayerMembraneDef d;
+  d.radius = R;
+  d.thickness = 1e-3;
+  d.material = 1;
+  d.group = 3;
+  d.bond_kn = d.bond_ks = 100;
+  const auto m = scenarios::turn_layer_into_membrane(d, ps, bs, mf);
+  ASSERT_GT(m.spheres, 60u);
+  EXPECT_EQ(m.spheres - bs.size() + mf.size(), 0u) << "an annulus: V - E + F = 0";
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.group[i] == 3) EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
+  World w;
+  w.particles = ps;
+  w.membrane = mf;
+  expect_faces_outward(w);
 }
 
 TEST(Membrane, OuterLayerNeedsALayer) {
