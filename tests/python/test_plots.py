@@ -23,6 +23,9 @@ SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "s
 spec = importlib.util.spec_from_file_location("plot_analysis", SCRIPT)
 pa = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pa)
+spec = importlib.util.spec_from_file_location("plot_pfc3d_study", os.path.join(os.path.dirname(SCRIPT), "plot_pfc3d_study.py"))
+ps = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ps)
 spec = importlib.util.spec_from_file_location("band_table", os.path.join(os.path.dirname(SCRIPT), "band_table.py"))
 bt = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(bt)
@@ -191,6 +194,38 @@ class Sections(unittest.TestCase):
         labels = colourbar_labels(self.fig)
         self.assertIn("varepsilon_s", labels[0])
         self.assertIn("gamma_e", labels[1])
+
+
+class Pfc3dStudy(unittest.TestCase):
+    """plot_pfc3d_study.py: the deviator against the cell pressure, its peak, the figures."""
+
+    def test_peak_deviator_and_figures(self):
+        tmp = tempfile.mkdtemp(prefix="grainlab_pfc3d_")
+        self.addCleanup(shutil.rmtree, tmp)
+        cols = ["step", "stage", "axial_strain", "volumetric_strain", "sigma_axial", "stress_ratio_cell"]
+        rows = [[0, "isotropic", 0, 0, 2.1e5, 1.05]]
+        for k in range(1, 151):  # deviator 1 MPa x e/0.07 up to 7 %, then 0.8 MPa
+            e = k / 1000
+            q = 1e6 * e / 0.07 if e <= 0.07 else 0.8e6
+            rows.append([k, "shear", e, -0.1 * e, 2e5 + q, (2e5 + q) / 2e5])
+        runs = {}
+        for m in "ab":
+            runs[m] = os.path.join(tmp, m)
+            os.makedirs(runs[m])
+            write_csv(os.path.join(runs[m], "history.csv"), cols, rows)
+            write_csv(os.path.join(runs[m], "porosity.csv"), "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains".split(","),
+                      [[f, f / 100, s, 0, 0, 0, 1, 0.26 + f / 100, 70] for f in range(3) for s in range(1, 10)])
+        sm = ps.summary(runs["a"])
+        self.assertAlmostEqual(sm["cell_pressure_pa"], 2e5)
+        self.assertAlmostEqual(sm["peak_deviator_pa"], 1e6)
+        self.assertAlmostEqual(sm["axial_strain_at_peak"], 0.07)
+        self.assertAlmostEqual(sm["volumetric_strain_end"], -0.015)
+        fig = ps.response(runs)
+        line = fig.axes[0].lines[0]
+        self.assertAlmostEqual(max(line.get_ydata()), 1.0)  # MPa
+        self.assertAlmostEqual(max(line.get_xdata()), 15.0)  # %
+        self.assertEqual(len(ps.porosity(runs["a"], "a").axes[0].lines), 9)
+        plt.close("all")
 
 
 class Plots(unittest.TestCase):
