@@ -39,7 +39,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-EPS_S = "incremental deviatoric strain $\\varepsilon_s$ [%]"
+EPS_S = "deviatoric strain $\\varepsilon_s$ over the increment [%]"
 
 
 def read_csv(path):
@@ -118,7 +118,7 @@ def section(d, tag, bands):
     d50 = float(row["d50"])
     u, z, sd = col(g, "section_u") * s, col(g, "z") * s, col(g, "section_d")
     keep = np.abs(sd) < d50
-    fields = [("eps_s", 100, EPS_S), ("rotation_deg", 1, "incremental rotation [deg]"),
+    fields = [("eps_s", 100, EPS_S), ("rotation_deg", 1, "rotation over the increment [deg]"),
               ("porosity", 1, "Laguerre cell porosity [-]")]
     fig, axes = plt.subplots(1, 3, figsize=(15, 6), constrained_layout=True)
     for ax, (name, f, label) in zip(axes, fields):
@@ -309,7 +309,7 @@ def inclination(d, bands):
 def histograms(d, tag, bands):
     """eps_s and rotation inside and outside the band volume (the LS-DEM study's Fig. 16c-d)."""
     h = read_csv_if(os.path.join(d, f"histograms_{tag}.csv"))
-    fields = [(f, lab, k) for f, lab, k in (("eps_s", EPS_S, 100), ("rotation_deg", "incremental rotation [deg]", 1))
+    fields = [(f, lab, k) for f, lab, k in (("eps_s", EPS_S, 100), ("rotation_deg", "rotation over the increment [deg]", 1))
               if any(r["field"] == f for r in h)]
     if not fields:
         return None
