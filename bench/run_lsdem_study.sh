@@ -29,12 +29,13 @@ CKPT=$WORK/prep/checkpoints/step_$(printf %012d "$PREP").ckpt
 if [ ! -f "$CKPT" ]; then
   echo "growing $GRAINS grains ($PREP steps, 2 threads)"
   rm -rf "$WORK/prep"
-  "$GL" run "$SCENARIO" -o "$WORK/prep" -q -j 2 "${SETS[@]}" --set "output.checkpoint_every=$PREP" --stop-after "$PREP"
+  "$GL" run "$SCENARIO" -o "$WORK/prep" -q -j 2 "${SETS[@]}" --set "output.checkpoint_every=$PREP" --stop-after "$PREP" \
+    || [ $? -eq 130 ]  # --stop-after stops as if interrupted: exit 130
 fi
 for t in 1 2; do
   echo "timing $STEPS steps on $t thread(s)"
   rm -rf "$WORK/time_$t"
-  "$GL" run --restart "$CKPT" -o "$WORK/time_$t" -q -j $t --stop-after "$STEPS"
+  "$GL" run --restart "$CKPT" -o "$WORK/time_$t" -q -j $t --stop-after "$STEPS" || [ $? -eq 130 ]
 done
 
 /usr/bin/python3 - "$WORK" "$OUTCSV" "$GRAINS" "$STEPS" "$SCENARIO" <<'PY'
