@@ -81,6 +81,7 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   if (d.outer_layer) {
     for (const char* k : {"spheres", "sphere_radius", "density"})
       if (m.has(k)) m.fail(k, "not used by method = \"outer_layer\" (the layer's spheres keep their sizes and masses); remove it");
+    if (m.has("fit")) m.fail("fit", "only for method = \"around\" (the layer is the specimen's surface); remove it");
     d.layer_thickness = m.number("layer_thickness", 0.0, 0.0, 1e3, "[m], >= 0 (0: the spheres' mean radius)");
   } else {
     if (m.has("layer_thickness")) m.fail("layer_thickness", "only for method = \"outer_layer\"; remove it");
@@ -89,6 +90,7 @@ protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
       m.fail("spheres", "at least 60 (or 0: neighbours touching); got " + std::to_string(d.membrane_spheres));
     d.membrane_sphere_radius = m.number("sphere_radius", 0.0, 0.0, 1e3, "[m], >= 0 (0: 0.044 x the mould radius)");
     d.membrane_density = m.number("density", 1000, 1e-12, 1e30, "[kg/m^3]");
+    d.membrane_fit_specimen = m.choice("fit", "cylinder", {"cylinder", "specimen"}) == "specimen";
   }
   {
     const std::string mat = m.string("material", std::nullopt);

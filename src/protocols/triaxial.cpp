@@ -315,6 +315,17 @@ void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st
   } else {  // method (a)
     MembraneDef md = lattice_def(w, def, top.point.z - bottom.point.z);
     md.group = group + 1;
+    if (def.membrane_fit_specimen) {
+      const ParticleStore& ps = w.particles;
+      for (const std::uint32_t i : ps.by_id) {
+        if (ps.fixed[i] == kFixAll || ps.group[i] != 0) continue;
+        if (ps.shape[i] != ParticleStore::kSphere || ps.body[i] != ParticleStore::kNoBody)
+          throw InputError("triaxial: membrane fit = \"specimen\" needs a specimen of spheres (not clumps or level-set grains); "
+                           "use fit = \"cylinder\"");
+        md.fit_centres.push_back(ps.pos[i]);
+        md.fit_radii.push_back(ps.radius[i]);
+      }
+    }
     st.membrane = build_membrane(md, w.particles, w.bonds, w.membrane);
     if (def.bond_tensile_strength > 0 || def.bond_shear_strength > 0)
       for (std::size_t q = 0; q < w.bonds.size(); ++q) {

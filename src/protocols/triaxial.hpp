@@ -50,6 +50,10 @@ struct TriaxialDef {
   std::size_t membrane_spheres = 0;                 // 0: neighbours touching (spacing 2 r)
   double membrane_sphere_radius = 0;                // [m]; 0: 0.044 x the mould radius (LS-DEM)
   double membrane_density = 1000;                   // [kg/m^3]
+  // Method (a): each membrane sphere moved inwards from the mould onto the specimen's spheres
+  // (fit = "specimen"), so that it starts in their surface, not on the cylinder through the
+  // outermost of them.
+  bool membrane_fit_specimen = false;
   std::uint32_t membrane_material = 0;
   double bond_kn = 100, bond_ks = 100;              // [N/m]
   double bond_tensile_strength = 0, bond_shear_strength = 0;  // [N]; 0: unbreakable

@@ -36,10 +36,34 @@ Membrane build_membrane(const MembraneDef& def, ParticleStore& ps, bonds::BondSt
   auto index = [&](std::size_t row, std::size_t k) {
     return std::uint32_t(first + row * def.around + (k % def.around));
   };
+  if (def.fit_centres.size() != def.fit_radii.size()) throw InputError("membrane: fit centres and radii differ in number");
+  // The fit spheres by height, for the ones within reach of a membrane sphere's radial line.
+  std::vector<std::size_t> by_z(def.fit_centres.size());
+  for (std::size_t g = 0; g < by_z.size(); ++g) by_z[g] = g;
+  std::sort(by_z.begin(), by_z.end(), [&](std::size_t a, std::size_t b) { return def.fit_centres[a].z < def.fit_centres[b].z; });
+  double reach = 0;  // the largest contact distance
+  for (double r : def.fit_radii) reach = std::max(reach, r + def.sphere_radius);
+  // The radius along direction (c, s) at height z at which a sphere first touches a fit sphere
+  // coming in from the cylinder: the larger root of |t u - b|^2 = (r + r_g)^2 over the fit
+  // spheres, b the fit sphere's centre from the line's origin; the cylinder's if none.
+  auto fitted_radius = [&](double c, double s_, double z) {
+    double t = -1e300;
+    auto lo = std::lower_bound(by_z.begin(), by_z.end(), z - reach,
+                               [&](std::size_t g, double v) { return def.fit_centres[g].z < v; });
+    for (auto it = lo; it != by_z.end() && def.fit_centres[*it].z <= z + reach; ++it) {
+      const Vec3 b = def.fit_centres[*it] - Vec3{def.base_center.x, def.base_center.y, z};
+      const double ub = c * b.x + s_ * b.y, rr = def.fit_radii[*it] + def.sphere_radius;
+      const double disc = ub * ub - norm2(b) + rr * rr;
+      if (disc >= 0) t = std::max(t, ub + std::sqrt(disc));
+    }
+    return t > -1e299 ? std::min(t, def.radius) : def.radius;
+  };
   for (std::size_t row = 0; row < def.rows; ++row)
     for (std::size_t k = 0; k < def.around; ++k) {
       const double angle = (double(k) + (row % 2 ? 0.5 : 0.0)) * step;
-      const Vec3 x = def.base_center + Vec3{def.radius * std::cos(angle), def.radius * std::sin(angle), dz * double(row)};
+      const double c = std::cos(angle), s_ = std::sin(angle), z = def.base_center.z + dz * double(row);
+      const double rho = def.fit_centres.empty() ? def.radius : fitted_radius(c, s_, z);
+      const Vec3 x = def.base_center + Vec3{rho * c, rho * s_, dz * double(row)};
       const std::uint32_t i = ps.add_sphere(x, def.sphere_radius, def.density, def.material);
       ps.group[i] = def.group;
     }

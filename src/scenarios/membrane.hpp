@@ -28,6 +28,12 @@ struct MembraneDef {
   std::uint32_t material = 0;
   std::uint32_t group = 1;     // contact group of its spheres (they never touch each other)
   double bond_kn = 0, bond_ks = 0;  // [N/m]
+  // Spheres the membrane is fitted onto (empty: none): each membrane sphere moves from the
+  // cylinder radially inwards until it touches the first of them on its way (a sphere with none
+  // on its line stays on the cylinder). Its bonds take the fitted lengths, so the membrane
+  // starts unstressed in the specimen's surface instead of bridging it from its outermost points.
+  std::vector<Vec3> fit_centres;
+  std::vector<double> fit_radii;   // [m]
 };
 
 // The counts for about `spheres` spheres on a cylinder of this radius and height, as close to

@@ -372,6 +372,59 @@ TEST(Membrane, OuterLayerOfASpecimenBecomesAClosedBand) {
   EXPECT_NEAR(inward / (1e5 * bonds::total_face_area(mf, ps)), 1.0, 0.02) << "p x area, inward";
 }
 
+TEST(Membrane, FittedOntoASpecimenTouchesItsSurfaceAndOverlapsNothing) {
+  // A rough specimen surface: spheres of 1 mm at 3.0-4.0 mm from the axis (bumps and pits), in
+  // rings 2 mm apart up to 8 mm, the membrane up to 10 mm. Fitted, every membrane sphere (0.4 mm) whose radial line meets
+  // a specimen sphere touches the first one it meets and overlaps none; the others stay on
+  // the cylinder; the bonds start at the fitted distances (no force).
+  ParticleStore ps;
+  Rng rng(3);
+  std::vector<Vec3> c;
+  std::vector<double> r;
+  for (int ring = 0; ring <= 4; ++ring)
+    for (int k = 0; k < 10; ++k) {
+      const double a = 2 * M_PI * (k + 0.5 * (ring % 2)) / 10, rho = 3e-3 + 1e-3 * rng.uniform();
+      c.push_back({rho * std::cos(a), rho * std::sin(a), 2e-3 * ring});
+      r.push_back(1e-3);
+    }
+  scenarios::MembraneDef d;
+  d.base_center = {0, 0, 0};
+  d.radius = 5.4e-3;
+  d.height = 10e-3;
+  d.sphere_radius = 4e-4;
+  d.density = 1000;
+  d.bond_kn = d.bond_ks = 100;
+  scenarios::choose_membrane_counts(d, 0);
+  d.fit_centres = c;
+  d.fit_radii = r;
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  const auto m = scenarios::build_membrane(d, ps, bs, mf);
+  std::size_t touching = 0, on_cylinder = 0;
+  for (std::size_t i = 0; i < m.spheres; ++i) {
+    const Vec3 x = ps.pos[i];
+    double gap = 1e300;
+    for (std::size_t g = 0; g < c.size(); ++g) gap = std::min(gap, norm(x - c[g]) - (r[g] + d.sphere_radius));
+    EXPECT_GE(gap, -1e-12) << i;
+    const double rho = std::hypot(x.x, x.y);
+    if (std::fabs(gap) < 1e-12) ++touching;
+    else {
+      EXPECT_NEAR(rho, d.radius, 1e-12) << "not touching: on the cylinder";
+      ++on_cylinder;
+    }
+    EXPECT_LE(rho, d.radius + 1e-12);
+  }
+  EXPECT_GT(touching, m.spheres / 2);
+  EXPECT_GT(on_cylinder, 0u) << "above the last ring the lines meet nothing";
+  for (std::size_t q = 0; q < bs.size(); ++q)
+    EXPECT_NEAR(bs.rest_length[q], norm(ps.pos[ps.find(bs.a_id[q])] - ps.pos[ps.find(bs.b_id[q])]), 1e-15)
+        << "bonds start at the fitted distances";
+  World w;
+  w.particles = ps;
+  w.membrane = mf;
+  expect_faces_outward(w);
+}
+
 TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
   // The outer layer of an FCC lattice in a cylinder (the PFC3D study's method (b) specimen, here
   // 6 mm x 16 mm of 2 mm spheres): a lattice mirror-symmetric about the seam at theta = 0, with
@@ -393,8 +446,9 @@ TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
   const auto m = scenarios::turn_layer_into_membrane(d, ps, bs, mf);
   ASSERT_GT(m.spheres, 60u);
   EXPECT_EQ(m.spheres - bs.size() + mf.size(), 0u) << "an annulus: V - E + F = 0";
-  for (std::size_t i = 0; i < ps.size(); ++i)
+  for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.group[i] == 3) EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
+  }
   World w;
   w.particles = ps;
   w.membrane = mf;
