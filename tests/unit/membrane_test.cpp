@@ -447,7 +447,9 @@ TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
   ASSERT_GT(m.spheres, 60u);
   EXPECT_EQ(m.spheres - bs.size() + mf.size(), 0u) << "an annulus: V - E + F = 0";
   for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (ps.group[i] == 3) EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
+    if (ps.group[i] == 3) {
+      EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
+    }
   }
   World w;
   w.particles = ps;
