@@ -192,20 +192,26 @@ TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {
 // The study's grip of the membrane on its platens (end_rows_fixed): through shearing with a
 // tilting platen, the bottom row stays where it is and the top row moves rigidly with the top
 // platen. Free radially, the same rows move out as the specimen bulges.
+// An outer-layer membrane on the short specimen, sheared at 1 /s, end rows held or free.
+protocols::TriaxialDef outer_layer_def(bool end_rows_fixed) {
+  protocols::TriaxialDef def = base_def();
+  def.outer_layer = true;
+  def.membrane_material = 1;
+  def.bond_kn = def.bond_ks = 40;
+  // Held rows carry part of the pressure of this short specimen (sigma_r about 0.82 p):
+  // the isotropic stage is let through at 25 %; the tests are about the rows' motion.
+  def.tolerance = 0.25;
+  def.strain_rate = 1.0;
+  def.end_rows_fixed = end_rows_fixed;
+  return def;
+}
+
 TEST(Triaxial, FixedEndRowsStayOnTheirPlatens) {
   double free_moved = 0;
   for (const bool fixed : {true, false}) {
     auto sc = scenario(kSpecimen);
     World& w = sc.world;
-    protocols::TriaxialDef def = base_def();
-    def.outer_layer = true;
-    def.membrane_material = 1;
-    def.bond_kn = def.bond_ks = 40;
-    // Held rows carry part of the pressure of this short specimen (sigma_r about 0.82 p):
-    // the isotropic stage is let through at 25 %; the test is about the rows' motion.
-    def.tolerance = 0.25;
-    def.strain_rate = 1.0;
-    def.end_rows_fixed = fixed;
+    protocols::TriaxialDef def = outer_layer_def(fixed);
     def.platen_rotation = true;
     def.pivot_arm = 0.004;
     def.platen_inertia = disk_inertia_about_face(0.006, 0.004, 2500);
@@ -248,13 +254,7 @@ TEST(Triaxial, FixedEndRowsStayOnTheirPlatens) {
 TEST(Triaxial, SymmetricLoadingMovesBothPlatensByHalf) {
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
-  protocols::TriaxialDef def = base_def();
-  def.outer_layer = true;
-  def.membrane_material = 1;
-  def.bond_kn = def.bond_ks = 40;
-  def.tolerance = 0.25;  // (as FixedEndRowsStayOnTheirPlatens: the held rows carry part of p)
-  def.strain_rate = 1.0;
-  def.end_rows_fixed = true;
+  protocols::TriaxialDef def = outer_layer_def(true);
   def.symmetric_loading = true;
   const double top0 = w.walls[1].point.z, bottom0 = w.walls[0].point.z;
   protocols::TriaxialState st = protocols::start_triaxial(w, def);

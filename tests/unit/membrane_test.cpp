@@ -33,6 +33,14 @@ void expect_faces_outward(const World& w, const std::vector<double>* areas0 = nu
   }
 }
 
+// The same for faces just built on a particle store.
+void expect_faces_outward(const ParticleStore& ps, const bonds::MembraneFaces& mf) {
+  World w;
+  w.particles = ps;
+  w.membrane = mf;
+  expect_faces_outward(w);
+}
+
 // A membrane with its end rows held fixed, added to w.
 scenarios::Membrane add_membrane_with_fixed_ends(World& w, const scenarios::MembraneDef& d) {
   const auto m = scenarios::build_membrane(d, w.particles, w.bonds, w.membrane);
@@ -419,10 +427,7 @@ TEST(Membrane, FittedOntoASpecimenTouchesItsSurfaceAndOverlapsNothing) {
   for (std::size_t q = 0; q < bs.size(); ++q)
     EXPECT_NEAR(bs.rest_length[q], norm(ps.pos[ps.find(bs.a_id[q])] - ps.pos[ps.find(bs.b_id[q])]), 1e-15)
         << "bonds start at the fitted distances";
-  World w;
-  w.particles = ps;
-  w.membrane = mf;
-  expect_faces_outward(w);
+  expect_faces_outward(ps, mf);
 }
 
 TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
@@ -451,10 +456,7 @@ TEST(Membrane, OuterLayerOfALatticeIsOneSurface) {
       EXPECT_GE(mf.start[i + 1] - mf.start[i], 1u) << i;
     }
   }
-  World w;
-  w.particles = ps;
-  w.membrane = mf;
-  expect_faces_outward(w);
+  expect_faces_outward(ps, mf);
 }
 
 TEST(Membrane, OuterLayerNeedsALayer) {
