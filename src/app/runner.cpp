@@ -225,6 +225,33 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   else { std::ofstream(history_path, std::ios::trunc) << header; }
   std::FILE* history = std::fopen(history_path.c_str(), "a");
   if (!history) throw InputError("cannot write " + history_path);
+  // simulation.lost = "remove": one row per body removed on leaving the domain.
+  std::FILE* lost_file = nullptr;
+  std::uint64_t lost_total = 0;
+  if (w.remove_lost) {
+    const std::string lost_path = (out / "lost.csv").string();
+    const std::string lost_header = "step,time,id,x,y,z,vx,vy,vz,size\n";
+    if (opt.restart && fs::exists(lost_path)) truncate_history(lost_path, start_step, lost_header);
+    else { std::ofstream(lost_path, std::ios::trunc) << lost_header; }
+    std::ifstream rows(lost_path);
+    for (std::string line; std::getline(rows, line);) lost_total += !line.empty() && std::isdigit(static_cast<unsigned char>(line[0]));
+    lost_file = std::fopen(lost_path.c_str(), "a");
+    if (!lost_file) throw InputError("cannot write " + lost_path);
+  }
+  auto remove_lost_bodies = [&] {
+    const std::vector<LostBody> gone = remove_lost(w);
+    if (gone.empty()) return;
+    for (const LostBody& b : gone) {
+      std::fprintf(lost_file, "%llu,%.9g,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(w.step),
+                   w.time, b.id, b.position.x, b.position.y, b.position.z, b.velocity.x, b.velocity.y, b.velocity.z, b.size);
+      if (opt.progress)
+        std::fprintf(stderr, "\nbody %u left the domain at step %llu (position %.4g, %.4g, %.4g m) and was removed\n", b.id,
+                     static_cast<unsigned long long>(w.step), b.position.x, b.position.y, b.position.z);
+    }
+    std::fflush(lost_file);
+    lost_total += gone.size();
+    if (test) test->bodies_removed(w);
+  };
 
   // Frames of an earlier run into the same OUT: kept up to the restart step, else removed.
   if (!opt.restart)
@@ -426,6 +453,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
+        if (lost_file) remove_lost_bodies();
         const Diagnostics d = diagnose(w);
         check_sanity(w, d);
         shown = d;
@@ -489,6 +517,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     // Bad input found by the lab test mid-run (e.g. a membrane too soft for its pressure):
     // the run can go on from its last checkpoint once the input is fixed.
     std::fclose(history);
+    if (lost_file) std::fclose(lost_file);
     const std::string m = kept_checkpoints.empty()
                               ? std::string(e.what())
                               : std::string(e.what()) + "; to go on from the last checkpoint with the fix: grainlab run --restart " +
@@ -498,6 +527,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     throw InputError(m);
   } catch (const std::exception& e) {
     std::fclose(history);
+    if (lost_file) std::fclose(lost_file);
     info["message"] = e.what();
     write_info("failed");
     throw;
@@ -539,6 +569,10 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       engine["outside_step_s"] = c.wall - c.engine.in_step();
       info[std::string(test->name()) + "_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}, {"engine", engine}};
     }
+  if (lost_file) {
+    std::fclose(lost_file);
+    info["lost"] = {{"file", "lost.csv"}, {"bodies", lost_total}};
+  }
   info["final_step"] = w.step;
   info["final_time"] = w.time;
   if (!res.message.empty()) info["message"] = res.message;

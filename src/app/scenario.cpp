@@ -335,7 +335,8 @@ class ScenarioReader {
       dt_fraction = r.optional_number("dt_fraction", 1e-6, 1.0);
       w.integration.local_damping = r.number("local_damping", 0.0, 0.0, 0.99, "Cundall's alpha, 0 to 0.99");
       w.integration.viscous_damping = r.number("viscous_damping", 0.0, 0.0, kBig, "rate c [1/s]");
-      w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 1.0);
+      w.max_overlap_ratio = r.number("max_overlap_ratio", 0.5, 1e-6, 10.0);
+      w.remove_lost = r.choice("lost", "error", {"error", "remove"}) == "remove";
       w.sort_every = std::uint64_t(r.integer("sort_every", 20000, 0, std::int64_t(1) << 50));
       w.pair_options.kernel = r.choice("pair_kernel", "simd", {"simd", "scalar"}) == "simd" ? contact::PairKernel::Simd
                                                                                           : contact::PairKernel::Scalar;

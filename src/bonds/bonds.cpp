@@ -230,6 +230,107 @@ bool inside_membrane(const MembraneFaces& mf, const ParticleStore& ps, const Vec
   return omega > 2.0 * M_PI;  // (winding number > 1/2)
 }
 
+namespace {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+double angle_about(const Vec3& axis, const Vec3& x) { return std::atan2(x.y - axis.y, x.x - axis.x); }
+
+// Whether the top view of triangle (a, b, c) holds the point (p.x, p.y) (edges included).
+bool top_view_holds(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p) {
+  auto side = [&](const Vec3& u, const Vec3& v) { return (v.x - u.x) * (p.y - u.y) - (v.y - u.y) * (p.x - u.x); };
+  const double s0 = side(a, b), s1 = side(b, c), s2 = side(c, a);
+  return (s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0);
+}
+
+// Moller-Trumbore: whether the ray x + t d, t > 0, crosses triangle (a, b, c).
+bool ray_crosses(const Vec3& x, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, p = cross(d, e2);
+  const double det = dot(e1, p);
+  if (det == 0) return false;  // the ray runs in the triangle's plane
+  const double inv = 1.0 / det;
+  const Vec3 s = x - a;
+  const double u = dot(s, p) * inv;
+  if (u < 0 || u > 1) return false;
+  const Vec3 q = cross(s, e1);
+  const double v = dot(d, q) * inv;
+  if (v < 0 || u + v > 1) return false;
+  return dot(e2, q) * inv > 0;
+}
+
+}  // namespace
+
+void MembraneContainment::build(const MembraneFaces& mf, const ParticleStore& ps, const Vec3& axis) {
+  axis_ = axis;
+  tris_.clear();
+  around_axis_.clear();
+  double z_lo = 1e300, z_hi = -1e300;
+  for_each_closed_triangle(mf, ps, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double lo = std::min({a.z, b.z, c.z}), hi = std::max({a.z, b.z, c.z});
+    tris_.push_back({a, b, c, lo, hi, false});
+    z_lo = std::min(z_lo, lo);
+    z_hi = std::max(z_hi, hi);
+  });
+  // About four triangles per bin, bins about as wide (around the axis) as they are high.
+  const std::size_t n = tris_.size();
+  double r_mean = 0;
+  for (const Triangle& t : tris_) r_mean += std::hypot(t.a.x - axis.x, t.a.y - axis.y);
+  r_mean = n > 0 ? r_mean / double(n) : 0;
+  const double height = std::max(z_hi - z_lo, 1e-300), bins = std::max(1.0, double(n) / 4.0);
+  const double aspect = std::max(kTwoPi * r_mean / height, 1e-3);  // angle bins per height bin
+  n_angle_ = std::clamp(int(std::ceil(std::sqrt(bins * aspect))), 1, 4096);
+  n_height_ = std::clamp(int(std::ceil(bins / n_angle_)), 1, 4096);
+  z0_ = z_lo;
+  dz_ = height / n_height_;
+  const std::size_t n_bins = std::size_t(n_angle_) * std::size_t(n_height_);
+  bin_start_.assign(n_bins + 1, 0);
+  // Each triangle covers the bins of its angle interval (that of its vertices, the top view
+  // not holding the axis: an arc under half a turn) and its height interval.
+  auto for_bins = [&](std::uint32_t k, auto&& f) {
+    const Triangle& t = tris_[k];
+    const double t0 = angle_about(axis, t.a);
+    const double t1 = t0 + std::remainder(angle_about(axis, t.b) - t0, kTwoPi);
+    const double t2 = t0 + std::remainder(angle_about(axis, t.c) - t0, kTwoPi);
+    const double lo = std::min({t0, t1, t2}), hi = std::max({t0, t1, t2});
+    const int a0 = int(std::floor((lo + M_PI) / kTwoPi * n_angle_)), a1 = int(std::floor((hi + M_PI) / kTwoPi * n_angle_));
+    const int h0 = std::clamp(int(std::floor((t.z_lo - z0_) / dz_)), 0, n_height_ - 1);
+    const int h1 = std::clamp(int(std::floor((t.z_hi - z0_) / dz_)), 0, n_height_ - 1);
+    for (int h = h0; h <= h1; ++h)
+      for (int a = a0; a <= std::min(a1, a0 + n_angle_ - 1); ++a)
+        f(std::size_t(h) * n_angle_ + std::size_t(((a % n_angle_) + n_angle_) % n_angle_));
+  };
+  for (std::uint32_t k = 0; k < n; ++k) {
+    Triangle& t = tris_[k];
+    t.around_axis = top_view_holds(t.a, t.b, t.c, axis);
+    if (t.around_axis) around_axis_.push_back(k);
+    else for_bins(k, [&](std::size_t b) { ++bin_start_[b + 1]; });
+  }
+  for (std::size_t b = 0; b < n_bins; ++b) bin_start_[b + 1] += bin_start_[b];
+  bin_items_.resize(bin_start_[n_bins]);
+  fill_.assign(bin_start_.begin(), bin_start_.end() - 1);
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (!tris_[k].around_axis) for_bins(k, [&](std::size_t b) { bin_items_[fill_[b]++] = k; });
+}
+
+bool MembraneContainment::inside(const Vec3& x) const {
+  if (tris_.empty()) return false;
+  const double rx = x.x - axis_.x, ry = x.y - axis_.y, rho = std::hypot(rx, ry);
+  const Vec3 d = rho > 0 ? Vec3{rx / rho, ry / rho, 0} : Vec3{1, 0, 0};
+  bool in = false;
+  auto test = [&](std::uint32_t k) {
+    const Triangle& t = tris_[k];
+    if (x.z >= t.z_lo && x.z <= t.z_hi && ray_crosses(x, d, t.a, t.b, t.c)) in = !in;
+  };
+  for (const std::uint32_t k : around_axis_) test(k);
+  const int h = int(std::floor((x.z - z0_) / dz_));
+  if (h < 0 || h >= n_height_) return in;
+  const double theta = std::atan2(d.y, d.x);
+  const int a = std::clamp(int(std::floor((theta + M_PI) / kTwoPi * n_angle_)), 0, n_angle_ - 1);
+  const std::size_t b = std::size_t(h) * n_angle_ + std::size_t(a);
+  for (std::uint32_t e = bin_start_[b]; e < bin_start_[b + 1]; ++e) test(bin_items_[e]);
+  return in;
+}
+
 MembraneStability membrane_stability(const BondStore& bonds, const MembraneFaces& mf, const ParticleStore& ps) {
   MembraneStability s;
   s.pressure = mf.pressure;

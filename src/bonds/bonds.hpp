@@ -93,6 +93,31 @@ double total_face_area(const MembraneFaces& faces, const ParticleStore& ps);
 // Whether x lies inside that closed surface (winding number).
 bool inside_membrane(const MembraneFaces& faces, const ParticleStore& ps, const Vec3& x);
 
+// The same inside test for many points: from each point a horizontal ray away from the
+// vertical axis through `axis` crosses the closed surface an odd number of times if the point
+// is inside. The triangles are binned by their angle about the axis and their height, so a
+// query tests a few of them; those whose top view holds the axis (the caps) are tested by
+// every query in their height range. build() once per configuration (it reuses its buffers).
+class MembraneContainment {
+ public:
+  void build(const MembraneFaces& faces, const ParticleStore& ps, const Vec3& axis);
+  bool inside(const Vec3& x) const;
+
+ private:
+  struct Triangle {
+    Vec3 a, b, c;
+    double z_lo, z_hi;
+    bool around_axis;
+  };
+  std::vector<Triangle> tris_;
+  std::vector<std::uint32_t> around_axis_;          // triangles whose top view holds the axis
+  std::vector<std::uint32_t> bin_start_, bin_items_;  // CSR over (angle, height) bins
+  std::vector<std::uint32_t> fill_;
+  Vec3 axis_;
+  int n_angle_ = 1, n_height_ = 1;
+  double z0_ = 0, dz_ = 1;
+};
+
 // Stability under the cell pressure (docs/models/membrane.md#stability). The pressure follows
 // the faces as they turn and stretch, which acts in the sheet like a negative stiffness of
 // about p x spacing: membranes with bonds softer than that blew up (grains pushed through

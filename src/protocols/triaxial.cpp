@@ -698,7 +698,8 @@ std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
           {"platen_lateral_x", "m", "horizontal travel of the top platen's point since the test started, x"},
           {"platen_lateral_y", "m", "horizontal travel of the top platen's point since the test started, y"},
           {"inertial_number", "-", "inertial number of the shear stage (0 before)"},
-          {"porosity", "-", "porosity of the specimen"}};
+          {"porosity", "-", "porosity of the specimen"},
+          {"grains_outside", "-", "grains whose centre lies outside the membrane's closed surface (passed through it; 0 without a membrane)"}};
 }
 
 std::string TriaxialProtocol::history_values(const World& w) const {
@@ -708,9 +709,10 @@ std::string TriaxialProtocol::history_values(const World& w) const {
   const double tilt = std::acos(std::clamp(-top.normal.z, -1.0, 1.0));
   const Vec3 lateral = top.point - st_.top_start;
   const TriaxialMeasures m = measure_triaxial(w, def_, st_);
-  return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}",
+  return fmt::format(",{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}",
                      stage_name(st_.stage), m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_radial, m.q, m.p,
-                     m.stress_ratio, m.stress_ratio_cell, tilt, lateral.x, lateral.y, inertial_number(w, def_, st_, m.p), m.porosity);
+                     m.stress_ratio, m.stress_ratio_cell, tilt, lateral.x, lateral.y, inertial_number(w, def_, st_, m.p), m.porosity,
+                     grains_outside_membrane(w, def_, st_, containment_));
 }
 
 bool TriaxialProtocol::wants_frame(const World& w, bool last) {
@@ -748,6 +750,29 @@ Progress TriaxialProtocol::progress(const World& w) const {
       break;
   }
   return p;
+}
+
+std::size_t grains_outside_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st,
+                                    bonds::MembraneContainment& scratch) {
+  if (w.membrane.size() == 0) return 0;
+  scratch.build(w.membrane, w.particles, w.walls[def.mould].point);
+  const ParticleStore& ps = w.particles;
+  std::size_t n = 0;
+  for (std::uint32_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody && ps.fixed[i] != kFixAll && (st.membrane.group == 0 || ps.group[i] != st.membrane.group))
+      n += !scratch.inside(ps.pos[i]);
+  for (const Vec3& x : w.clumps.body.pos) n += !scratch.inside(x);
+  return n;
+}
+
+void TriaxialProtocol::bodies_removed(World& w) {
+  // Grains that left the domain left the specimen: the porosity counts those that remain.
+  if (st_.stage == TriaxialStage::Growth) {  // (kept at the grains' starting size)
+    const double s = def_.growth_from / st_.growth_scale;
+    st_.solid_volume = solid_volume(w, 0) * s * s * s;
+  } else {
+    st_.solid_volume = solid_volume(w, st_.membrane.group);
+  }
 }
 
 std::string TriaxialProtocol::summary(const World& w) const {

@@ -184,8 +184,14 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what);
 // diameter and rho their density (0 outside the shear stage).
 double inertial_number(const World& w, const TriaxialDef& def, const TriaxialState& st, double mean_stress);
 
+// The specimen's grains (free particles outside the membrane's group, clumps) whose centre
+// lies outside the membrane's closed surface (0 without a membrane); `scratch` is reused.
+std::size_t grains_outside_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st,
+                                    bonds::MembraneContainment& scratch);
+
 // The triaxial test as a Protocol for the run loop: the functions above, its history columns
-// (stage, strains, stresses, platen tilt and travel, inertial number, porosity), frames at
+// (stage, strains, stresses, platen tilt and travel, inertial number, porosity, grains outside
+// the membrane), frames at
 // each `frame_every_strain` of axial strain while shearing, and progress in axial strain.
 class TriaxialProtocol final : public Protocol {
  public:
@@ -194,6 +200,7 @@ class TriaxialProtocol final : public Protocol {
   const char* name() const override { return "triaxial"; }
   void before_step(World& w) override { control_triaxial(w, def_, st_); }
   void after_step(World& w) override { after_triaxial_step(w, def_, st_); }
+  void bodies_removed(World& w) override;
   bool done() const override { return st_.stage == TriaxialStage::Done; }
   std::string stage() const override { return stage_name(st_.stage); }
   std::vector<HistoryColumn> history_columns() const override;
@@ -211,6 +218,7 @@ class TriaxialProtocol final : public Protocol {
   TriaxialDef def_;
   TriaxialState st_;
   double last_strain_slot_;    // the frame rule's last multiple of frame_every_strain
+  mutable bonds::MembraneContainment containment_;  // grains_outside's scratch
   TriaxialStage framed_stage_;
 };
 

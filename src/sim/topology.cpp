@@ -262,4 +262,32 @@ Momenta total_momenta(const World& w) {
   return m;
 }
 
+std::vector<LostBody> remove_lost(World& w) {
+  // A clump goes when its centre or any member's centre has left (check_sanity tests them all).
+  std::vector<LostBody> lost;
+  const ParticleStore& ps = w.particles;
+  const ParticleStore& bodies = w.clumps.body;
+  auto gone = [&](const Vec3& x) { return isfinite(x) && w.outside_domain(x); };
+  bool any = false;
+  for (std::size_t i = 0; i < ps.size() && !any; ++i) any = gone(ps.pos[i]);
+  for (std::size_t c = 0; c < bodies.size() && !any; ++c) any = gone(bodies.pos[c]);
+  if (!any) return lost;
+  std::vector<std::uint8_t> on_membrane(ps.size(), 0), clump_gone(bodies.size(), 0);
+  for (const auto& t : w.membrane.vertex)
+    for (const std::uint32_t v : t) on_membrane[v] = 1;
+  for (std::uint32_t i = 0; i < ps.size(); ++i) {
+    if (!gone(ps.pos[i])) continue;
+    if (ps.body[i] != ParticleStore::kNoBody) clump_gone[bodies.find(ps.body[i])] = 1;  // (body: the clump's id)
+    else if (!on_membrane[i]) lost.push_back({ps.id[i], ps.pos[i], ps.vel[i], w.size_of(i)});
+  }
+  for (std::uint32_t c = 0; c < bodies.size(); ++c)
+    if (clump_gone[c] || gone(bodies.pos[c])) lost.push_back({bodies.id[c], bodies.pos[c], bodies.vel[c], 0.0});
+  if (lost.empty()) return lost;
+  std::sort(lost.begin(), lost.end(), [](const LostBody& a, const LostBody& b) { return a.id < b.id; });
+  TopologyChange change(w);
+  for (const LostBody& b : lost) change.remove(b.id);
+  change.commit();
+  return lost;
+}
+
 }  // namespace grainlab

@@ -80,4 +80,19 @@ struct Momenta {
 };
 Momenta total_momenta(const World& w);
 
+// A body that left the domain and was removed (simulation.lost = "remove").
+struct LostBody {
+  std::uint32_t id = 0;
+  Vec3 position, velocity;  // [m], [m/s]
+  double size = 0;          // radius, equivalent-volume radius of a level-set grain, or 0 for a clump [m]
+};
+
+// Removes the free particles whose centre has left the domain (w.outside_domain), and the
+// clumps whose centre or any member's centre has,
+// as LAMMPS's `thermo_modify lost ignore` does, and returns them by ascending id. Left alone
+// for check_sanity to report: a position that is not finite (a blow-up) and a membrane sphere
+// (the membrane tore). Costs one pass over the bodies when nothing left; allocates only when
+// something did.
+std::vector<LostBody> remove_lost(World& w);
+
 }  // namespace grainlab

@@ -65,7 +65,8 @@ struct World {
   double dt = 0;              // [s]
   double time = 0;            // [s]
   std::uint64_t step = 0;
-  Vec3 domain_lo, domain_hi;  // a particle leaving this box stops the run [m]
+  Vec3 domain_lo, domain_hi;  // a particle leaving this box stops the run (or is removed) [m]
+  bool remove_lost = false;   // simulation.lost = "remove": bodies leaving the domain are removed
   double max_overlap_ratio = 0.5;  // overlap / smaller radius that counts as a blow-up [-]
   // Re-sort the particle storage into spatial order at the first neighbour rebuild after
   // every sort_every steps (0: never); results do not depend on it (ADR 0003).

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -17,6 +18,7 @@
 #include "core/rng.hpp"
 #include "helpers.hpp"
 #include "app/frames.hpp"
+#include "app/runner.hpp"
 #include "sim/checkpoint.hpp"
 #include "shapes/level_set.hpp"
 #include "sim/topology.hpp"
@@ -398,6 +400,97 @@ velocity = [0, 0, -0.3]
   EXPECT_EQ(state_hash(second.world), state_hash(straight.world));
   EXPECT_EQ(second.world.particles.size(), 3u);
   fs::remove_all(dir);
+}
+
+TEST(Topology, BodiesLeavingTheDomainAreRemovedOrStopTheRun) {
+  // A sphere and a dimer clump fly out of the domain in opposite directions past a pair. lost = "error" (the default) stops the run there; lost = "remove" removes
+  // them at the next check (within 50 steps), lists them in lost.csv and keeps the pair. The
+  // clump goes when its leading member's centre leaves (1 mm ahead of its own).
+  const std::string text = R"([simulation]
+steps = 300
+dt = 1e-5
+gravity = [0, 0, 0]
+domain_min = [-0.02, -0.02, -0.02]
+domain_max = [0.02, 0.02, 0.02]
+[output]
+history_every = 100
+[[material]]
+name = "m"
+density = 2000
+youngs_modulus = 1e7
+[[clump]]
+name = "dimer"
+members = [[-1e-3, 0, 0, 8e-4], [1e-3, 0, 0, 8e-4]]
+[[particle]]
+material = "m"
+radius = 1e-3
+position = [0, 0, 0]
+[[particle]]
+material = "m"
+radius = 1e-3
+position = [0, 0, 3e-3]
+[[particle]]
+material = "m"
+radius = 1e-3
+position = [-0.015, 0.005, 0]
+velocity = [-20, 0, 0]
+[[particle]]
+clump = "dimer"
+material = "m"
+position = [0.015, -0.005, 0]
+velocity = [10, 0, 0]
+)";
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "grainlab_lost_bodies";
+  app::RunOptions opt;
+  opt.out_dir = out.string();
+  opt.progress = false;
+  {
+    fs::remove_all(out);
+    auto sc = scenario(text);
+    const app::RunResult r = app::run_scenario(sc, opt);
+    EXPECT_EQ(r.status, app::RunStatus::BlownUp);
+    EXPECT_NE(r.message.find("particle 2 left the domain"), std::string::npos) << r.message;
+  }
+  fs::remove_all(out);
+  auto sc = scenario(text, {"simulation.lost=\"remove\""});
+  ASSERT_EQ(app::run_scenario(sc, opt).status, app::RunStatus::Completed);
+  const World& w = sc.world;
+  ASSERT_EQ(w.particles.size(), 2u);  // the pair
+  EXPECT_EQ(w.clumps.size(), 0u);
+  EXPECT_EQ(w.particles.id[w.particles.by_id[0]], 0u);
+  EXPECT_EQ(w.particles.id[w.particles.by_id[1]], 1u);
+  // lost.csv: the sphere (id 2) and the clump (id 3: its members take 4 and 5), each at the
+  // first check after leaving, by ascending id.
+  std::ifstream f(out / "lost.csv");
+  std::string header, line;
+  std::getline(f, header);
+  EXPECT_EQ(header, "step,time,id,x,y,z,vx,vy,vz,size");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(f, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) ASSERT_EQ(row.size(), 10u);
+  EXPECT_EQ(rows[0][2], 2.0);
+  EXPECT_LT(rows[0][3], -0.02);
+  EXPECT_GE(rows[0][3], -0.02 - 50 * 1e-5 * 20);
+  EXPECT_EQ(rows[0][6], -20.0);
+  EXPECT_EQ(rows[0][9], 1e-3);
+  EXPECT_NEAR(rows[0][1], rows[0][0] * 1e-5, 1e-12);
+  EXPECT_EQ(rows[1][2], 3.0);
+  EXPECT_GT(rows[1][3], 0.02 - 1e-3);  // (its centre; the member ahead is past 0.02)
+  EXPECT_LT(rows[1][3], 0.02 - 1e-3 + 50 * 1e-5 * 10);
+  EXPECT_EQ(rows[1][6], 10.0);
+  EXPECT_EQ(rows[1][9], 0.0);
+  std::ifstream js(out / "run.json");
+  const std::string run_json((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_NE(run_json.find("\"bodies\": 2"), std::string::npos) << run_json;
+  fs::remove_all(out);
+  EXPECT_THROW(scenario(text, {"simulation.lost=\"ignore\""}), InputError);
 }
 
 TEST(Topology, BadChangesAreRefused) {

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "helpers.hpp"
 #include "protocols/triaxial.hpp"
+#include "sim/topology.hpp"
 
 namespace grainlab::test {
 namespace {
@@ -87,6 +88,29 @@ void run_until_shear(World& w, const protocols::TriaxialDef& def, protocols::Tri
   }
 }
 
+TEST(Triaxial, RemovedGrainsLeaveTheSpecimensSolidVolume) {
+  // simulation.lost = "remove" takes grains out between steps: the test's porosity then counts
+  // the grains that remain (bodies_removed), not those it started with.
+  auto sc = scenario(kSpecimen);
+  World& w = sc.world;
+  const protocols::TriaxialDef def = base_def();
+  protocols::TriaxialProtocol test(w, def);
+  prepare(w);
+  const double before = test.state().solid_volume;
+  double removed = 0;
+  TopologyChange change(w);
+  for (std::uint32_t id : {7u, 100u, 321u}) {
+    const double r = w.particles.radius[w.particles.find(id)];
+    removed += 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    change.remove(id);
+  }
+  change.commit();
+  EXPECT_EQ(test.state().solid_volume, before);  // (nothing told it yet)
+  test.bodies_removed(w);
+  EXPECT_NEAR(test.state().solid_volume, before - removed, 1e-12 * before);
+  EXPECT_GT(removed, 0.0);
+}
+
 TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
@@ -127,6 +151,13 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   EXPECT_NEAR(later.sigma_axial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.sigma_radial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
+  // No grain is outside the membrane until two are put there (beside it, and above the top
+  // cap at the axis).
+  bonds::MembraneContainment scratch;
+  EXPECT_EQ(protocols::grains_outside_membrane(w, def, st, scratch), 0u);
+  w.particles.pos[0] = {0, -0.0065, 0.01};
+  w.particles.pos[1] = {0, 0, w.walls[1].point.z + 1e-3};
+  EXPECT_EQ(protocols::grains_outside_membrane(w, def, st, scratch), 2u);
 }
 
 TEST(Triaxial, OuterLayerMembraneHoldsTheCellPressure) {

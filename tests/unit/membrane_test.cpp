@@ -476,6 +476,47 @@ TEST(Membrane, OuterLayerNeedsALayer) {
 namespace grainlab::test {
 namespace {
 
+TEST(Membrane, ContainmentByRaysAgreesWithTheWindingNumber) {
+  // The binned ray test against the winding number at 8,000 random points around a lattice
+  // membrane (R 5 mm, H 10 mm): as built, bulged into a barrel and wrinkled at random, and
+  // tilted and dented so that it is far from a cylinder about the axis it is asked about.
+  ParticleStore ps;
+  bonds::BondStore bs;
+  bonds::MembraneFaces mf;
+  const auto d = membrane_def(2000);
+  scenarios::build_membrane(d, ps, bs, mf);
+  Rng rng(17);
+  bonds::MembraneContainment box;
+  auto compare = [&](const char* what, const Vec3& axis) {
+    box.build(mf, ps, axis);
+    int mismatched = 0, inside = 0;
+    for (int k = 0; k < 8000; ++k) {
+      const Vec3 x{rng.uniform(-7e-3, 7e-3), rng.uniform(-7e-3, 7e-3), rng.uniform(-1e-3, 11e-3)};
+      const bool in = bonds::inside_membrane(mf, ps, x);
+      mismatched += box.inside(x) != in;
+      inside += in;
+    }
+    EXPECT_EQ(mismatched, 0) << what;
+    EXPECT_GT(inside, 2000) << what;  // (the test asks on both sides)
+    EXPECT_LT(inside, 6000) << what;
+    EXPECT_TRUE(box.inside({axis.x, axis.y, 5e-3})) << what;  // on the axis itself
+    EXPECT_FALSE(box.inside({0, 0, 12e-3})) << what;
+  };
+  compare("cylinder", {0, 0, 0});
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const Vec3 x = ps.pos[i];
+    const double s = 1 + 0.2 * std::sin(M_PI * x.z / d.height) + 0.02 * rng.uniform(-1, 1);
+    ps.pos[i] = {x.x * s, x.y * s, x.z + 5e-5 * rng.uniform(-1, 1)};
+  }
+  compare("wrinkled barrel", {0, 0, 0});
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    Vec3& x = ps.pos[i];
+    x.x += 0.15 * (x.z - 5e-3);  // sheared sideways, top to the right
+    if (x.x > 0 && std::fabs(x.z - 5e-3) < 2e-3) x.x *= 0.6;  // dented on one side
+  }
+  compare("sheared and dented, off its axis", {1e-3, -5e-4, 0});
+}
+
 TEST(Membrane, InsideTestStabilityRuleAndTheBlowUpMessage) {
   // A lattice membrane (R 5 mm, H 10 mm, 100 N/m bonds) at 100 kPa: inside/outside by the
   // winding number of the closed surface, its mean bond length and the rule's stiffness; a
