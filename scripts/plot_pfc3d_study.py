@@ -9,9 +9,14 @@ RUN_*: output folders of examples/triaxial_pfc3d_study_a.toml and _b.toml; ANALY
                    against axial strain, both methods, with the study's peaks (its Figs 5 and 18)
   porosity_a.png   porosity in the 9 measurement spheres of method (a) (the study's Fig. 7)
   porosity_b.png   porosity in the 13 of method (b) (Fig. 20)
+  membrane.png     what the membrane let through: grains outside it (history.csv grains_outside),
+                   grains removed on leaving the domain (lost.csv, cumulative), and the largest
+                   overlap [mm], against axial strain
   response.json    per method: the peak deviator [Pa] and the axial strain there, the volumetric
-                   strain at the end, the cell pressure [Pa]
+                   strain at the end, the cell pressure [Pa], grains outside the membrane and lost
+                   at the end, the largest overlap while shearing [m]
 """
+import bisect
 import csv
 import json
 import os
@@ -47,11 +52,45 @@ def shear_response(run):
     return ea, q, ev, p
 
 
+def escapes(run):
+    """Over the shear rows: axial strain, grains outside the membrane (0 if the column is absent),
+    grains lost so far (lost.csv rows up to the row's step), largest overlap [m]."""
+    rows = [r for r in read_csv(os.path.join(run, "history.csv"))
+            if r.get("stage") in ("shear", "done") and r["axial_strain"] != ""]
+    path = os.path.join(run, "lost.csv")
+    lost_steps = sorted(int(r["step"]) for r in read_csv(path)) if os.path.exists(path) else []
+    ea = [float(r["axial_strain"]) for r in rows]
+    outside = [int(r.get("grains_outside") or 0) for r in rows]
+    lost = [bisect.bisect_right(lost_steps, int(r["step"])) for r in rows]
+    overlap = [float(r.get("max_overlap") or 0) for r in rows]
+    return ea, outside, lost, overlap
+
+
 def summary(run):
     ea, q, ev, p = shear_response(run)
     k = max(range(len(q)), key=q.__getitem__)
+    _, outside, lost, overlap = escapes(run)
     return {"peak_deviator_pa": q[k], "axial_strain_at_peak": ea[k], "volumetric_strain_end": ev[-1],
-            "axial_strain_end": ea[-1], "cell_pressure_pa": p}
+            "axial_strain_end": ea[-1], "cell_pressure_pa": p, "grains_outside_end": outside[-1],
+            "lost_end": lost[-1], "max_overlap_m": max(overlap)}
+
+
+def membrane(runs):
+    fig, (a, b) = plt.subplots(2, 1, figsize=(6.5, 6.5), sharex=True, constrained_layout=True)
+    for (m, run), colour in zip(runs.items(), ("tab:blue", "tab:red")):
+        ea, outside, lost, overlap = escapes(run)
+        e = [100 * x for x in ea]
+        a.plot(e, outside, color=colour, label=f"({m}) outside the membrane")
+        a.plot(e, lost, color=colour, ls="--", label=f"({m}) left the domain (removed)")
+        b.plot(e, [1e3 * x for x in overlap], color=colour, label=f"method ({m})")
+    a.set_ylabel("grains")
+    a.legend(fontsize=8)
+    a.grid(alpha=0.3)
+    b.set_ylabel("largest overlap [mm]")
+    b.set_xlabel("axial strain [%]")
+    b.legend(fontsize=8)
+    b.grid(alpha=0.3)
+    return fig
 
 
 def response(runs):
@@ -96,6 +135,7 @@ def main():
     os.makedirs(dest, exist_ok=True)
     runs = {"a": run_a, "b": run_b}
     response(runs).savefig(os.path.join(dest, "response.png"), dpi=120)
+    membrane(runs).savefig(os.path.join(dest, "membrane.png"), dpi=120)
     for m, ana in (("a", ana_a), ("b", ana_b)):
         porosity(ana, m).savefig(os.path.join(dest, f"porosity_{m}.png"), dpi=120)
     with open(os.path.join(dest, "response.json"), "w") as f:

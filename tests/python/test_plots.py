@@ -202,12 +202,13 @@ class Pfc3dStudy(unittest.TestCase):
     def test_peak_deviator_and_figures(self):
         tmp = tempfile.mkdtemp(prefix="grainlab_pfc3d_")
         self.addCleanup(shutil.rmtree, tmp)
-        cols = ["step", "stage", "axial_strain", "volumetric_strain", "sigma_axial", "stress_ratio_cell"]
-        rows = [[0, "isotropic", 0, 0, 2.1e5, 1.05]]
-        for k in range(1, 151):  # deviator 1 MPa x e/0.07 up to 7 %, then 0.8 MPa
+        cols = ["step", "stage", "axial_strain", "volumetric_strain", "sigma_axial", "stress_ratio_cell", "max_overlap",
+                "grains_outside"]
+        rows = [[0, "isotropic", 0, 0, 2.1e5, 1.05, 1e-4, 0]]
+        for k in range(1, 151):  # deviator 1 MPa x e/0.07 up to 7 %, then 0.8 MPa; a grain out every 10 steps
             e = k / 1000
             q = 1e6 * e / 0.07 if e <= 0.07 else 0.8e6
-            rows.append([k, "shear", e, -0.1 * e, 2e5 + q, (2e5 + q) / 2e5])
+            rows.append([k, "shear", e, -0.1 * e, 2e5 + q, (2e5 + q) / 2e5, 1e-4 + 1e-6 * k, k // 10])
         runs = {}
         for m in "ab":
             runs[m] = os.path.join(tmp, m)
@@ -215,11 +216,22 @@ class Pfc3dStudy(unittest.TestCase):
             write_csv(os.path.join(runs[m], "history.csv"), cols, rows)
             write_csv(os.path.join(runs[m], "porosity.csv"), "frame,axial_strain,sphere,x,y,z,radius,porosity,n_grains".split(","),
                       [[f, f / 100, s, 0, 0, 0, 1, 0.26 + f / 100, 70] for f in range(3) for s in range(1, 10)])
+        write_csv(os.path.join(runs["b"], "lost.csv"), "step,time,id,x,y,z,vx,vy,vz,size".split(","),
+                  [[s, 0, 100 + s, 0.2, 0, 0, 1, 0, 0, 1e-3] for s in (40, 40, 120)])
         sm = ps.summary(runs["a"])
         self.assertAlmostEqual(sm["cell_pressure_pa"], 2e5)
         self.assertAlmostEqual(sm["peak_deviator_pa"], 1e6)
         self.assertAlmostEqual(sm["axial_strain_at_peak"], 0.07)
         self.assertAlmostEqual(sm["volumetric_strain_end"], -0.015)
+        self.assertEqual(sm["grains_outside_end"], 15)
+        self.assertEqual(sm["lost_end"], 0)  # no lost.csv
+        self.assertAlmostEqual(sm["max_overlap_m"], 2.5e-4)
+        self.assertEqual(ps.summary(runs["b"])["lost_end"], 3)
+        ea, outside, lost, _ = ps.escapes(runs["b"])
+        self.assertEqual(lost[ea.index(0.039)], 0)
+        self.assertEqual(lost[ea.index(0.04)], 2)  # (removed at step 40: counted from that row)
+        self.assertEqual(lost[-1], 3)
+        self.assertEqual(len(ps.membrane(runs).axes[0].lines), 4)
         fig = ps.response(runs)
         line = fig.axes[0].lines[0]
         self.assertAlmostEqual(max(line.get_ydata()), 1.0)  # MPa
