@@ -264,6 +264,10 @@ void MembraneContainment::build(const MembraneFaces& mf, const ParticleStore& ps
   axis_ = axis;
   tris_.clear();
   around_axis_.clear();
+  ring_bottom_ = -1e300;
+  ring_top_ = 1e300;
+  for (const std::uint32_t v : mf.bottom_ring) ring_bottom_ = std::max(ring_bottom_, ps.pos[v].z);
+  for (const std::uint32_t v : mf.top_ring) ring_top_ = std::min(ring_top_, ps.pos[v].z);
   double z_lo = 1e300, z_hi = -1e300;
   for_each_closed_triangle(mf, ps, [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     const double lo = std::min({a.z, b.z, c.z}), hi = std::max({a.z, b.z, c.z});
@@ -310,6 +314,14 @@ void MembraneContainment::build(const MembraneFaces& mf, const ParticleStore& ps
   fill_.assign(bin_start_.begin(), bin_start_.end() - 1);
   for (std::uint32_t k = 0; k < n; ++k)
     if (!tris_[k].around_axis) for_bins(k, [&](std::size_t b) { bin_items_[fill_[b]++] = k; });
+}
+
+bool MembraneContainment::inside_laterally(const Vec3& x) const {
+  // Between the rings no cap reaches (their triangles lie within the rings' heights), so a
+  // point is moved just inside that range; rings that do not leave one keep the closed test.
+  if (!(ring_top_ > ring_bottom_) || (x.z > ring_bottom_ && x.z < ring_top_)) return inside(x);
+  const double margin = 1e-3 * (ring_top_ - ring_bottom_);
+  return inside({x.x, x.y, std::clamp(x.z, ring_bottom_ + margin, ring_top_ - margin)});
 }
 
 bool MembraneContainment::inside(const Vec3& x) const {

@@ -102,6 +102,10 @@ class MembraneContainment {
  public:
   void build(const MembraneFaces& faces, const ParticleStore& ps, const Vec3& axis);
   bool inside(const Vec3& x) const;
+  // Inside the lateral surface prolonged along the axis past the end rings (to the platens):
+  // beyond the rings' heights a point is tested just within them. Grains between a ring's cap
+  // and its platen are then inside; only those that passed through the membrane are not.
+  bool inside_laterally(const Vec3& x) const;
 
  private:
   struct Triangle {
@@ -116,6 +120,7 @@ class MembraneContainment {
   Vec3 axis_;
   int n_angle_ = 1, n_height_ = 1;
   double z0_ = 0, dz_ = 1;
+  double ring_bottom_ = 0, ring_top_ = 0;  // the bottom ring's highest vertex, the top ring's lowest [m]
 };
 
 // Stability under the cell pressure (docs/models/membrane.md#stability). The pressure follows

@@ -699,7 +699,7 @@ std::vector<HistoryColumn> TriaxialProtocol::history_columns() const {
           {"platen_lateral_y", "m", "horizontal travel of the top platen's point since the test started, y"},
           {"inertial_number", "-", "inertial number of the shear stage (0 before)"},
           {"porosity", "-", "porosity of the specimen"},
-          {"grains_outside", "-", "grains whose centre lies outside the membrane's closed surface (passed through it; 0 without a membrane)"}};
+          {"grains_outside", "-", "grains whose centre lies outside the membrane's lateral surface, prolonged to the platens (they passed through it; 0 without a membrane)"}};
 }
 
 std::string TriaxialProtocol::history_values(const World& w) const {
@@ -760,8 +760,8 @@ std::size_t grains_outside_membrane(const World& w, const TriaxialDef& def, cons
   std::size_t n = 0;
   for (std::uint32_t i = 0; i < ps.size(); ++i)
     if (ps.body[i] == ParticleStore::kNoBody && ps.fixed[i] != kFixAll && (st.membrane.group == 0 || ps.group[i] != st.membrane.group))
-      n += !scratch.inside(ps.pos[i]);
-  for (const Vec3& x : w.clumps.body.pos) n += !scratch.inside(x);
+      n += !scratch.inside_laterally(ps.pos[i]);
+  for (const Vec3& x : w.clumps.body.pos) n += !scratch.inside_laterally(x);
   return n;
 }
 

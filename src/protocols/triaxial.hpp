@@ -185,7 +185,8 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what);
 double inertial_number(const World& w, const TriaxialDef& def, const TriaxialState& st, double mean_stress);
 
 // The specimen's grains (free particles outside the membrane's group, clumps) whose centre
-// lies outside the membrane's closed surface (0 without a membrane); `scratch` is reused.
+// lies outside the membrane's lateral surface, prolonged past its end rings to the platens
+// (they passed through it; 0 without a membrane); `scratch` is reused.
 std::size_t grains_outside_membrane(const World& w, const TriaxialDef& def, const TriaxialState& st,
                                     bonds::MembraneContainment& scratch);
 

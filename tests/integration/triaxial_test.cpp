@@ -151,12 +151,13 @@ TEST(Triaxial, HydrostaticStageReachesTheCellPressure) {
   EXPECT_NEAR(later.sigma_axial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.sigma_radial / def.cell_pressure, 1.0, 0.02);
   EXPECT_NEAR(later.volumetric_strain, 0.0, 1e-3);
-  // No grain is outside the membrane until two are put there (beside it, and above the top
-  // cap at the axis).
+  // No grain is outside the membrane until two are put beside it (at mid-height, and past the
+  // top ring); one past the top ring at the axis is still inside the lateral surface.
   bonds::MembraneContainment scratch;
   EXPECT_EQ(protocols::grains_outside_membrane(w, def, st, scratch), 0u);
   w.particles.pos[0] = {0, -0.0065, 0.01};
-  w.particles.pos[1] = {0, 0, w.walls[1].point.z + 1e-3};
+  w.particles.pos[1] = {0.0065, 0, w.walls[1].point.z + 1e-3};
+  w.particles.pos[2] = {0, 0, w.walls[1].point.z + 1e-3};
   EXPECT_EQ(protocols::grains_outside_membrane(w, def, st, scratch), 2u);
 }
 

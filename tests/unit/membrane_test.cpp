@@ -501,6 +501,12 @@ TEST(Membrane, ContainmentByRaysAgreesWithTheWindingNumber) {
     EXPECT_LT(inside, 6000) << what;
     EXPECT_TRUE(box.inside({axis.x, axis.y, 5e-3})) << what;  // on the axis itself
     EXPECT_FALSE(box.inside({0, 0, 12e-3})) << what;
+    // Past the end rings (z 0 and 10 mm), within the lateral surface prolonged: only laterally inside.
+    for (const double z : {-5e-4, 10.5e-3}) {
+      EXPECT_FALSE(box.inside({axis.x, axis.y, z})) << what;
+      EXPECT_TRUE(box.inside_laterally({axis.x, axis.y, z})) << what;
+      EXPECT_FALSE(box.inside_laterally({axis.x + 6.5e-3, axis.y, z})) << what;
+    }
   };
   compare("cylinder", {0, 0, 0});
   for (std::size_t i = 0; i < ps.size(); ++i) {
