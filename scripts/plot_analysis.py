@@ -170,9 +170,18 @@ def sections(d, tag, bands):
     fig, axes = plt.subplots(len(SECTION_FIELDS), len(cuts), figsize=(24, 8.5), constrained_layout=True,
                              gridspec_kw={"width_ratios": [0.6, 0.6] + [1] * len(SECTION_HEIGHTS)})
     z = col(g, "z")
+    # The colour scale: the 99th percentile of the grains off the triangulation's boundary,
+    # whose strains are least certain (next to a membrane that lets grains through, they are
+    # hundreds of % and would wash out the band).
+    inner = col(g, "boundary") == 0
     for r, (name, label) in enumerate(SECTION_FIELDS):
         v = col(g, name) * 100
-        vmax = np.nanpercentile(v, 99) if np.any(np.isfinite(v)) else 1
+        scale = v[inner & np.isfinite(v)]
+        if scale.size == 0:
+            scale = v[np.isfinite(v)]
+        vmax = np.percentile(scale, 99) if scale.size else 1
+        if not vmax > 0:  # a field of zeros: any scale, 0-1 %
+            vmax = 1
         for c, (plane, h) in enumerate(cuts):
             ax = axes[r][c]
             u, w, keep = section_points(g, plane, d50, h)

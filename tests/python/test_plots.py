@@ -159,6 +159,23 @@ class Sections(unittest.TestCase):
         c = ax.collections[0]
         return c.get_offsets().data, np.asarray(c.get_array()), ax.get_title()
 
+    def test_colour_scale_ignores_the_boundary_grains(self):
+        # The outermost grains made boundary grains with strains of 5,000 %: the scale stays
+        # that of the inner grains (the band's 100 %).
+        d = os.path.join(self.tmp, "boundary")
+        make_folder(d, [band_row("0", "1", "single", 45, 0.0, 0.05)], ["0_1"])
+        eff = (np.abs(self.z - 0.02 - self.x) < 0.001 * math.sqrt(2)).astype(float)
+        edge = np.hypot(self.x, self.y) > 0.009
+        write_csv(os.path.join(d, "grains_0_1.csv"),
+                  "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d".split(","),
+                  [[i, self.x[i], self.y[i], self.z[i], 50.0 if edge[i] else 0.0, 0, 50.0 if edge[i] else eff[i], 0, 0,
+                    int(edge[i]), 0.3, 0, 0] for i in range(len(self.x))])
+        fig = pa.sections(d, "0_1", pa.read_csv(os.path.join(d, "bands.csv")))
+        axes = [ax for ax in fig.axes if ax.collections and ax.get_title()]
+        self.assertAlmostEqual(axes[7].collections[0].get_clim()[1], 100.0)  # effective strain: the band's
+        self.assertAlmostEqual(axes[0].collections[0].get_clim()[1], 1.0, delta=1e-9)  # eps_s: 0 inside, scale floor
+        plt.close(fig)
+
     def test_vertical_section_along_x_shows_the_band_as_its_trace(self):
         uv, v, t = self.panel(1, 0)
         self.assertIn("along x", t)
