@@ -9,6 +9,9 @@ RUN_*: output folders of examples/triaxial_pfc3d_study_a.toml and _b.toml; ANALY
                    against axial strain, both methods, with the study's peaks (its Figs 5 and 18)
   porosity_a.png   porosity in the 9 measurement spheres of method (a) (the study's Fig. 7)
   porosity_b.png   porosity in the 13 of method (b) (Fig. 20)
+  sections_<m>_<stage>.png  the effective strain (and eps_s) in the study's sections since the start
+                   of shearing at its stages 5.5 % and 8.8 % (Figs 9-15 and 22-28), from the
+                   analysis increment ending nearest each stage (`--cumulative`)
   membrane.png     what the membrane let through: grains outside it (history.csv grains_outside),
                    grains removed on leaving the domain (lost.csv, cumulative), and the largest
                    overlap [mm], against axial strain
@@ -22,13 +25,21 @@ import json
 import os
 import sys
 
+import importlib.util
+
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+_spec = importlib.util.spec_from_file_location("plot_analysis", os.path.join(os.path.dirname(__file__), "plot_analysis.py"))
+pa = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(pa)
+
 # The study's peaks: (deviatoric stress [MPa], axial strain [%]).
 PAPER_PEAK = {"a": (0.487, 7.0), "b": (1.08, 6.8)}
+# The axial strains at which the study shows its maps (its text names 5.5 % and 8.8 %).
+STAGES = (0.055, 0.088)
 
 
 def read_csv(path):
@@ -128,6 +139,31 @@ def porosity(analysis, method):
     return fig
 
 
+def stage_tags(analysis):
+    """For each of STAGES: (stage, the bands.csv increment tag whose axial_strain_to is nearest)."""
+    bands = pa.read_csv(os.path.join(analysis, "bands.csv"))
+    ends = {}
+    for b in bands:
+        if b["axial_strain_to"] != "":
+            ends[f"{b['from']}_{b['to']}"] = float(b["axial_strain_to"])
+    if not ends:
+        raise SystemExit(f"{analysis}/bands.csv: no increment with an axial strain")
+    return bands, [(e, min(ends, key=lambda t: abs(ends[t] - e))) for e in STAGES]
+
+
+def stage_sections(analysis, method, dest, dpi=60):
+    """Writes sections_<method>_<stage in %>.png for the study's stages; returns their names."""
+    bands, tags = stage_tags(analysis)
+    names = []
+    for e, tag in tags:
+        fig = pa.sections(analysis, tag, bands)
+        name = f"sections_{method}_{100 * e:.1f}.png"
+        fig.savefig(os.path.join(dest, name), dpi=dpi)
+        plt.close(fig)
+        names.append(name)
+    return names
+
+
 def main():
     if len(sys.argv) != 6:
         raise SystemExit(__doc__)
@@ -138,6 +174,7 @@ def main():
     membrane(runs).savefig(os.path.join(dest, "membrane.png"), dpi=120)
     for m, ana in (("a", ana_a), ("b", ana_b)):
         porosity(ana, m).savefig(os.path.join(dest, f"porosity_{m}.png"), dpi=120)
+        stage_sections(ana, m, dest)
     with open(os.path.join(dest, "response.json"), "w") as f:
         json.dump({m: summary(r) for m, r in runs.items()}, f, indent=2)
 

@@ -256,6 +256,20 @@ class Pfc3dStudy(unittest.TestCase):
         self.assertEqual(len(ps.porosity(runs["a"], "a").axes[0].lines), 9)
         plt.close("all")
 
+    def test_sections_at_the_studys_stages(self):
+        tmp = tempfile.mkdtemp(prefix="grainlab_pfc3d_stages_")
+        self.addCleanup(shutil.rmtree, tmp)
+        ana = os.path.join(tmp, "cumulative")
+        bands = [band_row("0", str(k), "single", 45, 0.0, k * 0.011) for k in range(1, 14)]
+        make_folder(ana, bands, [f"0_{k}" for k in range(1, 14)])
+        _, tags = ps.stage_tags(ana)
+        self.assertEqual(tags, [(0.055, "0_5"), (0.088, "0_8")])  # 5.5 % and 8.8 %: the 5th and 8th
+        names = ps.stage_sections(ana, "a", tmp)
+        self.assertEqual(names, ["sections_a_5.5.png", "sections_a_8.8.png"])
+        for n in names:
+            self.assertGreater(os.path.getsize(os.path.join(tmp, n)), 10000)
+        plt.close("all")
+
 
 class Plots(unittest.TestCase):
     @classmethod
