@@ -170,10 +170,12 @@ def sections(d, tag, bands):
     fig, axes = plt.subplots(len(SECTION_FIELDS), len(cuts), figsize=(24, 8.5), constrained_layout=True,
                              gridspec_kw={"width_ratios": [0.6, 0.6] + [1] * len(SECTION_HEIGHTS)})
     z = col(g, "z")
-    # The colour scale: the 99th percentile of the grains off the triangulation's boundary,
-    # whose strains are least certain (next to a membrane that lets grains through, they are
-    # hundreds of % and would wash out the band).
-    inner = col(g, "boundary") == 0
+    # The colour scale: the 99th percentile of the core's grains, off the triangulation's
+    # boundary and over 2 D50 inside the outermost grain's distance from the axis. The strains
+    # of the boundary are the least certain, and next to a membrane that lets grains through
+    # they are hundreds of % and would wash out the band.
+    rad = np.hypot(col(g, "x") - np.nanmean(col(g, "x")), col(g, "y") - np.nanmean(col(g, "y")))
+    inner = (col(g, "boundary") == 0) & (rad < np.nanmax(rad) - 2 * d50)
     for r, (name, label) in enumerate(SECTION_FIELDS):
         v = col(g, name) * 100
         scale = v[inner & np.isfinite(v)]

@@ -151,7 +151,7 @@ def stage_tags(analysis):
     return bands, [(e, min(ends, key=lambda t: abs(ends[t] - e))) for e in STAGES]
 
 
-def stage_sections(analysis, method, dest, dpi=60):
+def stage_sections(analysis, method, dest, dpi=50):
     """Writes sections_<method>_<stage in %>.png for the study's stages; returns their names."""
     bands, tags = stage_tags(analysis)
     names = []

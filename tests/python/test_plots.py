@@ -160,15 +160,17 @@ class Sections(unittest.TestCase):
         return c.get_offsets().data, np.asarray(c.get_array()), ax.get_title()
 
     def test_colour_scale_ignores_the_boundary_grains(self):
-        # The outermost grains made boundary grains with strains of 5,000 %: the scale stays
-        # that of the inner grains (the band's 100 %).
+        # The outermost grains made boundary grains with strains of 5,000 %, and those within
+        # 2 D50 of the outermost 3,000 %: the scale stays that of the core (the band's 100 %).
         d = os.path.join(self.tmp, "boundary")
         make_folder(d, [band_row("0", "1", "single", 45, 0.0, 0.05)], ["0_1"])
         eff = (np.abs(self.z - 0.02 - self.x) < 0.001 * math.sqrt(2)).astype(float)
-        edge = np.hypot(self.x, self.y) > 0.009
+        rad = np.hypot(self.x, self.y)
+        edge, skin = rad > 0.009, rad > np.max(rad) - 0.0039
+        hot = np.where(edge, 50.0, np.where(skin, 30.0, 0.0))
         write_csv(os.path.join(d, "grains_0_1.csv"),
                   "id,x,y,z,eps_s,eps_v,effective_strain,rotation_deg,in_band,boundary,porosity,section_u,section_d".split(","),
-                  [[i, self.x[i], self.y[i], self.z[i], 50.0 if edge[i] else 0.0, 0, 50.0 if edge[i] else eff[i], 0, 0,
+                  [[i, self.x[i], self.y[i], self.z[i], hot[i], 0, hot[i] if skin[i] else eff[i], 0, 0,
                     int(edge[i]), 0.3, 0, 0] for i in range(len(self.x))])
         fig = pa.sections(d, "0_1", pa.read_csv(os.path.join(d, "bands.csv")))
         axes = [ax for ax in fig.axes if ax.collections and ax.get_title()]
