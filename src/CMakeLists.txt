@@ -14,8 +14,9 @@ target_link_libraries(grainlab_imaging PUBLIC grainlab_core PRIVATE TIFF::TIFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
-add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp shapes/clump.cpp shapes/triangle_mesh.cpp)
-target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eigen3::Eigen PRIVATE CGAL::CGAL)
+add_library(grainlab_shapes STATIC shapes/level_set.cpp shapes/level_set_io.cpp shapes/sources.cpp shapes/mesh_source.cpp shapes/clump.cpp shapes/triangle_mesh.cpp
+            shapes/polygon.cpp)
+target_link_libraries(grainlab_shapes PUBLIC grainlab_core grainlab_imaging Eigen3::Eigen PRIVATE CGAL::CGAL fmt::fmt)
 
 add_library(grainlab_narrowphase STATIC narrowphase/levelset_levelset.cpp narrowphase/levelset_mesh.cpp narrowphase/sphere_mesh.cpp)
 target_link_libraries(grainlab_narrowphase PUBLIC grainlab_shapes)
