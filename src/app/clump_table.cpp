@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -11,8 +12,7 @@
 namespace grainlab::app {
 
 ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
-  ClumpShape s;
-  s.name = r.string("name", std::nullopt);
+  std::string name = r.string("name", std::nullopt);
   const bool planar = dimension == 2;
   const auto rows = r.number_rows("members", planar ? 3 : 4);
   std::vector<Vec3> centres;
@@ -66,9 +66,16 @@ ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
     mp.principal = f.moments;
     mp.principal_frame = f.orientation;
   }
+  return make_clump_shape(std::move(name), mp, centres, radii);
+}
+
+ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
+                            std::span<const double> radii) {
+  ClumpShape s;
+  s.name = std::move(name);
   const shapes::ClumpBody b = shapes::clump_body(mp, centres);
   s.offset = b.members;
-  s.radius = radii;
+  s.radius.assign(radii.begin(), radii.end());
   s.volume = b.volume;
   s.inertia_per_density = b.inertia_per_density;
   s.source_centroid = b.centroid;

@@ -1,7 +1,11 @@
 // The [[clump]] scenario table -> a ClumpShape (docs/scenario.md, "[[clump]]"): members given
 // in their own coordinates, mass properties from their union or given.
 #pragma once
+#include <span>
+#include <string>
+
 #include "io/toml_reader.hpp"
+#include "shapes/level_set.hpp"  // MassProperties
 #include "state/clumps.hpp"
 
 namespace grainlab::app {
@@ -11,5 +15,10 @@ using io::TableReader;
 // In 2D (dimension 2) members are rows [x, y, r] (discs) and the mass properties those of a
 // plate of the given thickness.
 ClumpShape read_clump_table(TableReader& r, int dimension = 3, double thickness = 1.0);
+
+// A clump shape from its members (centres and radii in their own coordinates) and the mass
+// properties that the body takes (of their union, given, or of the polygon they stand for).
+ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
+                            std::span<const double> radii);
 
 }  // namespace grainlab::app

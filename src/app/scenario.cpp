@@ -19,7 +19,9 @@
 #include "scenarios/generate.hpp"
 #include "scenarios/planar.hpp"
 #include "scenarios/spatial_order.hpp"
+#include "shapes/clump.hpp"
 #include "shapes/level_set.hpp"
+#include "shapes/polygon.hpp"
 #include "sim/step.hpp"
 
 namespace grainlab::app {
@@ -709,6 +711,16 @@ class ScenarioReader {
         }
         g.material = material_of(r);
         g.density = w.materials[g.material].density;
+        // polygon = { ... }: 2D grains that are random polygons (the crushable-polygon study,
+        // eqs 1-4), each a clump of the discs of its mesh with the polygon's mass properties; the
+        // size keys below give their area-equivalent radius d* / 2.
+        const toml::table* polygon = r.table("polygon");
+        if (polygon) {
+          if (w.dimension != 2) r.fail("polygon", "random polygons are 2D grains: set simulation.dimension = 2");
+          if (g.lattice != scenarios::Lattice::None) r.fail("polygon", "not with a lattice");
+          for (const char* k : {"clump", "template", "size_classes"})
+            if (r.has(k)) r.fail(k, "not with polygon (each polygon is a clump of its own discs)");
+        }
         // template = "name" | ["a", "b", ...]: level-set grains of these templates (drawn at random)
         // instead of spheres. Without size keys they keep the templates' size; with them the
         // radius is the equivalent-volume radius, drawn like a sphere's and met by scaled copies
@@ -811,7 +823,8 @@ class ScenarioReader {
             r.fail("size_classes", "only for level-set grains (with template = ...)");
           }
         }
-        const double r_place = g.size_classes ? g.placement_radius_max : g.radius_max;  // bounding radius
+        if (polygon) add_polygon_kinds(g, *polygon, ordinal_path("generate", i) + ".polygon", sc.seed * 1000003ULL + i);
+        const double r_place = g.size_classes || polygon ? g.placement_radius_max : g.radius_max;  // bounding radius
         const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
         if (region == "box") {
           g.region = scenarios::Region::Box;
@@ -851,6 +864,50 @@ class ScenarioReader {
         generates.push_back(g);
       }
     }
+  }
+
+  // The clump shapes of a [[generate]] block of random polygons, one per grain, in the order
+  // drawn: the polygon by eqs 1-4 scaled to a radius d* / 2 drawn from the block's size
+  // distribution, its discs, its mass properties. Made on restart too (the same shapes, by the
+  // same seed), so that the checkpoint's shapes are checked against them.
+  void add_polygon_kinds(scenarios::GenerateDef& g, const toml::table& t, const std::string& path, std::uint64_t seed) {
+    TableReader r(t, path, name);
+    shapes::RandomPolygonDef pd;
+    const auto n = r.numbers("vertices", 2);
+    if (!(n[0] == std::floor(n[0]) && n[1] == std::floor(n[1])))
+      r.fail("vertices", fmt::format("needs whole numbers [n_min, n_max]; got [{}, {}]", n[0], n[1]));
+    pd.vertices_min = int(std::clamp(n[0], -1.0, 1e6));
+    pd.vertices_max = int(std::clamp(n[1], -1.0, 1e6));
+    pd.angle_noise = r.number("angle_noise", 0.0);
+    pd.radial_noise = r.number("radial_noise", 0.0);
+    const double h = r.number("mesh_size", std::nullopt, 1e-300, kBig, "[m], > 0: the longest edge of a mesh cell");
+    r.finish();
+    shapes::check_random_polygon(pd, r.where().c_str());
+    if (g.count > 1'000'000) r.fail("vertices", "at most 1,000,000 polygons per block (each is its own clump shape)");
+    // The shapes' own stream, apart from the placement's (seed): a block keeps its shapes when
+    // its region changes.
+    Rng rng(seed ^ 0x706f6c79676f6e73ULL);
+    g.grains.clear();
+    g.grains.reserve(g.count);
+    g.placement_radius_max = 0;
+    for (std::size_t k = 0; k < g.count; ++k) {
+      std::vector<Vec3> p = shapes::random_polygon(pd, 1.0, rng);
+      const double scale = scenarios::draw_radius(g, rng) / shapes::equivalent_radius(p);
+      for (Vec3& v : p) v = v * scale;
+      shapes::PolygonDiscs discs;
+      try {
+        discs = shapes::polygon_discs(p, h);
+      } catch (const InputError& e) {
+        r.fail("mesh_size", e.what());
+      }
+      const shapes::MassProperties mp = shapes::polygon_mass(p, w.thickness);
+      w.clump_shapes.push_back(make_clump_shape(path + "#" + std::to_string(k), mp, discs.centres, discs.radii));
+      const ClumpShape& cs = w.clump_shapes.back();
+      g.grains.push_back({std::uint32_t(w.clump_shapes.size() - 1), cs.bounding_radius, cs.volume, cs.inertia_per_density});
+      g.placement_radius_max = std::max(g.placement_radius_max, cs.bounding_radius);
+    }
+    g.clumps = true;
+    g.one_per_kind = true;
   }
 
   // [[load]]: bodies from files.

@@ -99,6 +99,18 @@ void generate_lattice(const GenerateDef& def, ParticleStore& ps, const ClumpStor
 
 }  // namespace
 
+double draw_radius(const GenerateDef& def, Rng& rng) {
+  if (def.distribution == SizeDistribution::Uniform) return rng.uniform(def.radius_min, def.radius_max);
+  double r;
+  int tries = 0;
+  do {
+    r = def.radius_median * std::exp(def.radius_sigma * rng.normal());
+    if (++tries > 10000)
+      throw InputError(def.where + ": radius_range keeps almost no part of the lognormal distribution; widen it");
+  } while (r < def.radius_min || r > def.radius_max);
+  return r;
+}
+
 void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* clumps,
                         const std::vector<ClumpShape>* clump_shapes) {
   if (def.lattice != Lattice::None) return generate_lattice(def, ps, clumps);
@@ -107,20 +119,18 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
   // radius is the bounding radius of the template drawn for the particle.
   std::vector<double> radii(def.count);
   std::vector<std::pair<double, std::size_t>> drawn(def.count);  // (radius, grain kind)
-  auto draw_radius = [&] {
-    if (def.distribution == SizeDistribution::Uniform) return rng.uniform(def.radius_min, def.radius_max);
-    double r;
-    int tries = 0;
-    do {
-      r = def.radius_median * std::exp(def.radius_sigma * rng.normal());
-      if (++tries > 10000)
-        throw InputError(def.where + ": radius_range keeps almost no part of the lognormal distribution; widen it");
-    } while (r < def.radius_min || r > def.radius_max);
-    return r;
-  };
+  auto draw_radius = [&] { return scenarios::draw_radius(def, rng); };
+  if (def.one_per_kind && def.count != def.grains.size())
+    throw InputError(def.where + ": one grain per kind needs count = the number of kinds");
   const std::size_t classes = std::max<std::size_t>(def.size_classes, 1);
   const std::size_t templates = def.grains.size() / classes;
-  for (auto& [r, kind] : drawn) {
+  for (std::size_t k = 0; k < drawn.size(); ++k) {
+    auto& [r, kind] = drawn[k];
+    if (def.one_per_kind) {  // (grains made one by one, each its own shape)
+      kind = k;
+      r = def.grains[k].bounding_radius;
+      continue;
+    }
     kind = 0;
     if (def.grains.empty()) {
       r = def.sphere_scale * draw_radius();

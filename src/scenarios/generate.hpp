@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.hpp"
 #include "core/vec3.hpp"
 #include "scenarios/lattice.hpp"
 #include "state/clumps.hpp"
@@ -32,6 +33,7 @@ struct GenerateDef {
   // (log-spaced classes over [radius_min, radius_max], equivalent radius).
   std::vector<GrainKind> grains;
   bool clumps = false;                         // the kinds are clump shapes (state/clumps.hpp)
+  bool one_per_kind = false;                   // grain k is kind k (count = kinds; each grain its own shape)
   std::size_t size_classes = 0;
   double placement_radius_max = 0;             // [m] largest bounding radius of the kinds
   std::size_t count = 0;
@@ -63,6 +65,10 @@ struct GenerateDef {
   Lattice lattice = Lattice::None;
   double radius_noise = 0, position_noise = 0;
 };
+
+// A radius from the size distribution of `def` (uniform in [radius_min, radius_max], or
+// lognormal clipped to it) [m].
+double draw_radius(const GenerateDef& def, Rng& rng);
 
 // Appends the particles to ps (avoiding those already there), clumps to `clumps` (their members
 // to ps). Throws InputError with advice if the region cannot hold them.
