@@ -438,6 +438,9 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
         test->after_step(w);
         ++stage_clock[clock_stage].steps;
       }
+      // Every step (one pass over the bodies), so that when a body goes does not depend on
+      // the output settings or on where a run was interrupted and restarted.
+      if (lost_file) remove_lost_bodies();
       const std::uint64_t s = w.step;
       // A finished lab test ends the run (its last state is recorded in full).
       const bool done = test && test->done();
@@ -453,7 +456,6 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
-        if (lost_file) remove_lost_bodies();
         const Diagnostics d = diagnose(w);
         check_sanity(w, d);
         shown = d;

@@ -823,6 +823,7 @@ class ScenarioReader {
             r.fail("size_classes", "only for level-set grains (with template = ...)");
           }
         }
+        if (polygon && g.count > 1'000'000) r.fail("count", "at most 1,000,000 polygons per block (each is its own clump shape)");
         if (polygon) add_polygon_kinds(g, *polygon, ordinal_path("generate", i) + ".polygon", sc.seed * 1000003ULL + i);
         const double r_place = g.size_classes || polygon ? g.placement_radius_max : g.radius_max;  // bounding radius
         const std::string region = r.choice("region", std::nullopt, {"box", "cylinder"});
@@ -883,7 +884,6 @@ class ScenarioReader {
     const double h = r.number("mesh_size", std::nullopt, 1e-300, kBig, "[m], > 0: the longest edge of a mesh cell");
     r.finish();
     shapes::check_random_polygon(pd, r.where().c_str());
-    if (g.count > 1'000'000) r.fail("vertices", "at most 1,000,000 polygons per block (each is its own clump shape)");
     // The shapes' own stream, apart from the placement's (seed): a block keeps its shapes when
     // its region changes.
     Rng rng(seed ^ 0x706f6c79676f6e73ULL);
@@ -900,7 +900,12 @@ class ScenarioReader {
       } catch (const InputError& e) {
         r.fail("mesh_size", e.what());
       }
-      const shapes::MassProperties mp = shapes::polygon_mass(p, w.thickness);
+      shapes::MassProperties mp;
+      try {
+        mp = shapes::polygon_mass(p, w.thickness);
+      } catch (const InputError& e) {
+        r.fail("vertices", std::string("polygon ") + std::to_string(k) + ": " + e.what());
+      }
       w.clump_shapes.push_back(make_clump_shape(path + "#" + std::to_string(k), mp, discs.centres, discs.radii));
       const ClumpShape& cs = w.clump_shapes.back();
       g.grains.push_back({std::uint32_t(w.clump_shapes.size() - 1), cs.bounding_radius, cs.volume, cs.inertia_per_density});

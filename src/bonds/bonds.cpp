@@ -328,16 +328,22 @@ bool MembraneContainment::inside(const Vec3& x) const {
   if (tris_.empty()) return false;
   const double rx = x.x - axis_.x, ry = x.y - axis_.y, rho = std::hypot(rx, ry);
   const Vec3 d = rho > 0 ? Vec3{rx / rho, ry / rho, 0} : Vec3{1, 0, 0};
+  // The ray is cast a hair above the point: a point at exactly the height of a row of vertices
+  // (a lattice membrane and a lattice specimen can share one) would otherwise pass through
+  // the edge two triangles share and count it twice.
+  const Vec3 o{x.x, x.y, x.z + 1e-9 * dz_};
   bool in = false;
   auto test = [&](std::uint32_t k) {
     const Triangle& t = tris_[k];
-    if (x.z >= t.z_lo && x.z <= t.z_hi && ray_crosses(x, d, t.a, t.b, t.c)) in = !in;
+    if (o.z >= t.z_lo && o.z <= t.z_hi && ray_crosses(o, d, t.a, t.b, t.c)) in = !in;
   };
   for (const std::uint32_t k : around_axis_) test(k);
-  const int h = int(std::floor((x.z - z0_) / dz_));
-  if (h < 0 || h >= n_height_) return in;
+  if (o.z < z0_ || o.z > z0_ + n_height_ * dz_) return in;
+  const int h = std::clamp(int(std::floor((o.z - z0_) / dz_)), 0, n_height_ - 1);
   const double theta = std::atan2(d.y, d.x);
-  const int a = std::clamp(int(std::floor((theta + M_PI) / kTwoPi * n_angle_)), 0, n_angle_ - 1);
+  // Wrapped as the triangles' bins are (theta = pi is bin 0, as -pi).
+  const int a0 = int(std::floor((theta + M_PI) / kTwoPi * n_angle_));
+  const int a = ((a0 % n_angle_) + n_angle_) % n_angle_;
   const std::size_t b = std::size_t(h) * n_angle_ + std::size_t(a);
   for (std::uint32_t e = bin_start_[b]; e < bin_start_[b + 1]; ++e) test(bin_items_[e]);
   return in;

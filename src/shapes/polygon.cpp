@@ -53,11 +53,22 @@ void check_random_polygon(const RandomPolygonDef& d, const char* where) {
 std::vector<Vec3> random_polygon(const RandomPolygonDef& d, double r, Rng& rng) {
   const int span = d.vertices_max - d.vertices_min + 1;
   const int n = d.vertices_min + std::min(span - 1, int(std::floor(span * rng.uniform())));  // eq 1
+  // Eq 2, drawn again while an edge would span half a turn or more (eq 3's scaling included):
+  // with every step under pi the polygon is star-shaped about the origin, hence simple, for any
+  // radii. (Only large angle noise on few vertices can reach it: delta > (n - 2) / n.)
   std::vector<double> theta(n);
   double sum = 0;
-  for (double& t : theta) {
-    t = kTwoPi * (1 + (2 * rng.uniform() - 1) * d.angle_noise) / n;  // eq 2
-    sum += t;
+  for (int tries = 0;; ++tries) {
+    sum = 0;
+    double largest = 0;
+    for (double& t : theta) {
+      t = kTwoPi * (1 + (2 * rng.uniform() - 1) * d.angle_noise) / n;
+      sum += t;
+      largest = std::max(largest, t);
+    }
+    if (largest * (kTwoPi / sum) < 0.5 * kTwoPi) break;
+    if (tries > 10000) throw InputError(fmt::format("angle_noise = {} with {} vertices: almost every draw has an edge of half a turn; "
+                                                    "lower angle_noise or raise the vertex count", d.angle_noise, n));
   }
   std::vector<Vec3> v(n);
   double angle = 0;

@@ -24,11 +24,12 @@ void check_random_polygon(const RandomPolygonDef& def, const char* where);
 //   eq 1  n = n_min + floor((n_max - n_min + 1) u), u uniform in [0, 1): every integer in
 //         [n_min, n_max] equally likely (the study's n_min + (n_max - n_min) rand, made an
 //         integer without favouring the ends);
-//   eq 2  theta_k = 2 pi [1 + (2u - 1) delta] / n, k = 1..n;
+//   eq 2  theta_k = 2 pi [1 + (2u - 1) delta] / n, k = 1..n (all drawn again if one would
+//         span half a turn after eq 3, possible only for delta > (n - 2) / n);
 //   eq 3  theta_k scaled by 2 pi / sum theta_j so that they close the polygon;
 //   eq 4  vertex k at angle theta'_k = sum_{i <= k} theta_i, at radius r (1 + lambda g), g
 //         standard normal (drawn again while 1 + lambda g < 0.2: the radius stays positive
-//         and the polygon, star-shaped about the origin, simple).
+//         and the polygon, star-shaped about the origin with every angle step under pi, simple).
 // With lambda = 0 every vertex lies on the circle of radius r and the polygon is convex.
 std::vector<Vec3> random_polygon(const RandomPolygonDef& def, double r, Rng& rng);
 

@@ -91,8 +91,8 @@ struct LostBody {
 // clumps whose centre or any member's centre has,
 // as LAMMPS's `thermo_modify lost ignore` does, and returns them by ascending id. Left alone
 // for check_sanity to report: a position that is not finite (a blow-up) and a membrane sphere
-// (the membrane tore). Costs one pass over the bodies when nothing left; allocates only when
-// something did.
+// (the membrane tore). Costs one pass over the bodies when nothing left (the run loop calls it
+// every step); allocates only when something did.
 std::vector<LostBody> remove_lost(World& w);
 
 }  // namespace grainlab

@@ -403,9 +403,10 @@ velocity = [0, 0, -0.3]
 }
 
 TEST(Topology, BodiesLeavingTheDomainAreRemovedOrStopTheRun) {
-  // A sphere and a dimer clump fly out of the domain in opposite directions past a pair. lost = "error" (the default) stops the run there; lost = "remove" removes
-  // them at the next check (within 50 steps), lists them in lost.csv and keeps the pair. The
-  // clump goes when its leading member's centre leaves (1 mm ahead of its own).
+  // A sphere and a dimer clump fly out of the domain in opposite directions past a pair.
+  // lost = "error" (the default) stops the run there; lost = "remove" removes them in the step
+  // they leave in, lists them in lost.csv and keeps the pair. The clump goes when its leading
+  // member's centre leaves (1 mm ahead of its own).
   const std::string text = R"([simulation]
 steps = 300
 dt = 1e-5
@@ -461,7 +462,7 @@ velocity = [10, 0, 0]
   EXPECT_EQ(w.particles.id[w.particles.by_id[0]], 0u);
   EXPECT_EQ(w.particles.id[w.particles.by_id[1]], 1u);
   // lost.csv: the sphere (id 2) and the clump (id 3: its members take 4 and 5), each at the
-  // first check after leaving, by ascending id.
+  // step it left in (one step's travel past the boundary at most), by ascending id.
   std::ifstream f(out / "lost.csv");
   std::string header, line;
   std::getline(f, header);
@@ -477,18 +478,25 @@ velocity = [10, 0, 0]
   for (const auto& row : rows) ASSERT_EQ(row.size(), 10u);
   EXPECT_EQ(rows[0][2], 2.0);
   EXPECT_LT(rows[0][3], -0.02);
-  EXPECT_GE(rows[0][3], -0.02 - 50 * 1e-5 * 20);
+  EXPECT_GE(rows[0][3], -0.02 - 1e-5 * 20 * (1 + 1e-9));
   EXPECT_EQ(rows[0][6], -20.0);
   EXPECT_EQ(rows[0][9], 1e-3);
   EXPECT_NEAR(rows[0][1], rows[0][0] * 1e-5, 1e-12);
   EXPECT_EQ(rows[1][2], 3.0);
   EXPECT_GT(rows[1][3], 0.02 - 1e-3);  // (its centre; the member ahead is past 0.02)
-  EXPECT_LT(rows[1][3], 0.02 - 1e-3 + 50 * 1e-5 * 10);
+  EXPECT_LE(rows[1][3], 0.02 - 1e-3 + 1e-5 * 10 * (1 + 1e-9));
   EXPECT_EQ(rows[1][6], 10.0);
   EXPECT_EQ(rows[1][9], 0.0);
   std::ifstream js(out / "run.json");
   const std::string run_json((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
   EXPECT_NE(run_json.find("\"bodies\": 2"), std::string::npos) << run_json;
+  // When a body goes does not depend on the output settings: other rows, frames and
+  // checkpoints, the same state.
+  auto other = scenario(text, {"simulation.lost=\"remove\"", "output.history_every=7", "output.frame_every=13",
+                               "output.checkpoint_every=11"});
+  fs::remove_all(out);
+  ASSERT_EQ(app::run_scenario(other, opt).status, app::RunStatus::Completed);
+  EXPECT_EQ(state_hash(other.world), state_hash(w));
   fs::remove_all(out);
   EXPECT_THROW(scenario(text, {"simulation.lost=\"ignore\""}), InputError);
 }

@@ -521,6 +521,25 @@ TEST(Membrane, ContainmentByRaysAgreesWithTheWindingNumber) {
     if (x.x > 0 && std::fabs(x.z - 5e-3) < 2e-3) x.x *= 0.6;  // dented on one side
   }
   compare("sheared and dented, off its axis", {1e-3, -5e-4, 0});
+
+  // A ray through a vertex: points at exactly the height (and angle) of membrane spheres of the
+  // undeformed lattice are inside, once.
+  ParticleStore ps2;
+  bonds::BondStore bs2;
+  bonds::MembraneFaces mf2;
+  scenarios::build_membrane(d, ps2, bs2, mf2);
+  box.build(mf2, ps2, {0, 0, 0});
+  int rows_tested = 0;
+  for (std::size_t i = 0; i < ps2.size(); i += 7) {
+    const Vec3 v = ps2.pos[i];
+    if (v.z <= 1e-4 || v.z >= d.height - 1e-4) continue;  // (the end rows: the caps)
+    const Vec3 inward{0.5 * v.x, 0.5 * v.y, v.z}, beyond{1.5 * v.x, 1.5 * v.y, v.z};
+    EXPECT_TRUE(box.inside(inward)) << i;
+    EXPECT_FALSE(box.inside(beyond)) << i;
+    EXPECT_TRUE(bonds::inside_membrane(mf2, ps2, inward)) << i;
+    ++rows_tested;
+  }
+  EXPECT_GT(rows_tested, 100);
 }
 
 TEST(Membrane, InsideTestStabilityRuleAndTheBlowUpMessage) {

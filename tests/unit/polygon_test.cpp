@@ -88,6 +88,25 @@ TEST(Polygon, RadialNoiseMakesSimpleConcavePolygons) {
   EXPECT_LT(concave, 300);
 }
 
+TEST(Polygon, LargeAngleNoiseOnFewVerticesStaysSimple) {
+  // n = 4 with delta = 0.9: an edge could span more than half a turn, and with radial noise
+  // the polygon would cross itself; such angles are drawn again.
+  shapes::RandomPolygonDef d;
+  d.vertices_min = d.vertices_max = 4;
+  d.angle_noise = 0.9;
+  d.radial_noise = 0.3;
+  Rng rng(21);
+  for (int k = 0; k < 3000; ++k) {
+    const auto p = shapes::random_polygon(d, 1.0, rng);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      double step = std::atan2(p[(i + 1) % 4].y, p[(i + 1) % 4].x) - std::atan2(p[i].y, p[i].x);
+      if (step <= 0) step += 2 * kPi;
+      ASSERT_LT(step, kPi) << k;
+    }
+    ASSERT_NO_THROW(shapes::polygon_mass(p, 1.0)) << k;
+  }
+}
+
 TEST(Polygon, SameSeedSamePolygon) {
   shapes::RandomPolygonDef d;
   d.angle_noise = 0.5;
