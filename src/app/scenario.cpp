@@ -887,7 +887,6 @@ class ScenarioReader {
     // The shapes' own stream, apart from the placement's (seed): a block keeps its shapes when
     // its region changes.
     Rng rng(seed ^ 0x706f6c79676f6e73ULL);
-    g.grains.clear();
     g.grains.reserve(g.count);
     g.placement_radius_max = 0;
     for (std::size_t k = 0; k < g.count; ++k) {

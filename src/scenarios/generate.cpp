@@ -119,7 +119,6 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
   // radius is the bounding radius of the template drawn for the particle.
   std::vector<double> radii(def.count);
   std::vector<std::pair<double, std::size_t>> drawn(def.count);  // (radius, grain kind)
-  auto draw_radius = [&] { return scenarios::draw_radius(def, rng); };
   if (def.one_per_kind && def.count != def.grains.size())
     throw InputError(def.where + ": one grain per kind needs count = the number of kinds");
   const std::size_t classes = std::max<std::size_t>(def.size_classes, 1);
@@ -133,12 +132,12 @@ void generate_particles(const GenerateDef& def, ParticleStore& ps, ClumpStore* c
     }
     kind = 0;
     if (def.grains.empty()) {
-      r = def.sphere_scale * draw_radius();
+      r = def.sphere_scale * draw_radius(def, rng);
       continue;
     }
     kind = std::min(templates - 1, std::size_t(rng.uniform() * double(templates)));
     if (def.size_classes > 0) {
-      const double req = draw_radius();
+      const double req = draw_radius(def, rng);
       const double t = def.radius_max > def.radius_min ? std::log(req / def.radius_min) / std::log(def.radius_max / def.radius_min) : 0;
       kind = kind * classes + std::min(classes - 1, std::size_t(std::max(0.0, t) * double(classes)));
     }
