@@ -39,7 +39,8 @@ target_link_libraries(grainlab_bonds PUBLIC grainlab_state)
 add_library(grainlab_integrate STATIC integrate/verlet.cpp integrate/clumps.cpp)
 target_link_libraries(grainlab_integrate PUBLIC grainlab_state)
 
-add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp sim/topology.cpp)
+add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp sim/topology.cpp
+            sim/breakage.cpp)
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds PRIVATE fmt::fmt)
 
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/lattice.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp

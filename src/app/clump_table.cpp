@@ -69,19 +69,4 @@ ClumpShape read_clump_table(TableReader& r, int dimension, double thickness) {
   return make_clump_shape(std::move(name), mp, centres, radii);
 }
 
-ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
-                            std::span<const double> radii) {
-  ClumpShape s;
-  s.name = std::move(name);
-  const shapes::ClumpBody b = shapes::clump_body(mp, centres);
-  s.offset = b.members;
-  s.radius.assign(radii.begin(), radii.end());
-  s.volume = b.volume;
-  s.inertia_per_density = b.inertia_per_density;
-  s.source_centroid = b.centroid;
-  s.source_frame = b.orientation;
-  for (std::size_t k = 0; k < s.offset.size(); ++k) s.bounding_radius = std::max(s.bounding_radius, norm(s.offset[k]) + radii[k]);
-  return s;
-}
-
 }  // namespace grainlab::app

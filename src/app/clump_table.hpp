@@ -6,6 +6,7 @@
 
 #include "io/toml_reader.hpp"
 #include "shapes/level_set.hpp"  // MassProperties
+#include "sim/topology.hpp"  // make_clump_shape
 #include "state/clumps.hpp"
 
 namespace grainlab::app {
@@ -15,10 +16,5 @@ using io::TableReader;
 // In 2D (dimension 2) members are rows [x, y, r] (discs) and the mass properties those of a
 // plate of the given thickness.
 ClumpShape read_clump_table(TableReader& r, int dimension = 3, double thickness = 1.0);
-
-// A clump shape from its members (centres and radii in their own coordinates) and the mass
-// properties that the body takes (of their union, given, or of the polygon they stand for).
-ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
-                            std::span<const double> radii);
 
 }  // namespace grainlab::app

@@ -127,6 +127,34 @@ void truncate_history(const std::string& path, std::uint64_t step, const std::st
   o << kept;
 }
 
+// A CSV of events, one row each (bodies lost, grains split), appended as they happen; on a
+// restart into the same OUT its rows up to the restart step are kept.
+struct EventLog {
+  std::FILE* file = nullptr;
+  std::uint64_t rows = 0;  // in the file
+  void open(const fs::path& path, const std::string& header, bool restart, std::uint64_t start_step) {
+    const std::string p = path.string();
+    if (restart && fs::exists(p)) truncate_history(p, start_step, header);
+    else { std::ofstream(p, std::ios::trunc) << header; }
+    std::ifstream in(p);
+    for (std::string line; std::getline(in, line);) rows += !line.empty() && std::isdigit(static_cast<unsigned char>(line[0]));
+    file = std::fopen(p.c_str(), "a");
+    if (!file) throw InputError("cannot write " + p);
+  }
+  void flush(std::size_t added) {
+    std::fflush(file);
+    rows += added;
+  }
+  void close() {
+    if (file) std::fclose(file);
+    file = nullptr;
+  }
+  ~EventLog() { close(); }
+  EventLog() = default;
+  EventLog(const EventLog&) = delete;
+  EventLog& operator=(const EventLog&) = delete;
+};
+
 std::vector<std::pair<double, std::string>> existing_frames(const fs::path& dir, const char* prefix,
                                                             std::uint64_t up_to) {
   std::vector<std::pair<std::uint64_t, std::pair<double, std::string>>> found;
@@ -226,31 +254,36 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   std::FILE* history = std::fopen(history_path.c_str(), "a");
   if (!history) throw InputError("cannot write " + history_path);
   // simulation.lost = "remove": one row per body removed on leaving the domain.
-  std::FILE* lost_file = nullptr;
-  std::uint64_t lost_total = 0;
-  if (w.remove_lost) {
-    const std::string lost_path = (out / "lost.csv").string();
-    const std::string lost_header = "step,time,id,x,y,z,vx,vy,vz,size\n";
-    if (opt.restart && fs::exists(lost_path)) truncate_history(lost_path, start_step, lost_header);
-    else { std::ofstream(lost_path, std::ios::trunc) << lost_header; }
-    std::ifstream rows(lost_path);
-    for (std::string line; std::getline(rows, line);) lost_total += !line.empty() && std::isdigit(static_cast<unsigned char>(line[0]));
-    lost_file = std::fopen(lost_path.c_str(), "a");
-    if (!lost_file) throw InputError("cannot write " + lost_path);
-  }
+  EventLog lost;
+  if (w.remove_lost) lost.open(out / "lost.csv", "step,time,id,x,y,z,vx,vy,vz,size\n", opt.restart.has_value(), start_step);
   auto remove_lost_bodies = [&] {
     const std::vector<LostBody> gone = remove_lost(w);
     if (gone.empty()) return;
     for (const LostBody& b : gone) {
-      std::fprintf(lost_file, "%llu,%.9g,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(w.step),
+      std::fprintf(lost.file, "%llu,%.9g,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", static_cast<unsigned long long>(w.step),
                    w.time, b.id, b.position.x, b.position.y, b.position.z, b.velocity.x, b.velocity.y, b.velocity.z, b.size);
       if (opt.progress)
         std::fprintf(stderr, "\nbody %u left the domain at step %llu (position %.4g, %.4g, %.4g m) and was removed\n", b.id,
                      static_cast<unsigned long long>(w.step), b.position.x, b.position.y, b.position.z);
     }
-    std::fflush(lost_file);
-    lost_total += gone.size();
-    if (test) test->bodies_removed(w);
+    lost.flush(gone.size());
+    if (test) test->bodies_changed(w);
+  };
+  // [breakage]: one row per grain split (step() splits them).
+  EventLog broken;
+  if (w.breakage.enabled)
+    broken.open(out / "breakage.csv",
+                "step,time,parent,fragment_a,fragment_b,discs_a,discs_b,x,y,diameter,tau,strength,direction_x,direction_y\n",
+                opt.restart.has_value(), start_step);
+  auto log_splits = [&] {
+    const std::vector<breakage::Split>& splits = w.breakage.last;
+    if (splits.empty()) return;
+    for (const breakage::Split& b : splits)
+      std::fprintf(broken.file, "%llu,%.9g,%u,%u,%u,%u,%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                   static_cast<unsigned long long>(b.step), b.time, b.parent, b.fragments[0], b.fragments[1], b.discs[0],
+                   b.discs[1], b.position.x, b.position.y, b.diameter, b.tau, b.strength, b.direction.x, b.direction.y);
+    broken.flush(splits.size());
+    if (test) test->bodies_changed(w);
   };
 
   // Frames of an earlier run into the same OUT: kept up to the restart step, else removed.
@@ -440,7 +473,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       }
       // Every step (one pass over the bodies), so that when a body goes does not depend on
       // the output settings or on where a run was interrupted and restarted.
-      if (lost_file) remove_lost_bodies();
+      if (broken.file) log_splits();
+      if (lost.file) remove_lost_bodies();
       const std::uint64_t s = w.step;
       // A finished lab test ends the run (its last state is recorded in full).
       const bool done = test && test->done();
@@ -519,7 +553,6 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     // Bad input found by the lab test mid-run (e.g. a membrane too soft for its pressure):
     // the run can go on from its last checkpoint once the input is fixed.
     std::fclose(history);
-    if (lost_file) std::fclose(lost_file);
     const std::string m = kept_checkpoints.empty()
                               ? std::string(e.what())
                               : std::string(e.what()) + "; to go on from the last checkpoint with the fix: grainlab run --restart " +
@@ -529,7 +562,6 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
     throw InputError(m);
   } catch (const std::exception& e) {
     std::fclose(history);
-    if (lost_file) std::fclose(lost_file);
     info["message"] = e.what();
     write_info("failed");
     throw;
@@ -550,7 +582,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   // The stage times as run.json writes them (`stages`, and each lab-test stage's `engine`).
   auto stage_seconds = [](const StageTimes& t) {
     return nlohmann::json{{"integrate_s", t.integrate},     {"neighbors_s", t.neighbors}, {"pair_forces_s", t.pair_forces},
-                          {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter},     {"bonds_s", t.bonds}};
+                          {"wall_forces_s", t.wall_forces}, {"scatter_s", t.scatter},     {"bonds_s", t.bonds},
+                          {"breakage_s", t.breakage}};
   };
   {
     const StageTimes& t = w.timers;
@@ -571,10 +604,10 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       engine["outside_step_s"] = c.wall - c.engine.in_step();
       info[std::string(test->name()) + "_stages"][name] = {{"wall_time", c.wall}, {"steps", c.steps}, {"engine", engine}};
     }
-  if (lost_file) {
-    std::fclose(lost_file);
-    info["lost"] = {{"file", "lost.csv"}, {"bodies", lost_total}};
-  }
+  if (lost.file) info["lost"] = {{"file", "lost.csv"}, {"bodies", lost.rows}};
+  if (broken.file) info["breakage"] = {{"file", "breakage.csv"}, {"splits", broken.rows}};
+  lost.close();
+  broken.close();
   info["final_step"] = w.step;
   info["final_time"] = w.time;
   if (!res.message.empty()) info["message"] = res.message;

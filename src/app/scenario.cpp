@@ -262,6 +262,7 @@ class ScenarioReader {
     walls();
     triaxial();
     settle();
+    breakage();
     templates();
     clumps();
     particles();
@@ -606,6 +607,28 @@ class ScenarioReader {
     sc.settle = d;
   }
 
+  // [breakage]: crushable disc clumps (sim/breakage.hpp, docs/models/breakage.md).
+  void breakage() {
+    const toml::table* t = top.table("breakage");
+    if (!t) return;
+    TableReader r(*t, "breakage", name);
+    if (w.dimension != 2)
+      top.fail("breakage", "grain breakage is a 2D model (simulation.dimension = 2: disc clumps split along a line)");
+    breakage::Model& m = w.breakage;
+    m.enabled = true;
+    m.strength = r.number("strength", std::nullopt, 1e-300, kBig,
+                          "[Pa], > 0: tau_f^0, the characteristic shear strength (37 % of grains of diameter "
+                          "reference_diameter are stronger)");
+    m.weibull_modulus = r.number("weibull_modulus", std::nullopt, 1e-3, 1e3, "[-], > 0: the Weibull modulus m of the strengths");
+    m.size_exponent = r.number("size_exponent", 0.0, -100.0, 100.0,
+                               "[-]: k of tau_a = tau_f^0 (d_0 / d)^k (0: strength independent of size)");
+    if (m.size_exponent != 0 || r.has("reference_diameter"))
+      m.reference_diameter = r.number("reference_diameter", std::nullopt, 1e-300, kBig,
+                                      "[m], > 0: d_0, the area-equivalent diameter whose characteristic strength is `strength`");
+    m.seed = std::uint64_t(r.integer("seed", std::int64_t(sc.seed), 0, std::numeric_limits<std::int64_t>::max()));
+    r.finish();
+  }
+
   // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
   void templates() {
     const std::vector<shapes::LevelSetShape>* saved = restart && !restart->templates.empty() ? &restart->templates : nullptr;
@@ -905,7 +928,7 @@ class ScenarioReader {
       } catch (const InputError& e) {
         r.fail("vertices", std::string("polygon ") + std::to_string(k) + ": " + e.what());
       }
-      w.clump_shapes.push_back(make_clump_shape(path + "#" + std::to_string(k), mp, discs.centres, discs.radii));
+      w.clump_shapes.push_back(make_clump_shape(path + "#" + std::to_string(k), mp, discs.centres, discs.radii, discs.cells));
       const ClumpShape& cs = w.clump_shapes.back();
       g.grains.push_back({std::uint32_t(w.clump_shapes.size() - 1), cs.bounding_radius, cs.volume, cs.inertia_per_density});
       g.placement_radius_max = std::max(g.placement_radius_max, cs.bounding_radius);

@@ -156,6 +156,9 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
       const Vec3 xi = ps.pos[i];
       const double ri = ps.radius[i];
       const std::uint32_t gi = ps.group[i], bi = ps.body[i], idi = ps.id[i];
+      // The excluded pairs where i is a: a contiguous run of the sorted keys (mostly none).
+      const auto ex0 = std::lower_bound(excluded.begin(), excluded.end(), std::uint64_t{idi} << 32);
+      const auto ex1 = std::lower_bound(ex0, excluded.end(), (std::uint64_t{idi} + 1) << 32);
       cand.clear();
       // (the periodic search is a separate instantiation: the plain one has no wrap tests)
       auto search = [&](auto periodic_tag) {
@@ -166,6 +169,7 @@ void NeighborList::build(const ParticleStore& ps, std::vector<Wall>& walls, cons
           // (i is a, the smaller id: each pair once, with roles independent of the storage)
           const std::uint32_t idj = ps.id[j];
           if (idj <= idi || (gi != 0 && ps.group[j] == gi) || (bi != ParticleStore::kNoBody && ps.body[j] == bi)) return;
+          if (ex0 != ex1 && std::binary_search(ex0, ex1, pair_key(idi, idj))) return;
           const double reach = ri + ps.radius[j] + skin;
           const Vec3 d = kPeriodic ? pc.minimum_image(xi - ps.pos[j]) : xi - ps.pos[j];
           if (norm2(d) < reach * reach) cand.push_back((std::uint64_t{idj} << 32) | j);

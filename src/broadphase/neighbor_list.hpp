@@ -32,6 +32,10 @@ class NeighborList {
  public:
   double skin = 0;              // [m]
   std::uint64_t rebuilds = 0;
+  // Pairs never listed as candidates, by pair_key of their stable ids, ascending: the discs of
+  // two fragments of a broken grain that overlapped when it split, until they have moved apart
+  // (sim/breakage.hpp). A change takes effect at the next build (invalidate()).
+  std::vector<std::uint64_t> excluded;
 
   // The next needs_rebuild() says yes (the storage was re-sorted or changed).
   void invalidate() { ref_pos_.clear(); }

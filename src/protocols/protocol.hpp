@@ -36,9 +36,9 @@ class Protocol {
   virtual void before_step(World& w) = 0;
   // After each step (default: nothing).
   virtual void after_step(World& /*w*/) {}
-  // Between two steps bodies were removed (simulation.lost = "remove"): bring what the test
-  // keeps about the set of bodies up to date (default: nothing).
-  virtual void bodies_removed(World& /*w*/) {}
+  // Between two steps the set of bodies changed (simulation.lost = "remove" took some away,
+  // grains broke into fragments): bring what the test keeps about it up to date (default: nothing).
+  virtual void bodies_changed(World& /*w*/) {}
   // The test has ended: the run stops after this step is recorded.
   virtual bool done() const = 0;
   virtual std::string stage() const = 0;

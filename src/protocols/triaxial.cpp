@@ -765,7 +765,7 @@ std::size_t grains_outside_membrane(const World& w, const TriaxialDef& def, cons
   return n;
 }
 
-void TriaxialProtocol::bodies_removed(World& w) {
+void TriaxialProtocol::bodies_changed(World& w) {
   // Grains that left the domain left the specimen: the porosity counts those that remain.
   if (st_.stage == TriaxialStage::Growth) {  // (kept at the grains' starting size)
     const double s = def_.growth_from / st_.growth_scale;

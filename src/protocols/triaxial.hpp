@@ -201,7 +201,7 @@ class TriaxialProtocol final : public Protocol {
   const char* name() const override { return "triaxial"; }
   void before_step(World& w) override { control_triaxial(w, def_, st_); }
   void after_step(World& w) override { after_triaxial_step(w, def_, st_); }
-  void bodies_removed(World& w) override;
+  void bodies_changed(World& w) override;
   bool done() const override { return st_.stage == TriaxialStage::Done; }
   std::string stage() const override { return stage_name(st_.stage); }
   std::vector<HistoryColumn> history_columns() const override;

@@ -381,6 +381,24 @@ Vec3 reference_point(std::span<const Vec3> centres, std::span<const double> radi
   return s / w;
 }
 
+// Shoelace closed forms over the edges (x_i, y_i) -> (x_j, y_j) of a closed polygon, k = x_i
+// y_j - x_j y_i: signed (negative for a clockwise polygon).
+AreaMoments shoelace(std::span<const Vec3> p) {
+  AreaMoments a;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 &u = p[i], &w = p[(i + 1) % n];
+    const double k = u.x * w.y - w.x * u.y;
+    a.a += 0.5 * k;
+    a.mx += k * (u.x + w.x) / 6;
+    a.my += k * (u.y + w.y) / 6;
+    a.mxx += k * (u.x * u.x + u.x * w.x + w.x * w.x) / 12;
+    a.myy += k * (u.y * u.y + u.y * w.y + w.y * w.y) / 12;
+    a.mxy += k * (u.x * w.y + 2 * u.x * u.y + 2 * w.x * w.y + w.x * u.y) / 24;
+  }
+  return a;
+}
+
 // The planar moments as a plate of thickness t (disc_union_mass, polygon_mass).
 MassProperties plate(const AreaMoments& a, const Vec3& origin, double t) {
   Moments m;
@@ -545,21 +563,35 @@ MassProperties polygon_mass(std::span<const Vec3> vertices, double thickness) {
         throw InputError("polygon: edges " + std::to_string(i) + " and " + std::to_string(j) +
                          " cross or touch (the polygon must be simple)");
     }
-  // Shoelace closed forms over the edges (x_i, y_i) -> (x_j, y_j), k = x_i y_j - x_j y_i.
-  AreaMoments a;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 &u = p[i], &w = p[(i + 1) % n];
-    const double k = u.x * w.y - w.x * u.y;
-    a.a += 0.5 * k;
-    a.mx += k * (u.x + w.x) / 6;
-    a.my += k * (u.y + w.y) / 6;
-    a.mxx += k * (u.x * u.x + u.x * w.x + w.x * w.x) / 12;
-    a.myy += k * (u.y * u.y + u.y * w.y + w.y * w.y) / 12;
-    a.mxy += k * (u.x * w.y + 2 * u.x * u.y + 2 * w.x * w.y + w.x * u.y) / 24;
-  }
+  AreaMoments a = shoelace(p);
   if (!(std::fabs(a.a) > 1e-12 * extent * extent)) throw InputError("polygon: zero area");
   if (a.a < 0) a = {-a.a, -a.mx, -a.my, -a.mxx, -a.mxy, -a.myy};  // clockwise
   return plate(a, origin, thickness);
+}
+
+MassProperties cells_mass(std::span<const std::array<Vec3, 3>> cells, double thickness) {
+  check_thickness(thickness, "cells");
+  if (cells.empty()) throw InputError("cells: none given");
+  Vec3 origin;
+  for (const auto& t : cells)
+    for (const Vec3& v : t) {
+      if (!std::isfinite(v.x) || !std::isfinite(v.y)) throw InputError("cells: a corner is not finite");
+      origin += Vec3{v.x, v.y, 0} / double(3 * cells.size());
+    }
+  AreaMoments sum;
+  double extent = 0;
+  for (const auto& t : cells) {
+    std::array<Vec3, 3> p;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = {t[k].x - origin.x, t[k].y - origin.y, 0};
+      extent = std::max({extent, std::fabs(p[k].x), std::fabs(p[k].y)});
+    }
+    AreaMoments a = shoelace(p);
+    if (a.a < 0) a = {-a.a, -a.mx, -a.my, -a.mxx, -a.mxy, -a.myy};  // clockwise
+    sum = {sum.a + a.a, sum.mx + a.mx, sum.my + a.my, sum.mxx + a.mxx, sum.mxy + a.mxy, sum.myy + a.myy};
+  }
+  if (!(sum.a > 1e-12 * extent * extent)) throw InputError("cells: zero area");
+  return plate(sum, origin, thickness);
 }
 
 ClumpBody clump_body(const MassProperties& mp, std::span<const Vec3> centres) {

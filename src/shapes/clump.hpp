@@ -63,6 +63,12 @@ MassProperties disc_union_mass(std::span<const Vec3> centres, std::span<const do
 // consecutive vertices, zero area or crossing edges.
 MassProperties polygon_mass(std::span<const Vec3> vertices, double thickness);
 
+// A region tiled by triangles (x, y of each cell's corners, either orientation; z ignored), in
+// the convention of disc_union_mass: the mass properties of a piece of a meshed polygon (a
+// fragment of a broken grain made of whole cells). Throws InputError for no cells, a
+// non-finite corner or zero total area.
+MassProperties cells_mass(std::span<const std::array<Vec3, 3>> cells, double thickness);
+
 // A clump template: what a body stores, and its members in the body frame.
 struct ClumpBody {
   double volume = 0;          // [m^3]

@@ -113,6 +113,9 @@ PolygonDiscs polygon_discs(std::span<const Vec3> polygon, double h) {
     out.centres.push_back({(a.x() + b.x() + c.x()) / 3, (a.y() + b.y() + c.y()) / 3, 0});
     out.radii.push_back(std::sqrt(cell / 3.141592653589793));
     out.areas.push_back(cell);
+    const bool ccw = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y()) > 0;
+    const Vec3 va{a.x(), a.y(), 0}, vb{b.x(), b.y(), 0}, vc{c.x(), c.y(), 0};
+    out.cells.push_back(ccw ? std::array<Vec3, 3>{va, vb, vc} : std::array<Vec3, 3>{va, vc, vb});
     for (const auto& [p, q] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}})
       out.longest_edge = std::max(out.longest_edge, std::hypot(q.x() - p.x(), q.y() - p.y()));
   }

@@ -3,6 +3,7 @@
 // a disc of the same area at its centroid (the study meshes in ANSYS and does the same per
 // element). Model page: docs/models/polygon_grains.md.
 #pragma once
+#include <array>
 #include <span>
 #include <vector>
 
@@ -45,6 +46,7 @@ struct PolygonDiscs {
   std::vector<Vec3> centres;  // z = 0 [m]
   std::vector<double> radii;  // [m]
   std::vector<double> areas;  // of the cells [m^2]
+  std::vector<std::array<Vec3, 3>> cells;  // the triangles, counter-clockwise (z = 0) [m]
   double longest_edge = 0;    // of the mesh [m]
 };
 PolygonDiscs polygon_discs(std::span<const Vec3> polygon, double mesh_size);

@@ -1,5 +1,6 @@
 #include "sim/checkpoint.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -19,8 +20,8 @@ constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
 // switch and radius, bonds, membrane, controller state; 6: body column, clumps; 7: bonds and
 // faces by stable id, the id sequence, clump shapes (they may be made during a run); 8: node
-// springs of the node-based level-set laws
-constexpr std::uint32_t kVersion = 8;
+// springs of the node-based level-set laws; 9: clump shapes' cells, excluded pairs, breakage count
+constexpr std::uint32_t kVersion = 9;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -82,6 +83,8 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.clump_shapes = w.clump_shapes;
   c.walls = w.walls;
   c.contacts = saved_contacts(w);
+  c.excluded_pairs = w.neighbors.excluded;
+  c.splits = w.breakage.splits;
   return c;
 }
 
@@ -116,8 +119,10 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   wr.pod(std::uint64_t(c.clump_shapes.size()));
   for (const ClumpShape& k : c.clump_shapes) {
     wr.str(k.name); wr.vec(k.offset); wr.vec(k.radius); wr.pod(k.volume); wr.pod(k.inertia_per_density);
-    wr.pod(k.bounding_radius); wr.pod(k.source_centroid); wr.pod(k.source_frame);
+    wr.pod(k.bounding_radius); wr.pod(k.source_centroid); wr.pod(k.source_frame); wr.vec(k.cell);
   }
+  wr.vec(c.excluded_pairs);
+  wr.pod(c.splits);
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -179,9 +184,14 @@ Checkpoint read_checkpoint(const std::string& path) {
   for (ClumpShape& k : c.clump_shapes) {
     k.name = rd.str(); rd.vec(k.offset); rd.vec(k.radius); k.volume = rd.pod<double>();
     k.inertia_per_density = rd.pod<Vec3>(); k.bounding_radius = rd.pod<double>();
-    k.source_centroid = rd.pod<Vec3>(); k.source_frame = rd.pod<Quat>();
-    if (k.offset.size() != k.radius.size()) throw InputError(path + ": checkpoint is corrupt (clump shape " + k.name + ")");
+    k.source_centroid = rd.pod<Vec3>(); k.source_frame = rd.pod<Quat>(); rd.vec(k.cell);
+    if (k.offset.size() != k.radius.size() || (!k.cell.empty() && k.cell.size() != k.offset.size()))
+      throw InputError(path + ": checkpoint is corrupt (clump shape " + k.name + ")");
   }
+  rd.vec(c.excluded_pairs);
+  if (!std::is_sorted(c.excluded_pairs.begin(), c.excluded_pairs.end()))
+    throw InputError(path + ": checkpoint is corrupt (excluded pairs)");
+  c.splits = rd.pod<std::uint64_t>();
   // Bonds and faces must refer to particles of the checkpoint.
   try {
     c.particles.reindex();
@@ -234,6 +244,8 @@ void restore(World& w, const Checkpoint& c) {
   w.dt = c.dt;
   w.bonds = c.bonds;
   w.membrane = c.membrane;
+  w.neighbors.excluded = c.excluded_pairs;
+  w.breakage.splits = c.splits;
   // Rebuild lists, restore history; keep the saved forces (they are the ones of the last
   // step, which the first half kick needs, and recomputing them would advance the springs).
   w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);

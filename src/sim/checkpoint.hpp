@@ -24,6 +24,8 @@ struct Checkpoint {
   std::vector<ClumpShape> clump_shapes;     // the scenario's and those made during the run
   std::vector<Wall> walls;
   SavedContacts contacts;                    // touching contacts' history and node springs
+  std::vector<std::uint64_t> excluded_pairs; // NeighborList::excluded (fragments' discs)
+  std::uint64_t splits = 0;                  // breakage::Model::splits
   // Level-set templates: they are kept once per output folder, in checkpoints/templates.gllib
   // next to the checkpoints (a checkpoint stores only their hash), so that a restart neither
   // rebuilds them nor needs their source files (CT volumes, meshes); templates added during

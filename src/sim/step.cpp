@@ -124,6 +124,10 @@ void step(World& w) {
   ++tm.steps;
   w.time += dt;
   ++w.step;
+  if (w.breakage.enabled) {  // grains that fail under these forces split (a topology change)
+    breakage::crush(w);
+    lap(tm.breakage);
+  }
 }
 
 namespace {

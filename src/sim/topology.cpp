@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/spatial_order.hpp"
 #include "integrate/clumps.hpp"
+#include "shapes/clump.hpp"
 #include "sim/step.hpp"
 
 namespace grainlab {
@@ -89,6 +90,26 @@ void reorder_storage(World& w, std::span<const std::uint32_t> order) {
   const SavedContacts saved = saved_contacts(w);
   w.particles.reorder(order);
   rebuild_from(w, saved);
+}
+
+ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
+                            std::span<const double> radii, std::span<const std::array<Vec3, 3>> cells) {
+  if (!cells.empty() && cells.size() != centres.size())
+    throw std::logic_error("make_clump_shape: one cell per member, or none");
+  ClumpShape s;
+  s.name = std::move(name);
+  const shapes::ClumpBody b = shapes::clump_body(mp, centres);
+  s.offset = b.members;
+  s.radius.assign(radii.begin(), radii.end());
+  s.volume = b.volume;
+  s.inertia_per_density = b.inertia_per_density;
+  s.source_centroid = b.centroid;
+  s.source_frame = b.orientation;
+  for (std::size_t k = 0; k < s.offset.size(); ++k) s.bounding_radius = std::max(s.bounding_radius, norm(s.offset[k]) + radii[k]);
+  const Quat to_body = conj(b.orientation);
+  for (const auto& t : cells)
+    s.cell.push_back({rotate(to_body, t[0] - b.centroid), rotate(to_body, t[1] - b.centroid), rotate(to_body, t[2] - b.centroid)});
+  return s;
 }
 
 void TopologyChange::remove(std::uint32_t id) {

@@ -6,10 +6,13 @@
 //  - bonds and membrane faces refer to ids and lose only the members that were removed;
 //  - sums over particles and contacts run in id order, so the storage order changes speed only.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "shapes/level_set.hpp"  // MassProperties
 #include "sim/world.hpp"
 
 namespace grainlab {
@@ -30,6 +33,12 @@ void evaluate_forces_at_rest(World& w);
 void sort_storage(World& w);
 // The same for any order: slot k takes the particle of slot order[k] (a permutation).
 void reorder_storage(World& w, std::span<const std::uint32_t> order);
+
+// A clump shape from its members (centres and radii in their own coordinates) and the mass
+// properties that the body takes (of their union, given, or of the polygon or cells they stand
+// for); `cells`, if given, are the members' mesh cells in the same coordinates (one per member).
+ClumpShape make_clump_shape(std::string name, const shapes::MassProperties& mp, std::span<const Vec3> centres,
+                            std::span<const double> radii, std::span<const std::array<Vec3, 3>> cells = {});
 
 // A body to add: a sphere (a disc in 2D), a level-set grain or a clump, as placed.
 struct BodyPart {

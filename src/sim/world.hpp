@@ -13,6 +13,7 @@
 #include "contact/mixing.hpp"
 #include "integrate/verlet.hpp"
 #include "shapes/level_set.hpp"
+#include "sim/breakage.hpp"
 #include "state/materials.hpp"
 #include "state/clumps.hpp"
 #include "state/particles.hpp"
@@ -21,13 +22,13 @@ namespace grainlab {
 
 // Wall time spent in each stage of step(), for performance reports [s].
 struct StageTimes {
-  double integrate = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, scatter = 0, bonds = 0;
+  double integrate = 0, neighbors = 0, pair_forces = 0, wall_forces = 0, scatter = 0, bonds = 0, breakage = 0;
   std::uint64_t steps = 0;
   std::uint64_t contact_evaluations = 0;  // candidate pairs + wall candidates evaluated
   std::uint64_t node_checks = 0;          // level-set nodes looked up in another grain's grid
 
   // Time inside step() [s] (what peers call loop time).
-  double in_step() const { return integrate + neighbors + pair_forces + wall_forces + scatter + bonds; }
+  double in_step() const { return integrate + neighbors + pair_forces + wall_forces + scatter + bonds + breakage; }
   // Adds the stage times spent between the snapshots `from` and `to` of a run's timers.
   void add_between(const StageTimes& from, const StageTimes& to) {
     integrate += to.integrate - from.integrate;
@@ -36,6 +37,7 @@ struct StageTimes {
     wall_forces += to.wall_forces - from.wall_forces;
     scatter += to.scatter - from.scatter;
     bonds += to.bonds - from.bonds;
+    breakage += to.breakage - from.breakage;
   }
 };
 
@@ -61,6 +63,7 @@ struct World {
   WallContacts wall_contacts;
   bonds::BondStore bonds;                 // bonded pairs (membranes, contact bonds)
   bonds::MembraneFaces membrane;          // faces carrying the cell pressure
+  breakage::Model breakage;               // crushable grains ([breakage]; off by default)
   integrate::Params integration;
   double dt = 0;              // [s]
   double time = 0;            // [s]

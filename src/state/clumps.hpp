@@ -9,6 +9,7 @@
 // in the hot loops; the clump layer costs nothing when there are no clumps.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -32,6 +33,10 @@ struct ClumpShape {
   // orientation (principal axes), so that a clump can be placed by those coordinates.
   Vec3 source_centroid;
   Quat source_frame;
+  // The mesh cell each member stands for (body frame), when the members are the cells of a
+  // polygon (random polygons); empty otherwise. A fragment of a broken grain takes the mass
+  // properties of its cells (sim/breakage.hpp).
+  std::vector<std::array<Vec3, 3>> cell;
 };
 
 struct ClumpStore {

@@ -90,7 +90,7 @@ void run_until_shear(World& w, const protocols::TriaxialDef& def, protocols::Tri
 
 TEST(Triaxial, RemovedGrainsLeaveTheSpecimensSolidVolume) {
   // simulation.lost = "remove" takes grains out between steps: the test's porosity then counts
-  // the grains that remain (bodies_removed), not those it started with.
+  // the grains that remain (bodies_changed), not those it started with.
   auto sc = scenario(kSpecimen);
   World& w = sc.world;
   const protocols::TriaxialDef def = base_def();
@@ -106,7 +106,7 @@ TEST(Triaxial, RemovedGrainsLeaveTheSpecimensSolidVolume) {
   }
   change.commit();
   EXPECT_EQ(test.state().solid_volume, before);  // (nothing told it yet)
-  test.bodies_removed(w);
+  test.bodies_changed(w);
   EXPECT_NEAR(test.state().solid_volume, before - removed, 1e-12 * before);
   EXPECT_GT(removed, 0.0);
 }
