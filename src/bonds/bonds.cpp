@@ -169,12 +169,62 @@ void evaluate_pressure(MembraneFaces& mf, const ParticleStore& ps) {
   }
 }
 
-void add_forces(const BondStore& bs, const MembraneFaces& mf, ParticleStore& ps) {
+void PressureChains::add_chain(const std::vector<std::uint32_t>& ids) {
+  if (ids.size() < 2) throw InputError("a pressure chain needs at least 2 discs");
+  id.insert(id.end(), ids.begin(), ids.end());
+  start.push_back(std::uint32_t(id.size()));
+}
+
+void PressureChains::resolve(const ParticleStore& ps) {
+  slot.resize(id.size());
+  std::vector<std::uint8_t> seen(ps.size(), 0);
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    slot[k] = slot_or_throw(ps, id[k], "a pressure chain");
+    if (seen[slot[k]]++) throw InputError("particle " + std::to_string(id[k]) + " is listed twice in the pressure chains");
+  }
+  force.resize(id.size());
+}
+
+void PressureChains::drop_missing(const ParticleStore& ps) {
+  std::vector<std::uint32_t> kept, kept_start{0};
+  for (std::size_t c = 0; c < chains(); ++c) {
+    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k)
+      if (ps.find(id[k]) != ParticleStore::kNoSlot) kept.push_back(id[k]);
+    kept_start.push_back(std::uint32_t(kept.size()));
+  }
+  id.swap(kept);
+  start.swap(kept_start);
+  resolve(ps);
+}
+
+void evaluate_chain_pressure(PressureChains& pc, const ParticleStore& ps, double thickness) {
+  // (x_next - x_prev) x z = (dy, -dx): the outward normal times the length for a chain with the
+  // specimen on its left.
+  const double share = -0.5 * pc.pressure * thickness;
+  for (std::size_t c = 0; c < pc.chains(); ++c) {
+    const std::uint32_t b = pc.start[c], e = pc.start[c + 1];
+    for (std::uint32_t k = b; k < e; ++k) {
+      const Vec3 d = ps.pos[pc.slot[k + 1 < e ? k + 1 : k]] - ps.pos[pc.slot[k > b ? k - 1 : k]];
+      pc.force[k] = share * Vec3{d.y, -d.x, 0};
+    }
+  }
+}
+
+double enclosed_area(const PressureChains& pc, const ParticleStore& ps) {
+  double twice = 0;
+  const std::size_t n = pc.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 &a = ps.pos[pc.slot[k]], &b = ps.pos[pc.slot[(k + 1) % n]];
+    twice += a.x * b.y - b.x * a.y;
+  }
+  return 0.5 * twice;
+}
+
+void add_forces(const BondStore& bs, const MembraneFaces& mf, const PressureChains& pc, ParticleStore& ps) {
   const std::size_t n = ps.size();
   const bool bonds = !bs.a_start.empty(), faces = !mf.start.empty();
-  if (!bonds && !faces) return;
-#pragma omp parallel for schedule(static) if (n >= kMinParallel)
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) if ((bonds || faces) && n >= kMinParallel)
+  for (std::size_t i = 0; i < (bonds || faces ? n : 0); ++i) {
     Vec3 f{};
     if (bonds) {
       for (std::uint32_t e = bs.a_start[i]; e < bs.a_start[i + 1]; ++e) f += bs.force[bs.a_adj[e]];
@@ -184,6 +234,7 @@ void add_forces(const BondStore& bs, const MembraneFaces& mf, ParticleStore& ps)
       for (std::uint32_t e = mf.start[i]; e < mf.start[i + 1]; ++e) f += mf.force[mf.faces_of[e]];
     ps.force[i] += f;
   }
+  for (std::size_t k = 0; k < pc.size(); ++k) ps.force[pc.slot[k]] += pc.force[k];
 }
 
 namespace {

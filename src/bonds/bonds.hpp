@@ -77,13 +77,43 @@ struct MembraneFaces {
   void drop_missing(const ParticleStore& ps);
 };
 
+// A 2D flexible boundary (the crushable-polygon study's membrane, its eq 8): chains of bonded
+// discs with a confining pressure on the segments between neighbouring centres. A chain runs
+// with the specimen on its left (counter-clockwise about it); segment (x_k, x_k+1) of length L
+// carries p L t along its inward normal (t the run's thickness), half on each of its discs, so
+// an inner disc gets p t (x_k+1 - x_k-1) x z / 2 and an end disc its one segment's half. For
+// touching discs of radius r (L = 2 r) that is eq 8, f = p r (n_1 + n_2) per unit thickness.
+// Recomputed every step from the current positions.
+struct PressureChains {
+  std::vector<std::uint32_t> id;        // stable ids of the discs, chain after chain
+  std::vector<std::uint32_t> start{0};  // chain c is id[start[c] .. start[c+1])
+  double pressure = 0;                  // [Pa]
+  // Derived by resolve(): the slots; and the pressure force on each listed disc this step [N].
+  std::vector<std::uint32_t> slot;
+  std::vector<Vec3> force;
+
+  std::size_t chains() const { return start.size() - 1; }
+  std::size_t size() const { return id.size(); }
+  // Appends a chain (ids in order, at least 2).
+  void add_chain(const std::vector<std::uint32_t>& ids);
+  // Slots from the ids (ps indexed). Throws InputError for a disc listed twice or missing.
+  void resolve(const ParticleStore& ps);
+  // Drops the discs that are not in the store (their chain closes over the gap), then resolves.
+  void drop_missing(const ParticleStore& ps);
+};
+void evaluate_chain_pressure(PressureChains& chains, const ParticleStore& ps, double thickness);
+// The area of the loop through the chains' disc centres, chain after chain, each chain's end
+// joined to the next one's start by a straight line (the platens) [m^2]; positive counter-clockwise.
+double enclosed_area(const PressureChains& chains, const ParticleStore& ps);
+
 // Bond forces of this step (dt advances the shear springs; 0 evaluates without advancing).
 // Along the periodic axes of `cell` a bond joins the minimum images.
 void evaluate_bonds(BondStore& bonds, const ParticleStore& ps, double dt, const PeriodicCell& cell = {});
 // Pressure forces of this step on the faces' vertices.
 void evaluate_pressure(MembraneFaces& faces, const ParticleStore& ps);
-// Adds bond and face forces to ps.force in the fixed order described above.
-void add_forces(const BondStore& bonds, const MembraneFaces& faces, ParticleStore& ps);
+// Adds bond, face and chain forces to ps.force in the fixed order described above (a chain
+// disc is listed once: its chain force comes last).
+void add_forces(const BondStore& bonds, const MembraneFaces& faces, const PressureChains& chains, ParticleStore& ps);
 
 // Volume enclosed by the faces and the two rings closed by flat fans about their centroids
 // (the platens) [m^3]; the sphere centres are the surface. Positive for outward faces.

@@ -20,7 +20,8 @@ constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // 2: principal moments (Vec3); 3: shape column; 4: templates hash; 5: contact group column, wall
 // switch and radius, bonds, membrane, controller state; 6: body column, clumps; 7: bonds and
 // faces by stable id, the id sequence, clump shapes (they may be made during a run); 8: node
-// springs of the node-based level-set laws; 9: clump shapes' cells, excluded pairs, breakage count
+// springs of the node-based level-set laws; 9: clump shapes' cells, excluded pairs, breakage count,
+// pressure chains
 constexpr std::uint32_t kVersion = 9;
 
 struct WallState {  // the POD part of a wall
@@ -84,6 +85,7 @@ Checkpoint capture(const World& w, const std::string& scenario_text, const std::
   c.walls = w.walls;
   c.contacts = saved_contacts(w);
   c.excluded_pairs = w.neighbors.excluded;
+  c.chains = w.chains;
   c.splits = w.breakage.splits;
   return c;
 }
@@ -123,6 +125,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   }
   wr.vec(c.excluded_pairs);
   wr.pod(c.splits);
+  wr.vec(c.chains.id); wr.vec(c.chains.start); wr.pod(c.chains.pressure);
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -192,11 +195,20 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (!std::is_sorted(c.excluded_pairs.begin(), c.excluded_pairs.end()))
     throw InputError(path + ": checkpoint is corrupt (excluded pairs)");
   c.splits = rd.pod<std::uint64_t>();
+  rd.vec(c.chains.id); rd.vec(c.chains.start);
+  c.chains.pressure = rd.pod<double>();
+  {
+    const auto& st = c.chains.start;
+    bool ok = !st.empty() && st.front() == 0 && st.back() == c.chains.id.size();
+    for (std::size_t k = 0; ok && k + 1 < st.size(); ++k) ok = st[k] + 2 <= st[k + 1];
+    if (!ok) throw InputError(path + ": checkpoint is corrupt (pressure chains)");
+  }
   // Bonds and faces must refer to particles of the checkpoint.
   try {
     c.particles.reindex();
     c.bonds.resolve(c.particles);
     c.membrane.resolve(c.particles);
+    c.chains.resolve(c.particles);
   } catch (const std::exception& e) {
     throw InputError(path + ": checkpoint is corrupt (" + e.what() + ")");
   }
@@ -245,6 +257,7 @@ void restore(World& w, const Checkpoint& c) {
   w.bonds = c.bonds;
   w.membrane = c.membrane;
   w.neighbors.excluded = c.excluded_pairs;
+  w.chains = c.chains;
   w.breakage.splits = c.splits;
   // Rebuild lists, restore history; keep the saved forces (they are the ones of the last
   // step, which the first half kick needs, and recomputing them would advance the springs).

@@ -32,6 +32,7 @@ struct Checkpoint {
   // the run go to templates_<hash>.gllib with the first checkpoint after.
   bonds::BondStore bonds;                    // bonds and membrane faces with their state
   bonds::MembraneFaces membrane;
+  bonds::PressureChains chains;              // a 2D flexible boundary
   std::string controller;                    // opaque state of a test controller (triaxial), written by io
   std::uint64_t templates_hash = 0;         // template_library_hash of the world's templates; 0: none
   std::vector<shapes::LevelSetShape> templates;  // filled by read_checkpoint from that file, if present

@@ -61,9 +61,10 @@ void update_derived(World& w) {
     w.clumps.finalize(w.particles);
     integrate::sync_members(w.clumps, w.particles);
   }
-  // Bonds and faces refer to particles by id: their slots again.
+  // Bonds, faces and chains refer to particles by id: their slots again.
   w.bonds.resolve(w.particles);
   w.membrane.resolve(w.particles);
+  w.chains.resolve(w.particles);
 }
 
 void step(World& w) {
@@ -107,10 +108,11 @@ void step(World& w) {
   contact::scatter(w.contacts, w.wall_contacts, w.particles);    // fixed order per particle
   contact::measure_walls(w.wall_contacts, w.walls);
   lap(tm.scatter);
-  if (w.bonds.size() + w.membrane.size() > 0) {                  // bonds and cell pressure
+  if (w.bonds.size() + w.membrane.size() + w.chains.size() > 0) {                  // bonds and cell pressure
     bonds::evaluate_bonds(w.bonds, w.particles, dt, w.periodic);
     bonds::evaluate_pressure(w.membrane, w.particles);
-    bonds::add_forces(w.bonds, w.membrane, w.particles);         // fixed order per particle
+    bonds::evaluate_chain_pressure(w.chains, w.particles, w.thickness);
+    bonds::add_forces(w.bonds, w.membrane, w.chains, w.particles);         // fixed order per particle
     lap(tm.bonds);
   }
   if (clumps) integrate::gather_members(w.clumps, w.particles);  // member forces -> bodies, in member order

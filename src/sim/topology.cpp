@@ -52,7 +52,8 @@ void evaluate_forces_at_rest(World& w) {
   contact::measure_walls(w.wall_contacts, w.walls);
   bonds::evaluate_bonds(w.bonds, w.particles, 0.0, w.periodic);
   bonds::evaluate_pressure(w.membrane, w.particles);
-  bonds::add_forces(w.bonds, w.membrane, w.particles);
+  bonds::evaluate_chain_pressure(w.chains, w.particles, w.thickness);
+  bonds::add_forces(w.bonds, w.membrane, w.chains, w.particles);
   if (w.clumps.size() > 0) integrate::gather_members(w.clumps, w.particles);
 }
 
@@ -180,6 +181,7 @@ void TopologyChange::commit() {
   ps.reorder(keep);
   w.bonds.drop_missing(ps);
   w.membrane.drop_missing(ps);
+  w.chains.drop_missing(ps);
   removed_.clear();
   rebuild_from(w, saved);
   evaluate_forces_at_rest(w);

@@ -63,6 +63,7 @@ struct World {
   WallContacts wall_contacts;
   bonds::BondStore bonds;                 // bonded pairs (membranes, contact bonds)
   bonds::MembraneFaces membrane;          // faces carrying the cell pressure
+  bonds::PressureChains chains;           // 2D flexible boundary: disc chains under a confining pressure
   breakage::Model breakage;               // crushable grains ([breakage]; off by default)
   integrate::Params integration;
   double dt = 0;              // [s]

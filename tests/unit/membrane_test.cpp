@@ -142,6 +142,65 @@ TEST(Membrane, PressureResultantIsPressureTimesProjectedArea) {
   EXPECT_LT(norm(net), 1e-9 * radial);
 }
 
+TEST(PressureChains, ForcesAreEq8AndTheAreaIsTheLoops) {
+  // Two chains of touching discs of radius r round a 60 x 120 mm rectangle (the right side up,
+  // the left side down: the specimen on their left). With thickness t, an inner disc of a
+  // straight chain gets p t 2 r along the inward normal (eq 8: p r (n_1 + n_2) per unit
+  // thickness), an end disc half that; a disc at a bend the sum over its two segments. The
+  // loop's area is the rectangle's; the pressure's resultant on a closed loop vanishes.
+  ParticleStore ps;
+  const double r = 1e-3, w = 0.06, h = 0.12, t = 0.5, p = 1e6;
+  std::vector<std::uint32_t> right, left;
+  const int n = int(std::lround(h / (2 * r))) + 1;  // touching: spacing 2 r
+  for (int k = 0; k < n; ++k) right.push_back(ps.id[ps.add_sphere({w, 2 * r * k, 0}, r, 1000, 0)]);
+  for (int k = 0; k < n; ++k) left.push_back(ps.id[ps.add_sphere({0, h - 2 * r * k, 0}, r, 1000, 0)]);
+  ps.reindex();
+  bonds::PressureChains pc;
+  pc.add_chain(right);
+  pc.add_chain(left);
+  pc.pressure = p;
+  pc.resolve(ps);
+  bonds::evaluate_chain_pressure(pc, ps, t);
+  for (std::size_t k = 0; k < pc.size(); ++k) {
+    const bool end = k == 0 || k == std::size_t(n - 1) || k == std::size_t(n) || k == pc.size() - 1;
+    const double inward_x = k < std::size_t(n) ? -1.0 : 1.0;  // right chain pushed to -x, left to +x
+    EXPECT_NEAR(pc.force[k].x, inward_x * p * t * 2 * r * (end ? 0.5 : 1.0), 1e-9 * p * t * r) << k;
+    EXPECT_NEAR(pc.force[k].y, 0.0, 1e-9 * p * t * r) << k;
+  }
+  EXPECT_NEAR(bonds::enclosed_area(pc, ps), w * h, 1e-12 * w * h);
+  // A bent chain: a ring of 24 discs round a circle of radius R (one chain, closed by its
+  // end-to-start segment missing): each inner disc gets p t |x_k+1 - x_k-1| / 2 towards the
+  // centre; the forces sum to p t times the chord that closes it (the missing segment).
+  ParticleStore ring;
+  std::vector<std::uint32_t> ids;
+  const double R = 0.05;
+  for (int k = 0; k < 24; ++k) {
+    const double a = 2 * M_PI * k / 24;
+    ids.push_back(ring.id[ring.add_sphere({R * std::cos(a), R * std::sin(a), 0}, r, 1000, 0)]);
+  }
+  ring.reindex();
+  bonds::PressureChains loop;
+  loop.add_chain(ids);
+  loop.pressure = p;
+  loop.resolve(ring);
+  bonds::evaluate_chain_pressure(loop, ring, t);
+  Vec3 net;
+  for (std::size_t k = 0; k < loop.size(); ++k) {
+    net += loop.force[k];
+    if (k == 0 || k + 1 == loop.size()) continue;
+    const Vec3 x = ring.pos[loop.slot[k]];
+    EXPECT_NEAR(dot(loop.force[k], -1.0 / R * x), p * t * R * std::sin(2 * M_PI / 24), 1e-9 * p * t * R) << k;  // |x_k+1 - x_k-1| = 2 R sin(2 pi / 24)
+  }
+  const Vec3 chord = ring.pos[loop.slot[0]] - ring.pos[loop.slot[23]];
+  EXPECT_NEAR(norm(net), p * t * norm(chord), 1e-9 * p * t * R);
+  // A disc listed twice is refused.
+  bonds::PressureChains twice;
+  twice.add_chain({right[0], right[1]});
+  twice.add_chain({right[1], right[2]});
+  EXPECT_THROW(twice.resolve(ps), InputError);
+  EXPECT_THROW(twice.add_chain({right[0]}), InputError);
+}
+
 TEST(Bonds, PairOscillatesAtTheSpringFrequency) {
   // Two equal spheres joined by a bond of stiffness k, stretched by 1 %: x(t) = cos(w t) with
   // w = sqrt(2 k / m); the shear spring holds a transverse push the same way.
@@ -157,13 +216,13 @@ TEST(Bonds, PairOscillatesAtTheSpringFrequency) {
   const double m = ps.mass[0], w = std::sqrt(2 * 50 / m), dt = 2e-3 / w;
   ps.force.assign(2, Vec3{});
   bonds::evaluate_bonds(bs, ps, 0);
-  bonds::add_forces(bs, none, ps);
+  bonds::add_forces(bs, none, {}, ps);
   const int steps = int(std::round(M_PI / w / dt));  // half a period: stretch -> compression
   for (int s = 0; s < steps; ++s) {
     for (int i = 0; i < 2; ++i) { ps.vel[i] += (0.5 * dt / m) * ps.force[i]; ps.pos[i] += dt * ps.vel[i]; }
     ps.force.assign(2, Vec3{});
     bonds::evaluate_bonds(bs, ps, dt);
-    bonds::add_forces(bs, none, ps);
+    bonds::add_forces(bs, none, {}, ps);
     for (int i = 0; i < 2; ++i) ps.vel[i] += (0.5 * dt / m) * ps.force[i];
   }
   const double stretch = ps.pos[1].x - ps.pos[0].x - 2e-3;
