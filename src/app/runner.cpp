@@ -207,6 +207,8 @@ double EtaClock::eta() const {
 std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const World& w, const Checkpoint* restart) {
   if (sc.triaxial)
     return std::make_unique<protocols::TriaxialProtocol>(w, *sc.triaxial, restart ? restart->controller : std::string());
+  if (sc.biaxial)
+    return std::make_unique<protocols::BiaxialProtocol>(w, *sc.biaxial, restart ? restart->controller : std::string());
   if (sc.settle) return std::make_unique<protocols::SettleProtocol>(*sc.settle, restart ? restart->controller : std::string());
   return nullptr;
 }

@@ -261,6 +261,7 @@ class ScenarioReader {
     material_pairs();
     walls();
     triaxial();
+    biaxial();
     settle();
     breakage();
     templates();
@@ -587,12 +588,56 @@ class ScenarioReader {
     }
   }
 
+  // [biaxial] (after walls and materials, which it names): protocols/biaxial.hpp.
+  void biaxial() {
+    const toml::table* t = top.table("biaxial");
+    if (!t) return;
+    if (w.dimension != 2) top.fail("biaxial", "the biaxial test is 2D (simulation.dimension = 2); a 3D test is [triaxial]");
+    if (sc.triaxial) top.fail("biaxial", "a run is one lab test: [triaxial] or [biaxial], not both");
+    TableReader r(*t, "biaxial", name);
+    protocols::BiaxialDef d;
+    auto wall_named = [&](const char* key, const char* def) {
+      const std::string wall = r.string(key, std::string(def));
+      std::string names;
+      for (std::size_t i = 0; i < w.walls.size(); ++i) {
+        if (w.walls[i].name == wall) return std::uint32_t(i);
+        names += (names.empty() ? "\"" : ", \"") + w.walls[i].name + "\"";
+      }
+      r.fail(key, "no [[wall]] named \"" + wall + "\"; defined: " + (names.empty() ? "none" : names));
+    };
+    d.left = wall_named("left_wall", "left");
+    d.right = wall_named("right_wall", "right");
+    d.bottom = wall_named("bottom_platen", "bottom");
+    d.top = wall_named("top_platen", "top");
+    d.confining_pressure = r.number("confining_pressure", std::nullopt, 1e-300, 1e12, "[Pa], > 0");
+    d.platen_speed = r.number("platen_speed", 0.05, 0.0, 1e3, "[m/s], >= 0: each platen's speed while shearing");
+    d.target_axial_strain = r.number("target_axial_strain", 0.2, 0.0, 0.9, "[-], 0 to 0.9");
+    d.frame_every_strain = r.number("frame_every_strain", 0.01, 0.0, 0.9, "[-], 0 to 0.9 (0: frames by [output] frame_every only)");
+    d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / confining_pressure - 1| that counts as reached");
+    d.settle_steps = std::uint64_t(r.integer("settle_steps", 200, 1, std::int64_t(1) << 40));
+    d.servo_factor = r.number("servo_factor", 0.2, 1e-6, 1.0, "share of (force error / wall contact stiffness) moved per step");
+    d.max_wall_speed = r.number("max_wall_speed", 0.1, 1e-300, 1e6, "[m/s], > 0");
+    d.membrane_radius = r.number("membrane_radius", 0.0, 0.0, 1e3, "[m], >= 0 (0: a sixth of the smallest grain's diameter)");
+    d.membrane_material = material_of(r, "membrane_material");
+    d.membrane_density = r.number("membrane_density", 1000.0, 1e-12, 1e30, "[kg/m^3], > 0");
+    d.bond_kn = r.number("bond_normal_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: 100 x confining_pressure x spacing x thickness)");
+    d.bond_ks = r.number("bond_shear_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the normal stiffness)");
+    r.finish();
+    try {
+      (void)protocols::start_biaxial(w, d);
+    } catch (const InputError& e) {
+      r.fail("bottom_platen", e.what());
+    }
+    sc.biaxial = d;
+  }
+
   // [settle]: run until the packing is at rest (protocols/settle.hpp).
   void settle() {
     const toml::table* t = top.table("settle");
     if (!t) return;
     TableReader r(*t, "settle", name);
     if (sc.triaxial) top.fail("settle", "a [triaxial] test settles its specimen itself; remove [settle]");
+    if (sc.biaxial) top.fail("settle", "a [biaxial] test settles its specimen itself; remove [settle]");
     protocols::SettleDef d;
     d.unbalanced_force = r.number("unbalanced_force", 0.0, 0.0, 1e3,
                                   "[-], >= 0: settled when YADE's unbalanced-force ratio is below it (0: not a criterion)");
@@ -619,8 +664,8 @@ class ScenarioReader {
     m.strength = r.number("strength", std::nullopt, 1e-300, kBig,
                           "[Pa], > 0: tau_f^0, the characteristic shear strength (37 % of grains of diameter "
                           "reference_diameter are stronger)");
-    m.weibull_modulus = r.number("weibull_modulus", std::nullopt, 1e-3, 1e3, "[-], > 0: the Weibull modulus m of the strengths");
-    m.size_exponent = r.number("size_exponent", 0.0, -100.0, 100.0,
+    m.weibull_modulus = r.number("weibull_modulus", std::nullopt, 0.5, 100.0, "[-], 0.5 to 100: the Weibull modulus m of the strengths");
+    m.size_exponent = r.number("size_exponent", 0.0, -10.0, 10.0,
                                "[-]: k of tau_a = tau_f^0 (d_0 / d)^k (0: strength independent of size)");
     if (m.size_exponent != 0 || r.has("reference_diameter"))
       m.reference_diameter = r.number("reference_diameter", std::nullopt, 1e-300, kBig,

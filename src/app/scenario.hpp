@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "protocols/biaxial.hpp"
 #include "protocols/settle.hpp"
 #include "protocols/triaxial.hpp"
 #include "sim/checkpoint.hpp"
@@ -36,6 +37,7 @@ struct Scenario {
   TimeStepReport time_step;
   bool dt_from_file = false;
   std::optional<protocols::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
+  std::optional<protocols::BiaxialDef> biaxial;    // [biaxial]: a 2D biaxial test with a flexible boundary
   std::optional<protocols::SettleDef> settle;      // [settle]: the run ends when the packing is at rest
 };
 

@@ -43,7 +43,9 @@ GrainLoad grain_load(const World& w, std::uint32_t c) {
   double mxx = 0, myy = 0, mxy = 0, largest2 = 0;
   GrainLoad g;
   auto add = [&](const Vec3& point, const Vec3& f) {
-    const Vec3 d = point - X;
+    // (periodic cells: the point is built from a's stored position, which may be a period away
+    // from this grain when it is b)
+    const Vec3 d = w.periodic.any() ? w.periodic.minimum_image(point - X) : point - X;
     mxx += d.x * f.x;
     myy += d.y * f.y;
     mxy += 0.5 * (d.x * f.y + d.y * f.x);
@@ -82,24 +84,26 @@ GrainLoad grain_load(const World& w, std::uint32_t c) {
 }
 
 Fragments split_grain(TopologyChange& change, World& w, std::uint32_t c, const Vec3& dir) {
-  // The parent as it is now (the stores grow below).
   const ClumpStore& cs = w.clumps;
-  const ClumpShape parent = w.clump_shapes[cs.body.shape[c]];
+  Fragments out;
+  // Sides of the line through the centroid along dir, in the body frame.
   const Quat q = cs.body.ori[c];
+  const Vec3 e = rotate(conj(q), dir);
+  auto left_of = [&](const Vec3& o) { return e.x * o.y - e.y * o.x >= 0; };
+  {
+    const std::vector<Vec3>& offsets = w.clump_shapes[cs.body.shape[c]].offset;
+    const auto on_left = std::count_if(offsets.begin(), offsets.end(), left_of);
+    if (on_left == 0 || on_left == std::ptrdiff_t(offsets.size())) return out;  // all on one side: no split
+  }
+  // The parent as it is now (the stores grow below).
+  const ClumpShape parent = w.clump_shapes[cs.body.shape[c]];
   const Vec3 X = cs.body.pos[c];
   const double mass = cs.body.mass[c];
   const std::uint32_t id = cs.body.id[c], material = cs.body.material[c];
   const std::uint32_t first = cs.member_start[c];
   std::vector<std::uint32_t> old_member(cs.member_id.begin() + first, cs.member_id.begin() + cs.member_start[c + 1]);
-  // Sides of the line through the centroid along dir, in the body frame.
-  const Vec3 e = rotate(conj(q), dir);
   std::array<std::vector<std::uint32_t>, 2> side;
-  for (std::uint32_t k = 0; k < parent.offset.size(); ++k) {
-    const Vec3& o = parent.offset[k];
-    side[e.x * o.y - e.y * o.x >= 0 ? 0 : 1].push_back(k);
-  }
-  Fragments out;
-  if (side[0].empty() || side[1].empty()) return out;
+  for (std::uint32_t k = 0; k < parent.offset.size(); ++k) side[left_of(parent.offset[k]) ? 0 : 1].push_back(k);
   std::array<ClumpShape, 2> frag;
   for (int s = 0; s < 2; ++s) {
     std::vector<Vec3> centres;
@@ -129,10 +133,10 @@ Fragments split_grain(TopologyChange& change, World& w, std::uint32_t c, const V
     w.clump_shapes.push_back(std::move(frag[s]));
   }
   const std::vector<std::uint32_t> ids = split_body(change, w, id, parts);
-  // The new members' ids, by the parent's member index (the fragments are the last two clumps).
+  // The new members' ids, by the parent's member index.
   std::vector<std::uint32_t> new_member(old_member.size());
   for (int s = 0; s < 2; ++s) {
-    const std::uint32_t slot = std::uint32_t(cs.size() - 2 + s);
+    const std::uint32_t slot = cs.body.find(ids[s]);
     for (std::size_t j = 0; j < side[s].size(); ++j) new_member[side[s][j]] = cs.member_id[cs.member_start[slot] + j];
     out.id[s] = ids[s];
     out.discs[s] = std::uint32_t(side[s].size());
@@ -177,12 +181,21 @@ void release_separated(World& w) {
 
 }  // namespace
 
+namespace {
+// A grain that can split (two members or more) whose shear stress reaches its strength.
+bool fails(const World& w, std::uint32_t c, const GrainLoad& g) {
+  const ClumpStore& cs = w.clumps;
+  return cs.member_start[c + 1] - cs.member_start[c] >= 2 && g.contacts > 0 &&
+         g.tau >= grain_strength(w.breakage, cs.body.id[c], grain_diameter(w, c));
+}
+}  // namespace
+
 void crush(World& w) {
   Model& m = w.breakage;
   std::vector<Split>& out = m.last;
   out.clear();
+  release_separated(w);  // (also without the model: a restart may have dropped [breakage])
   if (!m.enabled) return;
-  release_separated(w);
   const ParticleStore& bodies = w.clumps.body;
   const std::size_t n = w.clumps.size();
   m.load.resize(n);
@@ -191,16 +204,15 @@ void crush(World& w) {
   for (std::size_t c = 0; c < n; ++c) {
     GrainLoad& g = m.load[c];
     g = grain_load(w, std::uint32_t(c));
-    if (g.contacts > 0 && g.tau >= grain_strength(m, bodies.id[c], grain_diameter(w, std::uint32_t(c)))) ++failing;
+    g.fails = fails(w, std::uint32_t(c), g);
+    failing += g.fails;
   }
   if (failing == 0) return;
   // Rounds: the grains that fail, by ascending id; then the fragments that fail under the forces
   // after their split.
   std::vector<std::pair<std::uint32_t, GrainLoad>> round;  // slot, load
-  for (const std::uint32_t c : bodies.by_id) {
-    const GrainLoad& g = m.load[c];
-    if (g.contacts > 0 && g.tau >= grain_strength(m, bodies.id[c], grain_diameter(w, c))) round.emplace_back(c, g);
-  }
+  for (const std::uint32_t c : bodies.by_id)
+    if (m.load[c].fails) round.emplace_back(c, m.load[c]);
   while (!round.empty()) {
     TopologyChange change(w);
     std::vector<std::uint32_t> made;
@@ -230,7 +242,7 @@ void crush(World& w) {
     for (const std::uint32_t id : made) {
       const std::uint32_t c = w.clumps.body.find(id);
       const GrainLoad g = grain_load(w, c);
-      if (g.contacts > 0 && g.tau >= grain_strength(m, id, grain_diameter(w, c))) round.emplace_back(c, g);
+      if (fails(w, c, g)) round.emplace_back(c, g);
     }
   }
 }

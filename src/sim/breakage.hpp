@@ -40,6 +40,7 @@ struct GrainLoad {
   double tau = 0;                    // (sigma_max - sigma_min) / 2 [Pa]
   Vec3 largest;                      // the largest contact force on the grain [N] (0: none)
   std::uint32_t contacts = 0;
+  bool fails = false;                // (set by crush: it can split and tau >= its strength)
 };
 
 // One grain that split.
@@ -92,9 +93,10 @@ Fragments split_grain(TopologyChange& change, World& w, std::uint32_t c, const V
 
 // The breakage pass at the end of a step (step() calls it when the model is enabled): every
 // clump whose shear stress reaches its strength splits; fragments that fail under the forces
-// after the split split again, until none does. Also lets excluded disc pairs that no longer
-// overlap touch again. The splits, in the order made (grains by ascending id in each round),
-// are left in m.last. Costs one pass over the clumps' contacts when nothing breaks.
+// after the split split again, until none does. First lets excluded disc pairs that no longer
+// overlap touch again (also with the model off: step() calls it while exclusions remain). The
+// splits, in the order made (grains by ascending id in each round), are left in m.last. Costs
+// one pass over the clumps' contacts when nothing breaks, and nothing is allocated then.
 void crush(World& w);
 
 }  // namespace grainlab::breakage

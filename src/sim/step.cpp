@@ -126,7 +126,7 @@ void step(World& w) {
   ++tm.steps;
   w.time += dt;
   ++w.step;
-  if (w.breakage.enabled) {  // grains that fail under these forces split (a topology change)
+  if (w.breakage.enabled || !w.neighbors.excluded.empty()) {  // grains that fail under these forces split (a topology change)
     breakage::crush(w);
     lap(tm.breakage);
   }

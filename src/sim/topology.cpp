@@ -230,6 +230,7 @@ std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uin
   const double mass = bs.mass[s];
   const Vec3 x = bs.pos[s], momentum = mass * bs.vel[s], spin = bs.angular_momentum(s);
   const std::uint8_t fixed = bs.fixed[s];  // (bs is not used after the appends below)
+  const std::array<std::int32_t, 3> image = bs.image[s];  // periods wrapped: the parts' unwrapped positions continue the body's
   const std::uint32_t group = is_clump ? 0 : bs.group[s];
   change.remove(id);
   // The parts, where add() appended them (the slots of appended bodies stay put).
@@ -264,7 +265,11 @@ std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uin
     st->vel[k] = v + cross(omega, st->pos[k] - centroid);
     st->omega[k] = omega;
     st->fixed[k] = fixed;
+    st->image[k] = image;
     if (st == &w.particles) st->group[k] = group;
+    else  // a clump's members carry its image
+      for (std::uint32_t e = w.clumps.member_start[k]; e < w.clumps.member_start[k + 1]; ++e)
+        w.particles.image[w.particles.find(w.clumps.member_id[e])] = image;
   }
   return ids;
 }

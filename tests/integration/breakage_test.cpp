@@ -148,6 +148,58 @@ TEST(Breakage, ParticleStressOfAPolygonUnderDiametralLoad) {
   }
 }
 
+TEST(Breakage, ParticleStressAcrossAPeriodicBoundaryIsTheSame) {
+  // A disc clump pressed by two free discs along x, once in the middle of a cell periodic in x
+  // and once with one contact across the cell's boundary: the same stress (the lever arm is the
+  // minimum image's, not a period long).
+  auto load_at = [](double x) {
+    auto sc = scenario(R"([simulation]
+dimension = 2
+steps = 1
+dt = 1e-6
+gravity = [0, 0, 0]
+periodic = ["x"]
+domain_min = [0, -0.05, 0]
+domain_max = [0.1, 0.05, 0]
+[contact]
+normal = "linear"
+[[material]]
+name = "rock"
+density = 2650
+normal_stiffness_per_radius = 1e9
+restitution = 0.5
+friction = 0.0
+[[clump]]
+name = "disc"
+members = [[0, 0, 0.01]]
+[[particle]]
+position = [0.0351, 0, 0]
+radius = 0.005
+material = "rock"
+[[particle]]
+position = [0.0649, 0, 0]
+radius = 0.005
+material = "rock"
+[[particle]]
+clump = "disc"
+position = [0.05, 0, 0]
+material = "rock"
+)");  // (the free discs first: smaller ids, so they are the contacts' a side)
+    World& w = sc.world;
+    // Shift everything by x - 0.05 (wrapped into the cell by prepare()).
+    for (std::size_t i = 0; i < w.particles.size(); ++i) w.particles.pos[i].x += x - 0.05;
+    w.clumps.body.pos[0].x += x - 0.05;
+    prepare(w);
+    return breakage::grain_load(w, 0);
+  };
+  const breakage::GrainLoad inside = load_at(0.05), across = load_at(0.094);
+  ASSERT_EQ(inside.contacts, 2u);
+  ASSERT_EQ(across.contacts, 2u);
+  EXPECT_GT(inside.sxx, 0);
+  EXPECT_NEAR(across.sxx, inside.sxx, 1e-9 * inside.sxx);
+  EXPECT_NEAR(across.tau, inside.tau, 1e-9 * inside.tau);
+}
+
 // The members of the two fragments (ids) lie on either side of the line through x along e.
 void expect_sides(const World& w, const std::array<std::uint32_t, 2>& ids, const Vec3& x, const Vec3& e) {
   const ClumpStore& c = w.clumps;
@@ -166,10 +218,10 @@ void expect_sides(const World& w, const std::array<std::uint32_t, 2>& ids, const
 TEST(Breakage, AFailedGrainSplitsAlongItsLargestForce) {
   // A 9-gon squeezed along 60 degrees off x with a strength below its shear stress splits once,
   // into fragments on either side of the load line through its centroid; they then stay whole
-  // (the strength of the fragments is set high through the size effect: k = 20).
+  // (the strength of the fragments is set high through the size effect: k = 10).
   const double angle = kPi / 3;
   const Vec3 n{std::cos(angle), std::sin(angle), 0};
-  auto sc = scenario(one_polygon(9, "[breakage]\nstrength = 50\nweibull_modulus = 1e3\nsize_exponent = 20\n"
+  auto sc = scenario(one_polygon(9, "[breakage]\nstrength = 50\nweibull_modulus = 100\nsize_exponent = 10\n"
                                     "reference_diameter = 0.0201"));
   World& w = sc.world;
   squeeze(w, n, 0.1, 2e-6);

@@ -1,0 +1,340 @@
+#include "protocols/biaxial.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/binary_io.hpp"
+#include "core/error.hpp"
+#include "sim/breakage.hpp"
+#include "sim/topology.hpp"
+
+namespace grainlab::protocols {
+
+namespace {
+
+constexpr std::uint8_t kStateTag = 'B', kStateVersion = 1;
+
+Servo servo_of(const BiaxialDef& def) { return {def.servo_factor, def.max_wall_speed}; }
+
+// The four walls in the order of BiaxialState::wall_load.
+std::array<std::uint32_t, 4> walls_of(const BiaxialDef& def) { return {def.left, def.right, def.bottom, def.top}; }
+
+double platen_gap(const World& w, const BiaxialDef& def) {
+  const Wall& b = w.walls[def.bottom];
+  return dot(w.walls[def.top].point - b.point, b.normal);
+}
+double wall_gap(const World& w, const BiaxialDef& def) {
+  const Wall& l = w.walls[def.left];
+  return dot(w.walls[def.right].point - l.point, l.normal);
+}
+
+// The outward pushes of the grains on the two chains [N]: right (along +x), left (along -x).
+// A chain disc is right of the platens' middle or left of it.
+std::array<double, 2> chain_loads(const World& w, const BiaxialDef& def, const BiaxialState& st) {
+  std::array<double, 2> f{};
+  if (st.group == 0) return f;
+  const ParticleStore& ps = w.particles;
+  const PairContacts& c = w.contacts;
+  const double middle = 0.5 * (w.walls[def.left].point.x + w.walls[def.right].point.x);
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
+    if (c.overlap[q] <= 0) return;
+    const bool a_chain = ps.group[c.a[q]] == st.group, b_chain = ps.group[c.b[q]] == st.group;
+    if (a_chain == b_chain) return;
+    const std::uint32_t disc = a_chain ? c.a[q] : c.b[q];
+    const Vec3 on_disc = a_chain ? c.force[q] : -1.0 * c.force[q];
+    if (ps.pos[disc].x > middle) f[0] += on_disc.x;
+    else f[1] -= on_disc.x;
+  });
+  return f;
+}
+
+// The smallest area-equivalent diameter of the specimen's grains (clumps and free discs) [m].
+double smallest_grain_diameter(const World& w) {
+  double d = std::numeric_limits<double>::infinity();
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) d = std::min(d, breakage::grain_diameter(w, c));
+  const ParticleStore& ps = w.particles;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody) d = std::min(d, 2 * ps.radius[i]);
+  return d;
+}
+
+}  // namespace
+
+const char* stage_name(BiaxialStage s) {
+  switch (s) {
+    case BiaxialStage::Compression: return "compression";
+    case BiaxialStage::Recompression: return "recompression";
+    case BiaxialStage::Shear: return "shear";
+    case BiaxialStage::Done: return "done";
+  }
+  return "?";
+}
+
+BiaxialState start_biaxial(const World& w, const BiaxialDef& def) {
+  if (w.dimension != 2) throw InputError("the biaxial test is 2D (simulation.dimension = 2)");
+  if (!(def.confining_pressure > 0)) throw InputError("biaxial: confining_pressure must be > 0");
+  const std::array<std::uint32_t, 4> idx = walls_of(def);
+  const std::array<const char*, 4> role = {"left_wall", "right_wall", "bottom_platen", "top_platen"};
+  const std::array<Vec3, 4> facing = {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}};
+  for (int k = 0; k < 4; ++k) {
+    if (idx[k] >= w.walls.size()) throw InputError(fmt::format("biaxial: {} is not a wall", role[k]));
+    const Wall& wall = w.walls[idx[k]];
+    if (wall.kind != WallKind::Plane || norm(wall.normal - facing[k]) > 1e-9)
+      throw InputError(fmt::format("biaxial: {} (\"{}\") must be a plane wall with normal [{}, {}, 0] (towards the specimen)",
+                                   role[k], wall.name, facing[k].x, facing[k].y));
+    for (int j = 0; j < k; ++j)
+      if (idx[j] == idx[k]) throw InputError(fmt::format("biaxial: {} and {} are the same wall", role[j], role[k]));
+  }
+  if (!(platen_gap(w, def) > 0) || !(wall_gap(w, def) > 0))
+    throw InputError("biaxial: the walls enclose no space (the bottom platen must lie below the top one, the left wall left of the right one)");
+  return {};
+}
+
+void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) {
+  const double p = def.confining_pressure, t = w.thickness;
+  const double r = def.membrane_radius > 0 ? def.membrane_radius : smallest_grain_diameter(w) / 6;
+  if (!(r > 0) || !std::isfinite(r)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
+  const double y0 = w.walls[def.bottom].point.y + r, y1 = w.walls[def.top].point.y - r;
+  // Touching or closer (spacing <= 2 r), from platen to platen.
+  const int n = std::max(2, int(std::ceil((y1 - y0) / (2 * r) - 1e-9)) + 1);
+  const double spacing = (y1 - y0) / (n - 1);
+  std::uint32_t group = 0;
+  for (const std::uint32_t g : w.particles.group) group = std::max(group, g);
+  st.group = group + 1;
+  st.membrane_radius = r;
+  // Just outside the side walls, so that the discs touch the grains that touched the walls.
+  const double x_right = w.walls[def.right].point.x + r, x_left = w.walls[def.left].point.x - r;
+  BodyPart disc;
+  disc.kind = BodyPart::Kind::Sphere;
+  disc.radius = r;
+  disc.density = def.membrane_density;
+  disc.material = def.membrane_material;
+  std::vector<std::uint32_t> right, left;
+  {
+    TopologyChange change(w);
+    for (int k = 0; k < n; ++k) {  // the right chain upwards, the left one downwards: the specimen on their left
+      disc.position = {x_right, y0 + spacing * k, 0};
+      right.push_back(change.add(disc));
+    }
+    for (int k = 0; k < n; ++k) {
+      disc.position = {x_left, y1 - spacing * k, 0};
+      left.push_back(change.add(disc));
+    }
+    change.commit();
+  }
+  ParticleStore& ps = w.particles;
+  const double kn = def.bond_kn > 0 ? def.bond_kn : kBondStiffnessFactor * bonds::membrane_bond_stiffness_needed(p, spacing) * t;
+  const double ks = def.bond_ks > 0 ? def.bond_ks : kn;
+  for (const auto* chain : {&right, &left}) {
+    for (std::size_t k = 0; k < chain->size(); ++k) {
+      const std::uint32_t i = ps.find((*chain)[k]);
+      ps.group[i] = st.group;
+      if (k > 0) w.bonds.add(ps, ps.find((*chain)[k - 1]), i, spacing, kn, ks);
+    }
+    // The end discs ride on the platens vertically, free horizontally.
+    ps.fixed[ps.find(chain->front())] |= kFixY;
+    ps.fixed[ps.find(chain->back())] |= kFixY;
+    w.chains.add_chain(*chain);
+  }
+  st.bottom_ends = {right.front(), left.back()};
+  st.top_ends = {right.back(), left.front()};
+  w.bonds.finalize(ps);
+  w.chains.pressure = p;
+  for (const std::uint32_t k : {def.left, def.right}) {
+    w.walls[k].active = false;
+    w.walls[k].velocity = {};
+  }
+  // Lists again with the chain's group (its neighbours touch through bonds only), forces at rest.
+  TopologyChange(w).commit();
+  st.stage = BiaxialStage::Recompression;
+  st.settled_steps = 0;
+}
+
+void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
+  const double p = def.confining_pressure, t = w.thickness;
+  const std::array<std::uint32_t, 4> idx = walls_of(def);
+  const bool measured = st.measured_step == w.step;
+  std::array<BoundaryLoad, 4> load = st.wall_load;
+  std::array<double, 2> chain = st.chain_load;
+  if (!measured) {
+    for (int k = 0; k < 4; ++k) load[k] = plane_load(w, idx[k], st.group);
+    chain = chain_loads(w, def, st);
+  }
+  const double height = platen_gap(w, def);
+  auto within = [&](double sigma) { return std::fabs(sigma / p - 1) < def.tolerance; };
+  if (st.stage == BiaxialStage::Compression) {
+    const double width = wall_gap(w, def);
+    bool all = true;
+    for (int k = 0; k < 4; ++k) {
+      const double target = p * (k < 2 ? height : width) * t;
+      Wall& wall = w.walls[idx[k]];
+      wall.velocity = servo_velocity(servo_of(def), target, load[k], w.dt) * wall.normal;
+      all = all && within(load[k].force / ((k < 2 ? height : width) * t));
+    }
+    st.settled_steps = all ? st.settled_steps + 1 : 0;
+    if (st.settled_steps >= def.settle_steps) build_flexible_boundary(w, def, st);  // -> recompression
+    if (st.stage == BiaxialStage::Compression) return;
+  }
+  Wall& bottom = w.walls[def.bottom];
+  Wall& top = w.walls[def.top];
+  if (st.stage == BiaxialStage::Recompression) {
+    const BiaxialMeasures m = measure_biaxial(w, def, st);
+    const double target = p * m.width * t;
+    bottom.velocity = servo_velocity(servo_of(def), target, load[2], w.dt) * bottom.normal;
+    top.velocity = servo_velocity(servo_of(def), target, load[3], w.dt) * top.normal;
+    const double sigma_axial = 0.5 * (load[2].force + load[3].force) / (m.width * t);
+    const double sigma_lateral = 0.5 * (chain[0] + chain[1]) / (height * t);
+    st.settled_steps = within(sigma_axial) && within(sigma_lateral) ? st.settled_steps + 1 : 0;
+    if (st.settled_steps >= def.settle_steps) {
+      st.stage = BiaxialStage::Shear;
+      st.height0 = m.height;
+      st.area0 = m.area;
+    }
+  }
+  if (st.stage == BiaxialStage::Shear) {
+    bottom.velocity = def.platen_speed * bottom.normal;
+    top.velocity = def.platen_speed * top.normal;
+    if ((st.height0 - height) / st.height0 >= def.target_axial_strain) st.stage = BiaxialStage::Done;
+  }
+  if (st.stage == BiaxialStage::Done) bottom.velocity = top.velocity = {};
+  w.chains.pressure = p;
+  ParticleStore& ps = w.particles;
+  for (const std::uint32_t id : st.bottom_ends) ps.vel[ps.find(id)].y = bottom.velocity.y;
+  for (const std::uint32_t id : st.top_ends) ps.vel[ps.find(id)].y = top.velocity.y;
+}
+
+void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st) {
+  st.measured_step = w.step;
+  const std::array<std::uint32_t, 4> idx = walls_of(def);
+  for (int k = 0; k < 4; ++k) st.wall_load[k] = plane_load(w, idx[k], st.group);
+  // (the chains' loads are needed only to end the recompression)
+  st.chain_load = st.stage == BiaxialStage::Recompression ? chain_loads(w, def, st) : std::array<double, 2>{};
+}
+
+BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, const BiaxialState& st) {
+  BiaxialMeasures m;
+  const double t = w.thickness;
+  m.height = platen_gap(w, def);
+  const double f_axial = 0.5 * (plane_load(w, def.bottom, st.group).force + plane_load(w, def.top, st.group).force);
+  if (st.group == 0) {
+    m.width = wall_gap(w, def);
+    m.area = m.width * m.height;
+    m.sigma_lateral = 0.5 * (plane_load(w, def.left).force + plane_load(w, def.right).force) / (m.height * t);
+  } else {
+    // The loop through the discs' centres, each chain moved inwards by the discs' radius.
+    double length = 0;
+    const bonds::PressureChains& pc = w.chains;
+    for (std::size_t c = 0; c < pc.chains(); ++c)
+      for (std::uint32_t k = pc.start[c] + 1; k < pc.start[c + 1]; ++k)
+        length += norm(w.particles.pos[pc.slot[k]] - w.particles.pos[pc.slot[k - 1]]);
+    m.area = bonds::enclosed_area(pc, w.particles) - st.membrane_radius * length;
+    m.width = m.area / m.height;
+    const std::array<double, 2> chain = chain_loads(w, def, st);
+    m.sigma_lateral = 0.5 * (chain[0] + chain[1]) / (m.height * t);
+  }
+  m.sigma_axial = f_axial / (m.width * t);
+  m.q = m.sigma_axial - m.sigma_lateral;
+  if (st.height0 > 0) {
+    m.axial_strain = (st.height0 - m.height) / st.height0;
+    m.volumetric_strain = (st.area0 - m.area) / st.area0;
+  }
+  return m;
+}
+
+std::string save_biaxial(const BiaxialState& st) {
+  BinaryWriter w;
+  w.pod(kStateTag);
+  w.pod(kStateVersion);
+  w.pod(st.stage);
+  w.pod(st.settled_steps);
+  w.pod(st.height0);
+  w.pod(st.area0);
+  w.pod(st.membrane_radius);
+  w.pod(st.group);
+  w.vec(st.bottom_ends);
+  w.vec(st.top_ends);
+  w.pod(st.measured_step);
+  w.pod(st.wall_load);
+  w.pod(st.chain_load);
+  return std::move(w.buf);
+}
+
+BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
+  BinaryReader r{bytes, 0, what};
+  if (r.pod<std::uint8_t>() != kStateTag || r.pod<std::uint8_t>() != kStateVersion)
+    throw InputError(what + ": not the state of a [biaxial] test of this grainlab version; restart from the scenario");
+  BiaxialState st;
+  st.stage = r.pod<BiaxialStage>();
+  if (std::uint8_t(st.stage) > std::uint8_t(BiaxialStage::Done)) throw InputError(what + ": corrupt (stage)");
+  st.settled_steps = r.pod<std::uint64_t>();
+  st.height0 = r.pod<double>();
+  st.area0 = r.pod<double>();
+  st.membrane_radius = r.pod<double>();
+  st.group = r.pod<std::uint32_t>();
+  r.vec(st.bottom_ends);
+  r.vec(st.top_ends);
+  st.measured_step = r.pod<std::uint64_t>();
+  st.wall_load = r.pod<std::array<BoundaryLoad, 4>>();
+  st.chain_load = r.pod<std::array<double, 2>>();
+  return st;
+}
+
+BiaxialProtocol::BiaxialProtocol(const World& w, const BiaxialDef& def, const std::string& saved)
+    : def_(def), st_(saved.empty() ? start_biaxial(w, def) : load_biaxial(saved, "checkpoint (biaxial state)")) {}
+
+std::vector<HistoryColumn> BiaxialProtocol::history_columns() const {
+  return {{"stage", "", "compression, recompression, shear or done"},
+          {"axial_strain", "-", "(H0 - H) / H0, H the platen gap, H0 at the start of shearing"},
+          {"volumetric_strain", "-", "(A0 - A) / A0, A the area inside the boundary (compression positive)"},
+          {"sigma_axial", "Pa", "mean platen force / (width x thickness), width = A / H"},
+          {"sigma_lateral", "Pa", "mean side-wall force, or mean push of the grains on the chains, / (H x thickness)"},
+          {"deviator_stress", "Pa", "sigma_axial - sigma_lateral"},
+          {"area", "m^2", "inside the side walls, or inside the chains (their centres' loop offset inwards by the disc radius)"},
+          {"height", "m", "platen gap"},
+          {"grains", "-", "clumps and free discs of the specimen"},
+          {"splits", "-", "grains split so far ([breakage])"}};
+}
+
+std::string BiaxialProtocol::history_values(const World& w) const {
+  const BiaxialMeasures m = measure_biaxial(w, def_, st_);
+  std::size_t grains = w.clumps.size();
+  for (std::size_t i = 0; i < w.particles.size(); ++i)
+    grains += w.particles.body[i] == ParticleStore::kNoBody && (st_.group == 0 || w.particles.group[i] != st_.group);
+  return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}", stage_name(st_.stage), m.axial_strain,
+                     m.volumetric_strain, m.sigma_axial, m.sigma_lateral, m.q, m.area, m.height, grains, w.breakage.splits);
+}
+
+bool BiaxialProtocol::wants_frame(const World& w, bool last) {
+  if (st_.stage != BiaxialStage::Shear && st_.stage != BiaxialStage::Done) return false;
+  if (def_.frame_every_strain <= 0) return false;
+  const double strain = (st_.height0 - platen_gap(w, def_)) / st_.height0;
+  const double slot = std::floor(strain / def_.frame_every_strain + 1e-9);
+  if (slot > last_strain_slot_ || last) {
+    last_strain_slot_ = slot;
+    return true;
+  }
+  return false;
+}
+
+Progress BiaxialProtocol::progress(const World& w) const {
+  Progress p;
+  p.stage = stage_name(st_.stage);
+  if (st_.stage == BiaxialStage::Shear || st_.stage == BiaxialStage::Done) {
+    p.measure = "axial strain";
+    p.value = (st_.height0 - platen_gap(w, def_)) / st_.height0;
+    p.target = def_.target_axial_strain;
+    p.fraction = std::clamp(p.value / p.target, 0.0, 1.0);
+  }
+  return p;
+}
+
+std::string BiaxialProtocol::summary(const World& w) const {
+  const BiaxialMeasures m = measure_biaxial(w, def_, st_);
+  return fmt::format("biaxial test done at axial strain {:.4g}: deviator stress {:.4g} Pa, volumetric strain {:.4g}, {} splits",
+                     m.axial_strain, m.q, m.volumetric_strain, w.breakage.splits);
+}
+
+}  // namespace grainlab::protocols

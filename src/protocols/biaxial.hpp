@@ -1,0 +1,120 @@
+// Biaxial test control (2D): a specimen between two plane platens (bottom and top, normals
+// +-y), first held laterally by two rigid side walls (normals +-x), then by a flexible boundary
+// of bonded discs carrying the confining pressure (the crushable-polygon study, §3, eq 8).
+// Stages:
+//   compression   - all four walls servo-controlled to the confining pressure p; ends when
+//                   the four wall stresses have been within `tolerance` of p for settle_steps
+//                   steps in a row; then the flexible boundary is built along each side wall
+//                   (a chain of bonded discs just outside it, from platen to platen, its end
+//                   discs riding on the platens vertically and free horizontally) and the side
+//                   walls are switched off;
+//   recompression - platens servo-controlled to sigma_axial = p, the chains at p; ends when
+//                   sigma_axial and the lateral stress the grains put on the chains have been
+//                   within `tolerance` of p for settle_steps steps in a row;
+//   shear         - both platens driven towards each other at platen_speed, the chains at p,
+//                   to the target axial strain.
+// Strains and stresses are positive in compression (a dilating specimen has a negative
+// volumetric strain); forces are per the run's thickness t.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "protocols/protocol.hpp"
+#include "protocols/servo.hpp"
+#include "sim/world.hpp"
+
+namespace grainlab::protocols {
+
+struct BiaxialDef {
+  std::uint32_t left = 0, right = 1, bottom = 2, top = 3;  // plane walls, normals into the specimen
+  double confining_pressure = 1e6;   // p [Pa]
+  double platen_speed = 0.05;        // shear stage: each platen [m/s]
+  double target_axial_strain = 0.2;  // end of the shear stage [-]
+  double frame_every_strain = 0.01;  // shear stage: a frame at each multiple (0: off) [-]
+  double tolerance = 0.02;           // |sigma / p - 1| that counts as reached [-]
+  std::uint64_t settle_steps = 200;  // steps in a row a stage must stay within tolerance
+  double servo_factor = 0.2;         // wall step as a share of the force error / wall stiffness
+  double max_wall_speed = 0.1;       // [m/s]
+  // The flexible boundary: discs of this radius (0: a sixth of the smallest grain's
+  // area-equivalent diameter, i.e. discs of a third of its diameter, as the study), of this
+  // material and density, bonded to their neighbours by unbreakable bonds of these stiffnesses
+  // (0: kBondStiffnessFactor x the stability bound p t spacing).
+  double membrane_radius = 0;        // [m]
+  std::uint32_t membrane_material = 0;
+  double membrane_density = 1000;    // [kg/m^3]
+  double bond_kn = 0, bond_ks = 0;   // [N/m]
+};
+// The bonds' default stiffness as a multiple of p t spacing, the bound below which a pressure
+// on a chain buckles it (bonds::membrane_bond_stiffness_needed): stiff, as the study's "high
+// strength" contact bonds that "only transmit a force".
+inline constexpr double kBondStiffnessFactor = 100;
+
+enum class BiaxialStage : std::uint8_t { Compression, Recompression, Shear, Done };
+const char* stage_name(BiaxialStage s);
+
+// What history.csv reports, from the current state.
+struct BiaxialMeasures {
+  double height = 0;             // platen gap [m]
+  double width = 0;              // area / height [m]
+  double area = 0;               // inside the side walls, or inside the chains (the loop through their centres offset inwards by their radius) [m^2]
+  double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
+  double sigma_axial = 0;        // mean of the platens' forces / (width t) [Pa]
+  double sigma_lateral = 0;      // mean of the side walls' forces, or of the grains' pushes on the chains, / (height t) [Pa]
+  double q = 0;                  // sigma_axial - sigma_lateral [Pa]
+};
+
+struct BiaxialState {
+  BiaxialStage stage = BiaxialStage::Compression;
+  std::uint64_t settled_steps = 0;    // in a row within tolerance
+  double height0 = 0, area0 = 0;      // at the start of shearing [m], [m^2]
+  double membrane_radius = 0;         // of the chains' discs, once built [m]
+  std::uint32_t group = 0;            // the chains' contact group (0: not built)
+  std::vector<std::uint32_t> bottom_ends, top_ends;  // ids of the chains' end discs on each platen
+  // The loads of the contact forces after step measured_step (contact forces are not in
+  // checkpoints, these are: a restart controls as the run did): the four walls', then the
+  // grains' outward pushes on the two chains (right, left).
+  std::uint64_t measured_step = ~std::uint64_t(0);
+  std::array<BoundaryLoad, 4> wall_load{};
+  std::array<double, 2> chain_load{};  // [N]
+};
+
+// Checks the walls (four planes facing in along +-x and +-y, p > 0) and starts the test.
+BiaxialState start_biaxial(const World& w, const BiaxialDef& def);
+// Builds the two chains along the side walls, switches those off; starts recompression.
+void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st);
+// Before each step: the walls' velocities (servo or the shear speed), the chains' pressure,
+// the end discs riding on the platens; stage changes.
+void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st);
+// After each step: the loads the next control needs.
+void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st);
+BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, const BiaxialState& st);
+
+std::string save_biaxial(const BiaxialState& st);
+BiaxialState load_biaxial(const std::string& bytes, const std::string& what);
+
+class BiaxialProtocol final : public Protocol {
+ public:
+  BiaxialProtocol(const World& w, const BiaxialDef& def, const std::string& saved = {});
+  const char* name() const override { return "biaxial"; }
+  void before_step(World& w) override { control_biaxial(w, def_, st_); }
+  void after_step(World& w) override { after_biaxial_step(w, def_, st_); }
+  bool done() const override { return st_.stage == BiaxialStage::Done; }
+  std::string stage() const override { return stage_name(st_.stage); }
+  std::vector<HistoryColumn> history_columns() const override;
+  std::string history_values(const World& w) const override;
+  bool wants_frame(const World& w, bool last) override;
+  Progress progress(const World& w) const override;
+  std::string save() const override { return save_biaxial(st_); }
+  std::string summary(const World& w) const override;
+
+  const BiaxialState& state() const { return st_; }
+
+ private:
+  BiaxialDef def_;
+  BiaxialState st_;
+  double last_strain_slot_ = -1;
+};
+
+}  // namespace grainlab::protocols
