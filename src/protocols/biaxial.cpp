@@ -9,6 +9,7 @@
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "sim/breakage.hpp"
+#include "sim/step.hpp"
 #include "sim/topology.hpp"
 
 namespace grainlab::protocols {
@@ -31,17 +32,38 @@ double wall_gap(const World& w, const BiaxialDef& def) {
   return dot(w.walls[def.right].point - l.point, l.normal);
 }
 
+// Marks the chains' discs by slot in st.is_chain (its buffer reused).
+void mark_chains(const World& w, BiaxialState& st) {
+  st.is_chain.assign(w.particles.size(), 0);
+  for (const std::uint32_t i : w.chains.slot) st.is_chain[i] = 1;
+}
+
+// The compressive force of the grains (not the chains' discs) on a plane wall along its normal,
+// with the stiffness of those contacts (servo.hpp's plane_load without the chains).
+BoundaryLoad grain_load_on(const World& w, std::uint32_t wall, const BiaxialState& st) {
+  BoundaryLoad l;
+  const Wall& p = w.walls[wall];
+  const WallContacts& c = w.wall_contacts;
+  const bool chains = !st.is_chain.empty();
+  for (std::size_t q = 0; q < c.size(); ++q) {  // (rows are in id order)
+    if (c.wall[q] != wall || (chains && st.is_chain[c.particle[q]])) continue;
+    l.force += dot(c.force[q], p.normal);
+    if (c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+  }
+  return l;
+}
+
 // The outward pushes of the grains on the two chains [N]: right (along +x), left (along -x).
-// A chain disc is right of the platens' middle or left of it.
+// A chain disc is right of the platens' middle or left of it. (is_chain marked.)
 std::array<double, 2> chain_loads(const World& w, const BiaxialDef& def, const BiaxialState& st) {
   std::array<double, 2> f{};
-  if (st.group == 0) return f;
+  if (st.is_chain.empty()) return f;
   const ParticleStore& ps = w.particles;
   const PairContacts& c = w.contacts;
   const double middle = 0.5 * (w.walls[def.left].point.x + w.walls[def.right].point.x);
   for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
     if (c.overlap[q] <= 0) return;
-    const bool a_chain = ps.group[c.a[q]] == st.group, b_chain = ps.group[c.b[q]] == st.group;
+    const bool a_chain = st.is_chain[c.a[q]], b_chain = st.is_chain[c.b[q]];
     if (a_chain == b_chain) return;
     const std::uint32_t disc = a_chain ? c.a[q] : c.b[q];
     const Vec3 on_disc = a_chain ? c.force[q] : -1.0 * c.force[q];
@@ -59,6 +81,19 @@ double smallest_grain_diameter(const World& w) {
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.body[i] == ParticleStore::kNoBody) d = std::min(d, 2 * ps.radius[i]);
   return d;
+}
+
+// Adds this step's stresses (the first n of sigma) to the window; at its end true if each one's
+// mean is within tolerance, and a new window starts.
+template <class Within>
+bool window_done(const BiaxialDef& def, BiaxialState& st, const std::array<double, 4>& sigma, int n, Within within) {
+  for (int k = 0; k < n; ++k) st.window_sum[k] += sigma[k];
+  if (++st.window_steps < def.settle_steps) return false;
+  bool all = true;
+  for (int k = 0; k < n; ++k) all = all && within(st.window_sum[k] / double(st.window_steps));
+  st.window_steps = 0;
+  st.window_sum = {};
+  return all;
 }
 
 }  // namespace
@@ -98,12 +133,10 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
   const double r = def.membrane_radius > 0 ? def.membrane_radius : smallest_grain_diameter(w) / 6;
   if (!(r > 0) || !std::isfinite(r)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
   const double y0 = w.walls[def.bottom].point.y + r, y1 = w.walls[def.top].point.y - r;
-  // Touching or closer (spacing <= 2 r), from platen to platen.
-  const int n = std::max(2, int(std::ceil((y1 - y0) / (2 * r) - 1e-9)) + 1);
+  // From platen to platen, touching or just apart (spacing >= 2 r): neighbours touch under
+  // compression, and the chain cannot fold on itself (its discs touch one another as any).
+  const int n = std::max(2, int(std::floor((y1 - y0) / (2 * r) + 1e-9)) + 1);
   const double spacing = (y1 - y0) / (n - 1);
-  std::uint32_t group = 0;
-  for (const std::uint32_t g : w.particles.group) group = std::max(group, g);
-  st.group = group + 1;
   st.membrane_radius = r;
   // Just outside the side walls, so that the discs touch the grains that touched the walls.
   const double x_right = w.walls[def.right].point.x + r, x_left = w.walls[def.left].point.x - r;
@@ -126,14 +159,15 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
     change.commit();
   }
   ParticleStore& ps = w.particles;
-  const double kn = def.bond_kn > 0 ? def.bond_kn : kBondStiffnessFactor * bonds::membrane_bond_stiffness_needed(p, spacing) * t;
-  const double ks = def.bond_ks > 0 ? def.bond_ks : kn;
+  // The contact's springs between two of the discs (the linear law: k = kn + 2 kn_r R*, R* = r / 2).
+  const contact::PairParams& pair = w.pair_table.params[std::size_t(def.membrane_material) * w.pair_table.n + def.membrane_material];
+  const double kn = def.bond_kn > 0 ? def.bond_kn : pair.kn + pair.kn_r * r;
+  const double ks = def.bond_ks > 0 ? def.bond_ks : pair.kt + pair.kt_r * r;
+  if (!(kn > 0) || !(ks > 0))
+    throw InputError("biaxial: the flexible boundary's material has no linear contact stiffness to give its bonds; "
+                     "give bond_normal_stiffness and bond_shear_stiffness [N/m]");
   for (const auto* chain : {&right, &left}) {
-    for (std::size_t k = 0; k < chain->size(); ++k) {
-      const std::uint32_t i = ps.find((*chain)[k]);
-      ps.group[i] = st.group;
-      if (k > 0) w.bonds.add(ps, ps.find((*chain)[k - 1]), i, spacing, kn, ks);
-    }
+    for (std::size_t k = 1; k < chain->size(); ++k) w.bonds.add(ps, ps.find((*chain)[k - 1]), ps.find((*chain)[k]), spacing, kn, ks);
     // The end discs ride on the platens vertically, free horizontally.
     ps.fixed[ps.find(chain->front())] |= kFixY;
     ps.fixed[ps.find(chain->back())] |= kFixY;
@@ -142,15 +176,17 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
   st.bottom_ends = {right.front(), left.back()};
   st.top_ends = {right.back(), left.front()};
   w.bonds.finalize(ps);
+  w.chains.resolve(ps);
   w.chains.pressure = p;
   for (const std::uint32_t k : {def.left, def.right}) {
     w.walls[k].active = false;
     w.walls[k].velocity = {};
   }
-  // Lists again with the chain's group (its neighbours touch through bonds only), forces at rest.
-  TopologyChange(w).commit();
+  evaluate_forces_at_rest(w);  // (with the bonds and the pressure)
+  mark_chains(w, st);
   st.stage = BiaxialStage::Recompression;
-  st.settled_steps = 0;
+  st.window_steps = 0;
+  st.window_sum = {};
 }
 
 void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
@@ -160,22 +196,22 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
   std::array<BoundaryLoad, 4> load = st.wall_load;
   std::array<double, 2> chain = st.chain_load;
   if (!measured) {
-    for (int k = 0; k < 4; ++k) load[k] = plane_load(w, idx[k], st.group);
+    if (st.membrane_radius > 0) mark_chains(w, st);
+    for (int k = 0; k < 4; ++k) load[k] = grain_load_on(w, idx[k], st);
     chain = chain_loads(w, def, st);
   }
   const double height = platen_gap(w, def);
   auto within = [&](double sigma) { return std::fabs(sigma / p - 1) < def.tolerance; };
   if (st.stage == BiaxialStage::Compression) {
     const double width = wall_gap(w, def);
-    bool all = true;
+    std::array<double, 4> sigma{};
     for (int k = 0; k < 4; ++k) {
-      const double target = p * (k < 2 ? height : width) * t;
+      const double length = (k < 2 ? height : width) * t;
       Wall& wall = w.walls[idx[k]];
-      wall.velocity = servo_velocity(servo_of(def), target, load[k], w.dt) * wall.normal;
-      all = all && within(load[k].force / ((k < 2 ? height : width) * t));
+      wall.velocity = servo_velocity(servo_of(def), p * length, load[k], w.dt) * wall.normal;
+      sigma[k] = load[k].force / length;
     }
-    st.settled_steps = all ? st.settled_steps + 1 : 0;
-    if (st.settled_steps >= def.settle_steps) build_flexible_boundary(w, def, st);  // -> recompression
+    if (window_done(def, st, sigma, 4, within)) build_flexible_boundary(w, def, st);  // -> recompression
     if (st.stage == BiaxialStage::Compression) return;
   }
   Wall& bottom = w.walls[def.bottom];
@@ -185,10 +221,9 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
     const double target = p * m.width * t;
     bottom.velocity = servo_velocity(servo_of(def), target, load[2], w.dt) * bottom.normal;
     top.velocity = servo_velocity(servo_of(def), target, load[3], w.dt) * top.normal;
-    const double sigma_axial = 0.5 * (load[2].force + load[3].force) / (m.width * t);
-    const double sigma_lateral = 0.5 * (chain[0] + chain[1]) / (height * t);
-    st.settled_steps = within(sigma_axial) && within(sigma_lateral) ? st.settled_steps + 1 : 0;
-    if (st.settled_steps >= def.settle_steps) {
+    const std::array<double, 4> sigma = {0.5 * (load[2].force + load[3].force) / (m.width * t),
+                                         0.5 * (chain[0] + chain[1]) / (height * t), 0, 0};
+    if (window_done(def, st, sigma, 2, within)) {
       st.stage = BiaxialStage::Shear;
       st.height0 = m.height;
       st.area0 = m.area;
@@ -209,17 +244,19 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
 void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st) {
   st.measured_step = w.step;
   const std::array<std::uint32_t, 4> idx = walls_of(def);
-  for (int k = 0; k < 4; ++k) st.wall_load[k] = plane_load(w, idx[k], st.group);
+  if (st.membrane_radius > 0) mark_chains(w, st);
+  for (int k = 0; k < 4; ++k) st.wall_load[k] = grain_load_on(w, idx[k], st);
   // (the chains' loads are needed only to end the recompression)
   st.chain_load = st.stage == BiaxialStage::Recompression ? chain_loads(w, def, st) : std::array<double, 2>{};
 }
 
-BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, const BiaxialState& st) {
+BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, BiaxialState& st) {
   BiaxialMeasures m;
   const double t = w.thickness;
   m.height = platen_gap(w, def);
-  const double f_axial = 0.5 * (plane_load(w, def.bottom, st.group).force + plane_load(w, def.top, st.group).force);
-  if (st.group == 0) {
+  if (st.membrane_radius > 0) mark_chains(w, st);
+  const double f_axial = 0.5 * (grain_load_on(w, def.bottom, st).force + grain_load_on(w, def.top, st).force);
+  if (st.membrane_radius == 0) {
     m.width = wall_gap(w, def);
     m.area = m.width * m.height;
     m.sigma_lateral = 0.5 * (plane_load(w, def.left).force + plane_load(w, def.right).force) / (m.height * t);
@@ -249,11 +286,11 @@ std::string save_biaxial(const BiaxialState& st) {
   w.pod(kStateTag);
   w.pod(kStateVersion);
   w.pod(st.stage);
-  w.pod(st.settled_steps);
+  w.pod(st.window_steps);
+  w.pod(st.window_sum);
   w.pod(st.height0);
   w.pod(st.area0);
   w.pod(st.membrane_radius);
-  w.pod(st.group);
   w.vec(st.bottom_ends);
   w.vec(st.top_ends);
   w.pod(st.measured_step);
@@ -269,11 +306,11 @@ BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
   BiaxialState st;
   st.stage = r.pod<BiaxialStage>();
   if (std::uint8_t(st.stage) > std::uint8_t(BiaxialStage::Done)) throw InputError(what + ": corrupt (stage)");
-  st.settled_steps = r.pod<std::uint64_t>();
+  st.window_steps = r.pod<std::uint64_t>();
+  st.window_sum = r.pod<std::array<double, 4>>();
   st.height0 = r.pod<double>();
   st.area0 = r.pod<double>();
   st.membrane_radius = r.pod<double>();
-  st.group = r.pod<std::uint32_t>();
   r.vec(st.bottom_ends);
   r.vec(st.top_ends);
   st.measured_step = r.pod<std::uint64_t>();
@@ -301,8 +338,8 @@ std::vector<HistoryColumn> BiaxialProtocol::history_columns() const {
 std::string BiaxialProtocol::history_values(const World& w) const {
   const BiaxialMeasures m = measure_biaxial(w, def_, st_);
   std::size_t grains = w.clumps.size();
-  for (std::size_t i = 0; i < w.particles.size(); ++i)
-    grains += w.particles.body[i] == ParticleStore::kNoBody && (st_.group == 0 || w.particles.group[i] != st_.group);
+  for (std::size_t i = 0; i < w.particles.size(); ++i) grains += w.particles.body[i] == ParticleStore::kNoBody;
+  grains -= w.chains.size();
   return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}", stage_name(st_.stage), m.axial_strain,
                      m.volumetric_strain, m.sigma_axial, m.sigma_lateral, m.q, m.area, m.height, grains, w.breakage.splits);
 }

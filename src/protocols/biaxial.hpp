@@ -3,14 +3,15 @@
 // of bonded discs carrying the confining pressure (the crushable-polygon study, §3, eq 8).
 // Stages:
 //   compression   - all four walls servo-controlled to the confining pressure p; ends when
-//                   the four wall stresses have been within `tolerance` of p for settle_steps
-//                   steps in a row; then the flexible boundary is built along each side wall
+//                   the means of the four wall stresses over a window of settle_steps steps
+//                   are within `tolerance` of p (a few rigid grains on a wall make each
+//                   step's stress jump); then the flexible boundary is built along each side wall
 //                   (a chain of bonded discs just outside it, from platen to platen, its end
-//                   discs riding on the platens vertically and free horizontally) and the side
-//                   walls are switched off;
+//                   discs riding on the platens vertically and free horizontally; the discs
+//                   touch each other and the grains) and the side walls are switched off;
 //   recompression - platens servo-controlled to sigma_axial = p, the chains at p; ends when
-//                   sigma_axial and the lateral stress the grains put on the chains have been
-//                   within `tolerance` of p for settle_steps steps in a row;
+//                   the means of sigma_axial and of the lateral stress the grains put on the
+//                   chains over a window of settle_steps steps are within `tolerance` of p;
 //   shear         - both platens driven towards each other at platen_speed, the chains at p,
 //                   to the target axial strain.
 // Strains and stresses are positive in compression (a dilating specimen has a negative
@@ -34,22 +35,19 @@ struct BiaxialDef {
   double target_axial_strain = 0.2;  // end of the shear stage [-]
   double frame_every_strain = 0.01;  // shear stage: a frame at each multiple (0: off) [-]
   double tolerance = 0.02;           // |sigma / p - 1| that counts as reached [-]
-  std::uint64_t settle_steps = 200;  // steps in a row a stage must stay within tolerance
+  std::uint64_t settle_steps = 200;  // the window over which the stresses' means must be within tolerance
   double servo_factor = 0.2;         // wall step as a share of the force error / wall stiffness
   double max_wall_speed = 0.1;       // [m/s]
   // The flexible boundary: discs of this radius (0: a sixth of the smallest grain's
   // area-equivalent diameter, i.e. discs of a third of its diameter, as the study), of this
   // material and density, bonded to their neighbours by unbreakable bonds of these stiffnesses
-  // (0: kBondStiffnessFactor x the stability bound p t spacing).
+  // (0: the normal and tangential stiffness of a contact between two of the discs, as PFC's
+  // contact bond, whose springs are the contact's, acting in tension too).
   double membrane_radius = 0;        // [m]
   std::uint32_t membrane_material = 0;
   double membrane_density = 1000;    // [kg/m^3]
   double bond_kn = 0, bond_ks = 0;   // [N/m]
 };
-// The bonds' default stiffness as a multiple of p t spacing, the bound below which a pressure
-// on a chain buckles it (bonds::membrane_bond_stiffness_needed): stiff, as the study's "high
-// strength" contact bonds that "only transmit a force".
-inline constexpr double kBondStiffnessFactor = 100;
 
 enum class BiaxialStage : std::uint8_t { Compression, Recompression, Shear, Done };
 const char* stage_name(BiaxialStage s);
@@ -67,10 +65,10 @@ struct BiaxialMeasures {
 
 struct BiaxialState {
   BiaxialStage stage = BiaxialStage::Compression;
-  std::uint64_t settled_steps = 0;    // in a row within tolerance
+  std::uint64_t window_steps = 0;     // into the current window
+  std::array<double, 4> window_sum{}; // of the stresses over it: walls left, right, bottom, top (recompression: axial, lateral) [Pa]
   double height0 = 0, area0 = 0;      // at the start of shearing [m], [m^2]
-  double membrane_radius = 0;         // of the chains' discs, once built [m]
-  std::uint32_t group = 0;            // the chains' contact group (0: not built)
+  double membrane_radius = 0;         // of the chains' discs once built (0: not yet) [m]
   std::vector<std::uint32_t> bottom_ends, top_ends;  // ids of the chains' end discs on each platen
   // The loads of the contact forces after step measured_step (contact forces are not in
   // checkpoints, these are: a restart controls as the run did): the four walls', then the
@@ -78,6 +76,7 @@ struct BiaxialState {
   std::uint64_t measured_step = ~std::uint64_t(0);
   std::array<BoundaryLoad, 4> wall_load{};
   std::array<double, 2> chain_load{};  // [N]
+  std::vector<std::uint8_t> is_chain;  // scratch (not saved): per slot, a chain's disc
 };
 
 // Checks the walls (four planes facing in along +-x and +-y, p > 0) and starts the test.
@@ -89,7 +88,7 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st);
 void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st);
 // After each step: the loads the next control needs.
 void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st);
-BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, const BiaxialState& st);
+BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, BiaxialState& st);
 
 std::string save_biaxial(const BiaxialState& st);
 BiaxialState load_biaxial(const std::string& bytes, const std::string& what);
@@ -113,7 +112,7 @@ class BiaxialProtocol final : public Protocol {
 
  private:
   BiaxialDef def_;
-  BiaxialState st_;
+  mutable BiaxialState st_;  // (measures reuse its scratch)
   double last_strain_slot_ = -1;
 };
 

@@ -1,0 +1,210 @@
+// [biaxial]: the 2D biaxial test of the crushable-polygon study. Compression between four
+// rigid walls, the flexible boundary of bonded discs along the sides, recompression under it,
+// shearing by the platens; the boundary holds the confining stress; the same run across a
+// restart; bad tables refused.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/runner.hpp"
+#include "core/error.hpp"
+#include "helpers.hpp"
+#include "protocols/biaxial.hpp"
+
+namespace grainlab::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 60 convex polygons (d* 9-21 mm) in a 0.1 x 0.2 m box, p = 100 kPa, sheared to 3 %.
+const char* kBiaxial = R"([simulation]
+dimension = 2
+duration = 1.0
+gravity = [0, 0, 0]
+seed = 2
+local_damping = 0.1
+[output]
+history_every = 50
+frame_every = 0
+[contact]
+normal = "linear"
+tangential = "linear"
+[[material]]
+name = "rock"
+density = 2650
+normal_stiffness_per_radius = 1e10
+restitution = 0.5
+friction = 0.5
+[[material]]
+name = "membrane"
+density = 1000
+normal_stiffness_per_radius = 1e10
+restitution = 0.5
+friction = 0.0
+[[wall]]
+name = "left"
+type = "plane"
+point = [0, 0, 0]
+normal = [1, 0, 0]
+material = "rock"
+[[wall]]
+name = "right"
+type = "plane"
+point = [0.1, 0, 0]
+normal = [-1, 0, 0]
+material = "rock"
+[[wall]]
+name = "bottom"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "rock"
+[[wall]]
+name = "top"
+type = "plane"
+point = [0, 0.2, 0]
+normal = [0, -1, 0]
+material = "rock"
+[[generate]]
+count = 60
+material = "rock"
+radius_range = [0.0045, 0.0105]
+region = "box"
+min = [0, 0, 0]
+max = [0.1, 0.2, 0]
+polygon = { vertices = [5, 9], angle_noise = 0.3, radial_noise = 0.0, mesh_size = 0.008 }
+[biaxial]
+confining_pressure = 1e5
+platen_speed = 0.05
+target_axial_strain = 0.03
+max_wall_speed = 0.5
+servo_factor = 0.05
+settle_steps = 200
+membrane_material = "membrane"
+)";
+
+std::string out_dir(const char* name) {
+  const fs::path p = fs::temp_directory_path() / name;
+  fs::remove_all(p);
+  return p.string();
+}
+
+app::RunResult run(app::Scenario& sc, const std::string& out, std::uint64_t stop_after = 0,
+                   std::optional<Checkpoint> restart = std::nullopt) {
+  app::RunOptions opt;
+  opt.out_dir = out;
+  opt.progress = false;
+  opt.threads = 2;
+  opt.stop_after = stop_after;
+  opt.restart = std::move(restart);
+  return app::run_scenario(sc, opt);
+}
+
+// history.csv as rows of named columns.
+std::vector<std::map<std::string, std::string>> read_history(const std::string& out) {
+  std::ifstream f(fs::path(out) / "history.csv");
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(f, line)) {
+    std::stringstream ls(line);
+    std::map<std::string, std::string> row;
+    std::size_t k = 0;
+    for (std::string c; std::getline(ls, c, ',') && k < names.size(); ++k) row[names[k]] = c;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShear) {
+  auto sc = scenario(kBiaxial);
+  const std::string out = out_dir("grainlab_biaxial");
+  const app::RunResult r = run(sc, out);
+  ASSERT_EQ(r.status, app::RunStatus::Completed) << r.message;
+  const World& w = sc.world;
+  // The boundary: two chains of discs of a sixth of the smallest grain's diameter (>= 9 mm),
+  // bonded neighbour to neighbour, the side walls off, the end discs riding on the platens.
+  ASSERT_EQ(w.chains.chains(), 2u);
+  EXPECT_EQ(w.bonds.size(), w.chains.size() - 2);
+  EXPECT_FALSE(w.walls[0].active);
+  EXPECT_FALSE(w.walls[1].active);
+  const double r_disc = w.particles.radius[w.chains.slot[0]];
+  EXPECT_GE(r_disc, 0.009 / 6 * (1 - 1e-9));
+  EXPECT_LE(r_disc, 0.011 / 6);
+  EXPECT_TRUE(w.particles.fixed[w.chains.slot[0]] & kFixY);
+  EXPECT_FALSE(w.particles.fixed[w.chains.slot[1]] & kFixY);
+  // The stages in order; while the boundary holds the specimen (recompression's last window
+  // and all of shearing) the grains push on it with the confining stress: the mean within 2 %,
+  // every row within 5 %.
+  const auto rows = read_history(out);
+  ASSERT_GT(rows.size(), 20u);
+  std::vector<std::string> stages;
+  double sum = 0, axial_end = 0;
+  int n = 0;
+  for (const auto& row : rows) {
+    const std::string& s = row.at("stage");
+    if (stages.empty() || stages.back() != s) stages.push_back(s);
+    if (s == "shear" || s == "done") {
+      const double lateral = std::stod(row.at("sigma_lateral"));
+      EXPECT_NEAR(lateral, 1e5, 5e3) << "step " << row.at("step");
+      sum += lateral;
+      ++n;
+      axial_end = std::stod(row.at("axial_strain"));
+    }
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"compression", "recompression", "shear", "done"}));
+  ASSERT_GT(n, 10);
+  EXPECT_NEAR(sum / n, 1e5, 2e3);
+  EXPECT_NEAR(axial_end, 0.03, 0.002);
+  // Shearing loads the specimen: the deviator stress grows from about zero.
+  EXPECT_GT(std::stod(rows.back().at("deviator_stress")), 3e4);
+  EXPECT_EQ(rows.back().at("grains"), "60");
+
+  // Interrupted in recompression and restarted: the same end state.
+  std::uint64_t stop = 0;
+  for (const auto& row : rows)
+    if (row.at("stage") == "recompression") { stop = std::stoull(row.at("step")) + 20; break; }
+  ASSERT_GT(stop, 0u);
+  auto sc2 = scenario(kBiaxial);
+  const std::string out2 = out_dir("grainlab_biaxial_restart");
+  ASSERT_EQ(run(sc2, out2, stop).status, app::RunStatus::Interrupted);
+  std::string ckpt;
+  for (const auto& e : fs::directory_iterator(fs::path(out2) / "checkpoints"))
+    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  Checkpoint c = read_checkpoint(ckpt);
+  auto sc3 = app::load_scenario(c.scenario_text, ckpt, {}, &c);
+  const app::RunResult r3 = run(sc3, out2, 0, std::move(c));
+  ASSERT_EQ(r3.status, app::RunStatus::Completed) << r3.message;
+  EXPECT_EQ(sc3.world.step, w.step);
+  EXPECT_EQ(state_hash(sc3.world), state_hash(w));
+  fs::remove_all(out);
+  fs::remove_all(out2);
+}
+
+TEST(Biaxial, BadTablesAreRefused) {
+  auto says = [](const std::vector<std::string>& sets, const std::string& text, const char* what) {
+    try {
+      scenario(text, sets);
+      ADD_FAILURE() << "accepted: " << (sets.empty() ? text.substr(0, 40) : sets.front());
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  EXPECT_NO_THROW(scenario(kBiaxial));
+  says({"biaxial.confining_pressure=-1"}, kBiaxial, "confining_pressure");
+  says({"biaxial.membrane_material=\"clay\""}, kBiaxial, "unknown material");
+  says({"biaxial.left_wall=\"west\""}, kBiaxial, "no [[wall]] named \"west\"");
+  says({"biaxial.left_wall=\"right\""}, kBiaxial, "normal [1, 0, 0]");
+  says({"wall.3.normal=[0,1,0]"}, kBiaxial, "top_platen");
+  says({"biaxial.target_axial_strain=2"}, kBiaxial, "target_axial_strain");
+  says({"biaxial.platen_sped=1"}, kBiaxial, "platen_sped");
+  says({"settle.unbalanced_force=0.01"}, kBiaxial, "settles its specimen itself");
+}
+
+}  // namespace
+}  // namespace grainlab::test
