@@ -826,10 +826,32 @@ class ScenarioReader {
         if (g.clumps) {
           g.radius_max = g.placement_radius_max;
         } else {
-          const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median");
+          const bool graded = r.has("grading");
+          const bool sized = r.has("radius") || r.has("radius_range") || r.has("radius_median") || graded;
           const std::string dist = r.choice("distribution", "uniform", {"uniform", "lognormal"});
           r.known({"radius", "radius_range", "radius_median", "radius_sigma"});
-          if (bases.empty() || sized) {
+          if (graded) {
+            // grading = [[d, passing], ...]: a grading curve, the mass fraction finer than the
+            // diameter d, linear between its points.
+            for (const char* k : {"radius", "radius_range", "radius_median", "radius_sigma", "distribution"})
+              if (r.has(k)) r.fail(k, "give a grading or a size distribution, not both");
+            const auto rows = r.number_rows("grading", 2);
+            if (rows.size() < 2) r.fail("grading", "needs at least two points [diameter [m], mass fraction finer [-]]");
+            for (std::size_t k = 0; k < rows.size(); ++k) {
+              const double d = rows[k][0], f = rows[k][1];
+              if (!(d > 0) || !(f >= 0 && f <= 1))
+                r.fail("grading", fmt::format("point {}: [{}, {}]: needs a diameter > 0 [m] and a fraction in [0, 1]", k + 1, d, f));
+              if (k > 0 && !(d > rows[k - 1][0] && f >= rows[k - 1][1]))
+                r.fail("grading", fmt::format("point {}: diameters must increase and fractions not decrease", k + 1));
+            }
+            if (rows.front()[1] != 0 || rows.back()[1] != 1)
+              r.fail("grading", "must start at fraction 0 (the smallest diameter) and end at 1 (the largest)");
+            g.distribution = scenarios::SizeDistribution::Grading;
+            for (const auto& row : rows) g.grading.push_back({row[0], row[1]});
+            g.grading_exponent = w.dimension;
+            g.radius_min = 0.5 * rows.front()[0];
+            g.radius_max = 0.5 * rows.back()[0];
+          } else if (bases.empty() || sized) {
             if (r.has("radius") && r.has("radius_range")) r.fail("radius", "give radius or radius_range, not both");
             if (dist == "lognormal" && r.has("radius"))
               r.fail("radius", "a lognormal distribution takes radius_median, radius_sigma and optionally radius_range (a clip)");

@@ -99,8 +99,42 @@ void generate_lattice(const GenerateDef& def, ParticleStore& ps, const ClumpStor
 
 }  // namespace
 
+namespace {
+
+// A diameter from a grading curve by mass: the number density is the mass density over the
+// grain's mass, (dF/dd) d^-k, which on each linear piece integrates in closed form; a piece is
+// drawn by its share of the number, then d by inverting its cumulative number.
+double draw_graded_diameter(const GenerateDef& def, Rng& rng) {
+  const auto& g = def.grading;
+  const double k = def.grading_exponent;
+  auto integral = [k](double a, double b) {  // of d^-k over [a, b]
+    return std::fabs(k - 1) < 1e-12 ? std::log(b / a) : (std::pow(b, 1 - k) - std::pow(a, 1 - k)) / (1 - k);
+  };
+  double total = 0;
+  for (std::size_t i = 1; i < g.size(); ++i)
+    total += (g[i].second - g[i - 1].second) / (g[i].first - g[i - 1].first) * integral(g[i - 1].first, g[i].first);
+  double u = rng.uniform() * total;
+  for (std::size_t i = 1; i < g.size(); ++i) {
+    const double a = g[i - 1].first, b = g[i].first, c = (g[i].second - g[i - 1].second) / (b - a);
+    const double w = c * integral(a, b);
+    if (u >= w && i + 1 < g.size()) {
+      u -= w;
+      continue;
+    }
+    if (!(w > 0)) continue;
+    const double v = std::clamp(u / w, 0.0, 1.0);  // the share of this piece's number below d
+    if (std::fabs(k - 1) < 1e-12) return a * std::pow(b / a, v);
+    const double pa = std::pow(a, 1 - k), pb = std::pow(b, 1 - k);
+    return std::pow(pa + v * (pb - pa), 1 / (1 - k));
+  }
+  return g.back().first;
+}
+
+}  // namespace
+
 double draw_radius(const GenerateDef& def, Rng& rng) {
   if (def.distribution == SizeDistribution::Uniform) return rng.uniform(def.radius_min, def.radius_max);
+  if (def.distribution == SizeDistribution::Grading) return 0.5 * draw_graded_diameter(def, rng);
   double r;
   int tries = 0;
   do {

@@ -16,7 +16,8 @@
 namespace grainlab::scenarios {
 
 enum class Region { Box, Cylinder };
-enum class SizeDistribution { Uniform, LogNormal };
+// Uniform in radius; lognormal; or a grading curve by mass (GenerateDef::grading).
+enum class SizeDistribution { Uniform, LogNormal, Grading };
 
 // A level-set template or a clump shape as the generator needs it.
 struct GrainKind {
@@ -42,6 +43,10 @@ struct GenerateDef {
   SizeDistribution distribution = SizeDistribution::Uniform;
   double radius_min = 0, radius_max = 0;       // [m] uniform in radius between these; lognormal clip
   double radius_median = 0, radius_sigma = 0;  // lognormal: median [m], sigma of ln r [-]
+  // Grading: (diameter [m], mass fraction finer [-]) ascending from (d_min, 0) to (d_max, 1),
+  // linear between points; a grain's mass goes as d^grading_exponent (3: volume, 2: area).
+  std::vector<std::pair<double, double>> grading;
+  double grading_exponent = 3;
   Region region = Region::Box;
   Vec3 box_min, box_max;                       // [m]
   Vec3 cylinder_base;                          // centre of the bottom face [m]

@@ -99,6 +99,38 @@ TEST(PolygonGrains, SameBitsOnThreadsAndAcrossARestart) {
   expect_same_bits_on_threads_and_restart(kPolygons, 150, "polygon_grains");
 }
 
+TEST(PolygonGrains, SizedByAGradingCurve) {
+  // grading = [[d*, passing], ...]: 60 polygons between 9 and 21 mm, half their area finer
+  // than 16 mm (to the sampling scatter of 60 grains).
+  std::string text = kPolygons;
+  text.replace(text.find("radius_range = [0.0045, 0.0105]"), std::string("radius_range = [0.0045, 0.0105]").size(),
+               "grading = [[0.009, 0], [0.016, 0.5], [0.021, 1]]");
+  auto sc = scenario(text);
+  const World& w = sc.world;
+  ASSERT_EQ(w.clumps.size(), 60u);
+  double area = 0, finer = 0;
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) {
+    const double a = w.clumps.volume[c] / w.thickness, d = 2 * std::sqrt(a / kPi);
+    EXPECT_GE(d, 0.009 * (1 - 1e-9));
+    EXPECT_LE(d, 0.021 * (1 + 1e-9));
+    area += a;
+    finer += d < 0.016 ? a : 0.0;
+  }
+  EXPECT_NEAR(finer / area, 0.5, 0.15);
+  auto refuses = [&](const std::vector<std::string>& sets, const char* expected) {
+    try {
+      scenario(text, sets);
+      ADD_FAILURE() << "no error for " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refuses({"generate.0.grading=[[0.009, 0], [0.016, 0.5]]"}, "must start at fraction 0");
+  refuses({"generate.0.grading=[[0.009, 0], [0.008, 1]]"}, "diameters must increase");
+  refuses({"generate.0.grading=[[0.009, 0], [0.016, 1.5], [0.02, 1]]"}, "a fraction in [0, 1]");
+  refuses({"generate.0.radius=0.01"}, "give a grading or a size distribution, not both");
+}
+
 TEST(PolygonGrains, BadKeysAreRefused) {
   auto refuses = [](const std::vector<std::string>& sets, const char* expected) {
     try {
