@@ -621,7 +621,9 @@ class ScenarioReader {
     d.membrane_material = material_of(r, "membrane_material");
     d.membrane_density = r.number("membrane_density", 1000.0, 1e-12, 1e30, "[kg/m^3], > 0");
     d.bond_kn = r.number("bond_normal_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: 100 x confining_pressure x spacing x thickness)");
-    d.bond_ks = r.number("bond_shear_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the normal stiffness)");
+    d.bond_ks = r.number("bond_shear_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the contact's tangential stiffness)");
+    d.growth_from = r.number("growth_from", 1.0, 0.05, 1.0, "[-]: the size the grains are placed at, a share of their own, 0.05 to 1 (1: no growth)");
+    d.growth_steps = std::uint64_t(r.integer("growth_steps", 20000, 1, std::int64_t(1) << 40));
     r.finish();
     try {
       (void)protocols::start_biaxial(w, d);
@@ -671,7 +673,9 @@ class ScenarioReader {
       m.reference_diameter = r.number("reference_diameter", std::nullopt, 1e-300, kBig,
                                       "[m], > 0: d_0, the area-equivalent diameter whose characteristic strength is `strength`");
     m.seed = std::uint64_t(r.integer("seed", std::int64_t(sc.seed), 0, std::numeric_limits<std::int64_t>::max()));
+    m.enabled = r.boolean("enabled", true);
     r.finish();
+    if (sc.biaxial) sc.biaxial->breakable = m.enabled;  // (the test switches it on for shearing)
   }
 
   // [[template]]: level-set shapes, built here (deterministically, so restarts rebuild them).
@@ -951,6 +955,7 @@ class ScenarioReader {
         g.max_attempts = std::size_t(r.integer("max_attempts", 0, 0, std::int64_t(1) << 40));
         g.planar = w.dimension == 2;
         g.seed = sc.seed * 1000003ULL + i;
+        if (sc.biaxial) g.sphere_scale = sc.biaxial->growth_from;  // (a grown specimen: placed smaller)
         r.finish();
         generates.push_back(g);
       }
@@ -981,7 +986,9 @@ class ScenarioReader {
     g.placement_radius_max = 0;
     for (std::size_t k = 0; k < g.count; ++k) {
       std::vector<Vec3> p = shapes::random_polygon(pd, 1.0, rng);
-      const double scale = scenarios::draw_radius(g, rng) / shapes::equivalent_radius(p);
+      // (a grown specimen's grains are placed at growth_from of their size)
+    const double grown = sc.biaxial ? sc.biaxial->growth_from : 1.0;
+    const double scale = grown * scenarios::draw_radius(g, rng) / shapes::equivalent_radius(p);
       for (Vec3& v : p) v = v * scale;
       shapes::PolygonDiscs discs;
       try {

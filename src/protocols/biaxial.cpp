@@ -100,6 +100,7 @@ bool window_done(const BiaxialDef& def, BiaxialState& st, const std::array<doubl
 
 const char* stage_name(BiaxialStage s) {
   switch (s) {
+    case BiaxialStage::Growth: return "growth";
     case BiaxialStage::Compression: return "compression";
     case BiaxialStage::Recompression: return "recompression";
     case BiaxialStage::Shear: return "shear";
@@ -125,7 +126,13 @@ BiaxialState start_biaxial(const World& w, const BiaxialDef& def) {
   }
   if (!(platen_gap(w, def) > 0) || !(wall_gap(w, def) > 0))
     throw InputError("biaxial: the walls enclose no space (the bottom platen must lie below the top one, the left wall left of the right one)");
-  return {};
+  if (!(def.growth_from > 0 && def.growth_from <= 1)) throw InputError("biaxial: growth_from must be in (0, 1]");
+  BiaxialState st;
+  if (def.growth_from < 1) {
+    st.stage = BiaxialStage::Growth;
+    st.growth_scale = def.growth_from;
+  }
+  return st;
 }
 
 void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) {
@@ -202,6 +209,28 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
   }
   const double height = platen_gap(w, def);
   auto within = [&](double sigma) { return std::fabs(sigma / p - 1) < def.tolerance; };
+  w.breakage.enabled = def.breakable && (st.stage == BiaxialStage::Shear || st.stage == BiaxialStage::Done);
+  if (st.stage == BiaxialStage::Growth) {
+    const double width = wall_gap(w, def);
+    double mean = 0;
+    for (int k = 0; k < 4; ++k) {  // the walls retreat to keep sigma <= p, else hold
+      const double length = (k < 2 ? height : width) * t;
+      Wall& wall = w.walls[idx[k]];
+      wall.velocity = std::min(0.0, servo_velocity(servo_of(def), p * length, load[k], w.dt)) * wall.normal;
+      mean += 0.25 * load[k].force / length;
+    }
+    if (w.step % kBiaxialGrowthEvery == 0 && mean < p) {
+      const double to = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kBiaxialGrowthEvery) / double(def.growth_steps));
+      scale_bodies(w, to / st.growth_scale);
+      st.growth_scale = to;
+      if (to >= 1.0) {
+        st.stage = BiaxialStage::Compression;
+        st.window_steps = 0;
+        st.window_sum = {};
+      }
+    }
+    if (st.stage == BiaxialStage::Growth) return;
+  }
   if (st.stage == BiaxialStage::Compression) {
     const double width = wall_gap(w, def);
     std::array<double, 4> sigma{};
@@ -290,6 +319,7 @@ std::string save_biaxial(const BiaxialState& st) {
   w.pod(st.window_sum);
   w.pod(st.height0);
   w.pod(st.area0);
+  w.pod(st.growth_scale);
   w.pod(st.membrane_radius);
   w.vec(st.bottom_ends);
   w.vec(st.top_ends);
@@ -310,6 +340,7 @@ BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
   st.window_sum = r.pod<std::array<double, 4>>();
   st.height0 = r.pod<double>();
   st.area0 = r.pod<double>();
+  st.growth_scale = r.pod<double>();
   st.membrane_radius = r.pod<double>();
   r.vec(st.bottom_ends);
   r.vec(st.top_ends);
@@ -323,7 +354,7 @@ BiaxialProtocol::BiaxialProtocol(const World& w, const BiaxialDef& def, const st
     : def_(def), st_(saved.empty() ? start_biaxial(w, def) : load_biaxial(saved, "checkpoint (biaxial state)")) {}
 
 std::vector<HistoryColumn> BiaxialProtocol::history_columns() const {
-  return {{"stage", "", "compression, recompression, shear or done"},
+  return {{"stage", "", "growth, compression, recompression, shear or done"},
           {"axial_strain", "-", "(H0 - H) / H0, H the platen gap, H0 at the start of shearing"},
           {"volumetric_strain", "-", "(A0 - A) / A0, A the area inside the boundary (compression positive)"},
           {"sigma_axial", "Pa", "mean platen force / (width x thickness), width = A / H"},

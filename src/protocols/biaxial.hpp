@@ -2,6 +2,11 @@
 // +-y), first held laterally by two rigid side walls (normals +-x), then by a flexible boundary
 // of bonded discs carrying the confining pressure (the crushable-polygon study, §3, eq 8).
 // Stages:
+//   growth        - (growth_from < 1) the grains, placed at growth_from of their size (a loose
+//                   random placement cannot hold them at full size), grow in place to it in
+//                   equal increments every kBiaxialGrowthEvery steps, brought to rest after
+//                   each, while the walls' mean stress is below p (the walls only retreat, to
+//                   keep it at most p); then compression;
 //   compression   - all four walls servo-controlled to the confining pressure p; ends when
 //                   the means of the four wall stresses over a window of settle_steps steps
 //                   are within `tolerance` of p (a few rigid grains on a wall make each
@@ -13,7 +18,9 @@
 //                   the means of sigma_axial and of the lateral stress the grains put on the
 //                   chains over a window of settle_steps steps are within `tolerance` of p;
 //   shear         - both platens driven towards each other at platen_speed, the chains at p,
-//                   to the target axial strain.
+//                   to the target axial strain. Grains break ([breakage]) in this stage only:
+//                   the specimen is prepared unbreakable, so that the study's ensembles, which
+//                   differ in the strengths' random draw, share one prepared specimen.
 // Strains and stresses are positive in compression (a dilating specimen has a negative
 // volumetric strain); forces are per the run's thickness t.
 #pragma once
@@ -47,9 +54,15 @@ struct BiaxialDef {
   std::uint32_t membrane_material = 0;
   double membrane_density = 1000;    // [kg/m^3]
   double bond_kn = 0, bond_ks = 0;   // [N/m]
+  // Growth: placed at this share of their size (1: no growth), grown over growth_steps steps
+  // if nothing holds them back.
+  double growth_from = 1;
+  std::uint64_t growth_steps = 20000;
+  bool breakable = false;            // [breakage] is on: grains break while shearing
 };
+inline constexpr std::uint64_t kBiaxialGrowthEvery = 20;
 
-enum class BiaxialStage : std::uint8_t { Compression, Recompression, Shear, Done };
+enum class BiaxialStage : std::uint8_t { Growth, Compression, Recompression, Shear, Done };
 const char* stage_name(BiaxialStage s);
 
 // What history.csv reports, from the current state.
@@ -68,6 +81,7 @@ struct BiaxialState {
   std::uint64_t window_steps = 0;     // into the current window
   std::array<double, 4> window_sum{}; // of the stresses over it: walls left, right, bottom, top (recompression: axial, lateral) [Pa]
   double height0 = 0, area0 = 0;      // at the start of shearing [m], [m^2]
+  double growth_scale = 1;            // the grains' size as a share of their own [-]
   double membrane_radius = 0;         // of the chains' discs once built (0: not yet) [m]
   std::vector<std::uint32_t> bottom_ends, top_ends;  // ids of the chains' end discs on each platen
   // The loads of the contact forces after step measured_step (contact forces are not in

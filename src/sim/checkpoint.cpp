@@ -1,6 +1,7 @@
 #include "sim/checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -234,9 +235,18 @@ void restore(World& w, const Checkpoint& c) {
   // Clump shapes: the scenario's first (the same), then those made during the run.
   if (c.clump_shapes.size() < w.clump_shapes.size())
     throw InputError("checkpoint has fewer clump shapes than the scenario defines ([[clump]] tables were added?)");
+  // The same shapes up to their size (a grown specimen's grains have grown since the scenario
+  // placed them).
+  auto same_shape = [](const ClumpShape& a, const ClumpShape& b) {
+    if (a.name != b.name || a.offset.size() != b.offset.size() || a.radius.size() != b.radius.size() || b.radius.empty())
+      return false;
+    const double f = a.radius[0] / b.radius[0], tol = 1e-9 * a.bounding_radius;
+    for (std::size_t j = 0; j < a.offset.size(); ++j)
+      if (norm(a.offset[j] - f * b.offset[j]) > tol || std::fabs(a.radius[j] - f * b.radius[j]) > tol) return false;
+    return true;
+  };
   for (std::size_t k = 0; k < w.clump_shapes.size(); ++k)
-    if (c.clump_shapes[k].name != w.clump_shapes[k].name || c.clump_shapes[k].offset != w.clump_shapes[k].offset ||
-        c.clump_shapes[k].radius != w.clump_shapes[k].radius)
+    if (!same_shape(c.clump_shapes[k], w.clump_shapes[k]))
       throw InputError("checkpoint's clump shape " + std::to_string(k) + " (" + c.clump_shapes[k].name +
                        ") is not the scenario's [[clump]] " + w.clump_shapes[k].name + " (the scenario changed?)");
   for (std::uint32_t s : c.clumps.body.shape)

@@ -274,6 +274,53 @@ std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uin
   return ids;
 }
 
+void scale_bodies(World& w, double f) {
+  if (!(f > 0) || !std::isfinite(f)) throw std::logic_error("scale_bodies: the factor must be > 0");
+  const double fm = std::pow(f, w.dimension), fi = fm * f * f;
+  ParticleStore& ps = w.particles;
+  ClumpStore& cs = w.clumps;
+  std::vector<std::uint8_t> scaled(w.clump_shapes.size(), 0);
+  for (std::uint32_t c = 0; c < cs.size(); ++c) {
+    const std::uint32_t k = cs.body.shape[c];
+    if (!scaled[k]) {
+      ClumpShape& s = w.clump_shapes[k];
+      for (Vec3& o : s.offset) o = f * o;
+      for (double& r : s.radius) r *= f;
+      for (auto& t : s.cell)
+        for (Vec3& v : t) v = f * v;
+      s.volume *= fm;
+      s.inertia_per_density = fi * s.inertia_per_density;
+      s.bounding_radius *= f;
+      s.source_centroid = f * s.source_centroid;
+      scaled[k] = 1;
+    }
+    cs.volume[c] *= fm;
+    cs.body.mass[c] *= fm;
+    cs.body.inertia[c] = fi * cs.body.inertia[c];
+    cs.body.radius[c] *= f;
+    cs.body.vel[c] = {};
+    cs.body.omega[c] = {};
+    for (std::uint32_t e = cs.member_start[c]; e < cs.member_start[c + 1]; ++e) cs.member_offset[e] = f * cs.member_offset[e];
+  }
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const bool member = ps.body[i] != ParticleStore::kNoBody;
+    if (!member && (ps.fixed[i] == kFixAll || ps.shape[i] != ParticleStore::kSphere)) continue;
+    ps.radius[i] *= f;
+    if (member) {  // (a member carries its clump's mass and inertia)
+      const std::uint32_t c = cs.body.find(ps.body[i]);
+      ps.mass[i] = cs.body.mass[c];
+      ps.inertia[i] = cs.body.inertia[c];
+    } else {
+      ps.mass[i] *= fm;
+      ps.inertia[i] = fi * ps.inertia[i];
+    }
+    ps.vel[i] = {};
+    ps.omega[i] = {};
+  }
+  update_derived(w);  // (members placed at their new offsets)
+  w.neighbors.invalidate();
+}
+
 Momenta total_momenta(const World& w) {
   Momenta m;
   auto add = [&](const ParticleStore& s, bool skip_members) {

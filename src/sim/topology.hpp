@@ -81,6 +81,13 @@ class TopologyChange {
 // degrees of freedom and contact group.
 std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uint32_t id, std::span<const BodyPart> parts);
 
+// Grows (f > 1) or shrinks every body about its own centre by the factor f: free spheres (and
+// discs), and clumps with their shapes (each shape once; its members' offsets, radii and cells),
+// masses as f^dimension and inertias as f^(dimension + 2); bodies fixed in every degree of
+// freedom and level-set grains are left alone. The bodies are brought to rest and the lists
+// rebuilt (a grown specimen's growth increment).
+void scale_bodies(World& w, double f);
+
 // Total linear momentum [kg m/s] and angular momentum about the origin [kg m^2/s] of the
 // bodies (free particles and clumps; members count through their clump).
 struct Momenta {

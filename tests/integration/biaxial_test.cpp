@@ -186,6 +186,47 @@ TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShea
   fs::remove_all(out2);
 }
 
+TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
+  // growth_from = 0.6: the polygons are placed at 0.6 of their size and grow to it, the walls
+  // held; then compression as before. Interrupted while growing and restarted: the same state.
+  const std::vector<std::string> grow = {"biaxial.growth_from=0.6", "biaxial.growth_steps=2000", "biaxial.target_axial_strain=0.005"};
+  auto sc = scenario(kBiaxial, grow);
+  World& w = sc.world;
+  double placed = 0;
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) placed += w.clumps.volume[c];
+  const std::string out = out_dir("grainlab_biaxial_growth");
+  const app::RunResult r = run(sc, out);
+  ASSERT_EQ(r.status, app::RunStatus::Completed) << r.message;
+  double grown = 0;
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) grown += w.clumps.volume[c];
+  EXPECT_NEAR(grown / placed, 1 / (0.6 * 0.6), 1e-9);
+  // The shapes grew with their clumps: each clump's mass is its shape's volume times its density.
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c)
+    EXPECT_NEAR(w.clumps.body.mass[c], 2650 * w.clump_shapes[w.clumps.body.shape[c]].volume, 1e-9 * w.clumps.body.mass[c]);
+  const auto rows = read_history(out);
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.front().at("stage"), "growth");
+  EXPECT_EQ(rows.back().at("stage"), "done");
+  std::uint64_t stop = 0;
+  for (const auto& row : rows)
+    if (row.at("stage") == "growth") stop = std::stoull(row.at("step"));
+  ASSERT_GT(stop, 200u);
+  auto sc2 = scenario(kBiaxial, grow);
+  const std::string out2 = out_dir("grainlab_biaxial_growth_restart");
+  ASSERT_EQ(run(sc2, out2, stop / 2).status, app::RunStatus::Interrupted);
+  std::string ckpt;
+  for (const auto& e : fs::directory_iterator(fs::path(out2) / "checkpoints"))
+    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  Checkpoint c = read_checkpoint(ckpt);
+  auto sc3 = app::load_scenario(c.scenario_text, ckpt, {}, &c);
+  const app::RunResult r3 = run(sc3, out2, 0, std::move(c));
+  ASSERT_EQ(r3.status, app::RunStatus::Completed) << r3.message;
+  EXPECT_EQ(sc3.world.step, w.step);
+  EXPECT_EQ(state_hash(sc3.world), state_hash(w));
+  fs::remove_all(out);
+  fs::remove_all(out2);
+}
+
 TEST(Biaxial, BadTablesAreRefused) {
   auto says = [](const std::vector<std::string>& sets, const std::string& text, const char* what) {
     try {
@@ -204,6 +245,7 @@ TEST(Biaxial, BadTablesAreRefused) {
   says({"biaxial.target_axial_strain=2"}, kBiaxial, "target_axial_strain");
   says({"biaxial.platen_sped=1"}, kBiaxial, "platen_sped");
   says({"settle.unbalanced_force=0.01"}, kBiaxial, "settles its specimen itself");
+  says({"biaxial.growth_from=0"}, kBiaxial, "growth_from");
 }
 
 }  // namespace
