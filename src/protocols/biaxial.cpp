@@ -136,7 +136,7 @@ BiaxialState start_biaxial(const World& w, const BiaxialDef& def) {
 }
 
 void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) {
-  const double p = def.confining_pressure, t = w.thickness;
+  const double p = def.confining_pressure;
   const double r = def.membrane_radius > 0 ? def.membrane_radius : smallest_grain_diameter(w) / 6;
   if (!(r > 0) || !std::isfinite(r)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
   const double y0 = w.walls[def.bottom].point.y + r, y1 = w.walls[def.top].point.y - r;
