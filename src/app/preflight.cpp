@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "protocols/biaxial.hpp"
 #include "protocols/triaxial.hpp"
 #include "sim/step.hpp"
 
@@ -251,6 +252,10 @@ std::vector<Finding> preflight(const Scenario& sc, bool fresh) {
     initial_overlaps(w, out);
   }
   membrane(sc, out);
+  if (sc.biaxial && fresh) {  // (the boundary is built mid-run: its time step checked now)
+    const protocols::BoundaryStep b = protocols::boundary_time_step(w, *sc.biaxial, sc.biaxial->growth_from);
+    if (!b.message.empty()) out.push_back({true, b.message});
+  }
   // Grain sizes by material, without the membrane's spheres (their own group).
   std::uint32_t membrane_group = 0;
   for (const auto& t : w.membrane.vertex) membrane_group = w.particles.group[t[0]];

@@ -624,6 +624,7 @@ class ScenarioReader {
     d.bond_ks = r.number("bond_shear_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the contact's tangential stiffness)");
     d.growth_from = r.number("growth_from", 1.0, 0.05, 1.0, "[-]: the size the grains are placed at, a share of their own, 0.05 to 1 (1: no growth)");
     d.growth_steps = std::uint64_t(r.integer("growth_steps", 20000, 1, std::int64_t(1) << 40));
+    d.prepare_only = r.boolean("prepare_only", false);
     r.finish();
     try {
       (void)protocols::start_biaxial(w, d);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -135,10 +136,49 @@ BiaxialState start_biaxial(const World& w, const BiaxialDef& def) {
   return st;
 }
 
+namespace {
+// The bonds' springs: given, or those of a contact between two of the discs (the linear law:
+// k = kn + 2 kn_r R*, R* = r / 2).
+std::pair<double, double> bond_springs(const World& w, const BiaxialDef& def, double r) {
+  const contact::PairParams& pair = w.pair_table.params[std::size_t(def.membrane_material) * w.pair_table.n + def.membrane_material];
+  return {def.bond_kn > 0 ? def.bond_kn : pair.kn + pair.kn_r * r, def.bond_ks > 0 ? def.bond_ks : pair.kt + pair.kt_r * r};
+}
+}  // namespace
+
+BoundaryStep boundary_time_step(const World& w, const BiaxialDef& def, double grain_scale) {
+  BoundaryStep b;
+  b.radius = def.membrane_radius > 0 ? def.membrane_radius : smallest_grain_diameter(w) / grain_scale / 6;
+  if (!(b.radius > 0) || !std::isfinite(b.radius) || w.pair_table.params.empty()) {
+    b.radius = 0;
+    return b;
+  }
+  constexpr double kPi = 3.14159265358979323846;
+  b.mass = def.membrane_density * kPi * b.radius * b.radius * w.thickness;
+  // Its two bonds, and a contact with a grain (stiffest pairing: R* -> r against a large disc).
+  double contact = 0;
+  for (std::uint32_t m = 0; m < w.pair_table.n; ++m) {
+    const contact::PairParams& q = w.pair_table.params[std::size_t(def.membrane_material) * w.pair_table.n + m];
+    contact = std::max(contact, q.kn + 2 * q.kn_r * b.radius);
+  }
+  b.stiffness = 2 * bond_springs(w, def, b.radius).first + contact;
+  b.critical = 2 * std::sqrt(b.mass / b.stiffness);
+  if (w.dt > kBoundaryStepShare * b.critical) {
+    const double rho = def.membrane_density * std::pow(w.dt / (kBoundaryStepShare * b.critical), 2);
+    b.message = fmt::format(
+        "biaxial: the flexible boundary's discs (radius {:.3g} m, {:.3g} kg, springs {:.3g} N/m) are stable only for dt < "
+        "{:.3g} s ({} of their critical step {:.3g} s), but dt = {:.3g} s; raise biaxial.membrane_density to at least "
+        "{:.3g} kg/m^3 (their mass does not load the specimen: the pressure does), or lower simulation.dt",
+        b.radius, b.mass, b.stiffness, kBoundaryStepShare * b.critical, kBoundaryStepShare, b.critical, w.dt, rho);
+  }
+  return b;
+}
+
 void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) {
   const double p = def.confining_pressure;
-  const double r = def.membrane_radius > 0 ? def.membrane_radius : smallest_grain_diameter(w) / 6;
-  if (!(r > 0) || !std::isfinite(r)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
+  const BoundaryStep step = boundary_time_step(w, def);
+  const double r = step.radius;
+  if (!(r > 0)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
+  if (!step.message.empty()) throw InputError(step.message);
   const double y0 = w.walls[def.bottom].point.y + r, y1 = w.walls[def.top].point.y - r;
   // From platen to platen, touching or just apart (spacing >= 2 r): neighbours touch under
   // compression, and the chain cannot fold on itself (its discs touch one another as any).
@@ -153,6 +193,12 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
   disc.density = def.membrane_density;
   disc.material = def.membrane_material;
   std::vector<std::uint32_t> right, left;
+  // The side walls off first: the change's rebuild must list no contact of the new discs with
+  // them (the discs lie behind them; an inactive wall is left out of the lists only at a build).
+  for (const std::uint32_t k : {def.left, def.right}) {
+    w.walls[k].active = false;
+    w.walls[k].velocity = {};
+  }
   {
     TopologyChange change(w);
     for (int k = 0; k < n; ++k) {  // the right chain upwards, the left one downwards: the specimen on their left
@@ -166,10 +212,7 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
     change.commit();
   }
   ParticleStore& ps = w.particles;
-  // The contact's springs between two of the discs (the linear law: k = kn + 2 kn_r R*, R* = r / 2).
-  const contact::PairParams& pair = w.pair_table.params[std::size_t(def.membrane_material) * w.pair_table.n + def.membrane_material];
-  const double kn = def.bond_kn > 0 ? def.bond_kn : pair.kn + pair.kn_r * r;
-  const double ks = def.bond_ks > 0 ? def.bond_ks : pair.kt + pair.kt_r * r;
+  const auto [kn, ks] = bond_springs(w, def, r);
   if (!(kn > 0) || !(ks > 0))
     throw InputError("biaxial: the flexible boundary's material has no linear contact stiffness to give its bonds; "
                      "give bond_normal_stiffness and bond_shear_stiffness [N/m]");
@@ -185,10 +228,6 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
   w.bonds.finalize(ps);
   w.chains.resolve(ps);
   w.chains.pressure = p;
-  for (const std::uint32_t k : {def.left, def.right}) {
-    w.walls[k].active = false;
-    w.walls[k].velocity = {};
-  }
   evaluate_forces_at_rest(w);  // (with the bonds and the pressure)
   mark_chains(w, st);
   st.stage = BiaxialStage::Recompression;
@@ -259,8 +298,9 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
     }
   }
   if (st.stage == BiaxialStage::Shear) {
-    bottom.velocity = def.platen_speed * bottom.normal;
-    top.velocity = def.platen_speed * top.normal;
+    const double v = def.prepare_only ? 0.0 : def.platen_speed;  // (prepared: this step is the last, at rest)
+    bottom.velocity = v * bottom.normal;
+    top.velocity = v * top.normal;
     if ((st.height0 - height) / st.height0 >= def.target_axial_strain) st.stage = BiaxialStage::Done;
   }
   if (st.stage == BiaxialStage::Done) bottom.velocity = top.velocity = {};

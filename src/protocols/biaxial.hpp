@@ -59,6 +59,9 @@ struct BiaxialDef {
   double growth_from = 1;
   std::uint64_t growth_steps = 20000;
   bool breakable = false;            // [breakage] is on: grains break while shearing
+  // End the test where shearing begins: its last checkpoint is the prepared specimen, which
+  // the members of an ensemble restart from (with prepare_only = false).
+  bool prepare_only = false;
 };
 inline constexpr std::uint64_t kBiaxialGrowthEvery = 20;
 
@@ -93,6 +96,19 @@ struct BiaxialState {
   std::vector<std::uint8_t> is_chain;  // scratch (not saved): per slot, a chain's disc
 };
 
+// The flexible boundary's discs as they will be built: their radius (membrane_radius, or a
+// sixth of the smallest grain's area-equivalent diameter at full size; 0 if there is no grain) and the
+// stability limit of velocity Verlet for one of them, 2 sqrt(m / k) with k its two bonds' and
+// a contact's stiffness [s]. The run's dt must stay below kBoundaryStepShare of it (checked
+// before the run and when the boundary is built).
+struct BoundaryStep {
+  double radius = 0, mass = 0, stiffness = 0, critical = 0;
+  std::string message;  // empty if dt is fine, else what to change
+};
+inline constexpr double kBoundaryStepShare = 0.3;
+// grain_scale: the grains' size now as a share of their own (growth_from before a growth).
+BoundaryStep boundary_time_step(const World& w, const BiaxialDef& def, double grain_scale = 1);
+
 // Checks the walls (four planes facing in along +-x and +-y, p > 0) and starts the test.
 BiaxialState start_biaxial(const World& w, const BiaxialDef& def);
 // Builds the two chains along the side walls, switches those off; starts recompression.
@@ -113,7 +129,9 @@ class BiaxialProtocol final : public Protocol {
   const char* name() const override { return "biaxial"; }
   void before_step(World& w) override { control_biaxial(w, def_, st_); }
   void after_step(World& w) override { after_biaxial_step(w, def_, st_); }
-  bool done() const override { return st_.stage == BiaxialStage::Done; }
+  bool done() const override {
+    return st_.stage == BiaxialStage::Done || (def_.prepare_only && st_.stage == BiaxialStage::Shear);
+  }
   std::string stage() const override { return stage_name(st_.stage); }
   std::vector<HistoryColumn> history_columns() const override;
   std::string history_values(const World& w) const override;

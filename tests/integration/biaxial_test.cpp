@@ -83,6 +83,7 @@ max_wall_speed = 0.5
 servo_factor = 0.05
 settle_steps = 200
 membrane_material = "membrane"
+membrane_density = 3000
 )";
 
 std::string out_dir(const char* name) {
@@ -137,6 +138,11 @@ TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShea
   EXPECT_GE(r_disc, 0.009 / 6 * (1 - 1e-9));
   EXPECT_LE(r_disc, 0.011 / 6);
   EXPECT_TRUE(w.particles.fixed[w.chains.slot[0]] & kFixY);
+  // The switched-off side walls touch nothing (the discs behind them included).
+  for (std::size_t q = 0; q < w.wall_contacts.size(); ++q)
+    if (w.wall_contacts.wall[q] < 2) {
+      EXPECT_EQ(w.wall_contacts.overlap[q], 0.0) << "wall " << w.wall_contacts.wall[q];
+    }
   EXPECT_FALSE(w.particles.fixed[w.chains.slot[1]] & kFixY);
   // The stages in order; while the boundary holds the specimen (recompression's last window
   // and all of shearing) the grains push on it with the confining stress: the mean within 2 %,
@@ -246,6 +252,14 @@ TEST(Biaxial, BadTablesAreRefused) {
   says({"biaxial.platen_sped=1"}, kBiaxial, "platen_sped");
   says({"settle.unbalanced_force=0.01"}, kBiaxial, "settles its specimen itself");
   says({"biaxial.growth_from=0"}, kBiaxial, "growth_from");
+  // Boundary discs too light for the run's time step: refused before the run, with the fix.
+  auto light = scenario(kBiaxial, {"biaxial.membrane_density=10"});
+  try {
+    run(light, out_dir("grainlab_biaxial_light"));
+    ADD_FAILURE() << "a boundary too light for dt was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("raise biaxial.membrane_density to at least"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

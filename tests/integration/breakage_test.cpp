@@ -77,17 +77,18 @@ double squeeze(World& w, const Vec3& n_dir, double turn, double overlap) {
   c.body.vel[0] = {};
   c.body.omega[0] = {};
   update_derived(w);
-  double reach = 0;
+  double low = 0, high = 0;  // the grain's extent along n_dir, each side's outermost disc
   for (std::uint32_t k = c.member_start[0]; k < c.member_start[1]; ++k) {
     const std::uint32_t i = w.particles.find(c.member_id[k]);
-    reach = std::max(reach, std::fabs(dot(w.particles.pos[i], n_dir)) + w.particles.radius[i]);
+    low = std::min(low, dot(w.particles.pos[i], n_dir) - w.particles.radius[i]);
+    high = std::max(high, dot(w.particles.pos[i], n_dir) + w.particles.radius[i]);
   }
-  w.walls[0].point = -(reach - overlap) * n_dir;
+  w.walls[0].point = (low + overlap) * n_dir;
   w.walls[0].normal = n_dir;
-  w.walls[1].point = (reach - overlap) * n_dir;
+  w.walls[1].point = (high - overlap) * n_dir;
   w.walls[1].normal = -1.0 * n_dir;
   prepare(w);
-  return 2 * (reach - overlap);
+  return high - low - 2 * overlap;
 }
 
 TEST(Breakage, ParticleStressOfADiscIsTheBrazilianTestsMeanStress) {
@@ -123,25 +124,28 @@ material = "rock"
 }
 
 TEST(Breakage, ParticleStressOfAPolygonUnderDiametralLoad) {
-  // Two opposite walls press a near-circular grain (a regular 24-gon of its mesh's discs) with
-  // forces F and -F on its outermost discs along the load: nearly the disc's 4 P / (pi D) n n
-  // (P = F / t); not exactly, as the two discs are not quite opposite (their offset across the
-  // load, a few % of D, puts the grain off moment equilibrium) and the 24-gon is not a disc.
+  // Two opposite walls press a near-circular grain (a regular 24-gon of its mesh's discs) on its
+  // outermost discs along the load, with forces F_0 and F_1 of mean F: nearly the disc's
+  // 4 P / (pi D) n n (P = F / t), within 5 %: the two discs are not quite opposite nor of one
+  // size (the grain is a little off equilibrium) and the 24-gon is not a disc.
   for (const double angle : {0.5 * kPi, kPi / 6}) {
     auto sc = scenario(one_polygon(24));
     World& w = sc.world;
     const Vec3 n{std::cos(angle), std::sin(angle), 0};
     const double h = squeeze(w, n, 0.3, 2e-6);
-    const double f = dot(w.walls[0].force, -1.0 * n);  // the grain pushes the bottom wall away along -n
-    ASSERT_GT(f, 0);
-    EXPECT_NEAR(dot(w.walls[1].force, n), f, 1e-9 * f);
+    // (the grain pushes the first wall away along -n, the second along n; the two outermost
+    // discs need not be of one size, so the forces differ a little: their mean is the load)
+    const double f0 = dot(w.walls[0].force, -1.0 * n), f1 = dot(w.walls[1].force, n), f = 0.5 * (f0 + f1);
+    ASSERT_GT(f0, 0);
+    ASSERT_GT(f1, 0);
+    EXPECT_NEAR(f1, f0, 0.5 * f0);
     const breakage::GrainLoad g = breakage::grain_load(w, 0);
     const double d = breakage::grain_diameter(w, 0), s = 4 * f / w.thickness / (kPi * d);
     EXPECT_NEAR(h, d, 0.02 * d);
-    EXPECT_NEAR(g.sxx, s * n.x * n.x, 0.03 * s) << angle;
-    EXPECT_NEAR(g.syy, s * n.y * n.y, 0.03 * s) << angle;
-    EXPECT_NEAR(g.sxy, s * n.x * n.y, 0.03 * s) << angle;
-    EXPECT_NEAR(g.tau, 0.5 * s, 0.03 * s) << angle;
+    EXPECT_NEAR(g.sxx, s * n.x * n.x, 0.05 * s) << angle;
+    EXPECT_NEAR(g.syy, s * n.y * n.y, 0.05 * s) << angle;
+    EXPECT_NEAR(g.sxy, s * n.x * n.y, 0.05 * s) << angle;
+    EXPECT_NEAR(g.tau, 0.5 * s, 0.05 * s) << angle;
     // The largest force is one of the walls', along the load.
     EXPECT_NEAR(std::fabs(dot(normalized(g.largest), n)), 1.0, 1e-9);
     EXPECT_GE(g.contacts, 2u);

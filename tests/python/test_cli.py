@@ -793,5 +793,53 @@ class Geometry(unittest.TestCase):
         self.assertIn("2D run", r.stderr)
 
 
+@unittest.skipIf(QUICK, "GRAINLAB_TEST_QUICK")
+class CrushableEnsemble(unittest.TestCase):
+    """scripts/crushable_ensemble.sh on the small crushable biaxial example, shrunk: one prepared
+    specimen, two members restarting from it run by GNU parallel, a Slurm array written, the
+    results gathered in one table; a member interrupted goes on from its own checkpoint."""
+
+    def test_prepare_run_gather(self):
+        script = os.path.join(EXAMPLES, "..", "scripts", "crushable_ensemble.sh")
+        tmp = tempfile.mkdtemp(prefix="grainlab_ensemble_")
+        env = dict(os.environ, GRAINLAB=GRAINLAB, OMP_NUM_THREADS="1")
+        sets = []
+        for kv in ("generate.0.count=60", "biaxial.growth_steps=2000", "biaxial.settle_steps=100",
+                   "biaxial.target_axial_strain=0.004", "biaxial.frame_every_strain=0", "breakage.strength=1e6",
+                   "output.history_every=500"):
+            sets += ["--set", kv]
+        sh = lambda *a: subprocess.run(["bash", script, *a], capture_output=True, text=True, env=env, cwd=SCRATCH)
+        r = sh("prepare", os.path.join(EXAMPLES, "biaxial_crushable_small.toml"), tmp, "-q", *sets)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        prepared = read_csv(os.path.join(tmp, "prepared", "history.csv"))
+        self.assertEqual(prepared[-1]["stage"], "shear")
+        self.assertEqual(prepared[-1]["axial_strain"], "0")
+        self.assertEqual(prepared[-1]["splits"], "0")  # (prepared unbreakable)
+        r = sh("jobs", tmp, "--strengths", "1e6", "--seeds", "1 2", "--unbreakable")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(tmp, "jobs.txt")) as f:
+            self.assertEqual(len(f.read().splitlines()), 3)
+        r = sh("slurm", tmp, "--time", "01:00:00")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(tmp, "ensemble.slurm")) as f:
+            self.assertIn("#SBATCH --array=1-3", f.read())
+        r = sh("run", tmp, "-j", "2")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        r = sh("gather", tmp)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        rows = read_csv(os.path.join(tmp, "ensemble.csv"))
+        self.assertEqual([(row["strength"], row["seed"]) for row in rows], [("1000000.0", "1"), ("1000000.0", "2"), ("inf", "0")])
+        self.assertTrue(all(row["complete"] == "1" for row in rows), rows)
+        self.assertEqual(rows[2]["splits"], "0")
+        for row in rows:
+            self.assertAlmostEqual(float(row["final_axial_strain"]), 0.004, delta=5e-4)
+        summary = read_csv(os.path.join(tmp, "ensemble_summary.csv"))
+        self.assertEqual([s["members"] for s in summary], ["2", "1"])
+        # A member already complete is not run again.
+        r = sh("member", tmp, "tau1e6_seed1")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("completed already", r.stdout)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
