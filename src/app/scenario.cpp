@@ -987,15 +987,22 @@ class ScenarioReader {
     g.placement_radius_max = 0;
     for (std::size_t k = 0; k < g.count; ++k) {
       std::vector<Vec3> p = shapes::random_polygon(pd, 1.0, rng);
-      // (a grown specimen's grains are placed at growth_from of their size)
-    const double grown = sc.biaxial ? sc.biaxial->growth_from : 1.0;
-    const double scale = grown * scenarios::draw_radius(g, rng) / shapes::equivalent_radius(p);
+        const double scale = scenarios::draw_radius(g, rng) / shapes::equivalent_radius(p);
       for (Vec3& v : p) v = v * scale;
       shapes::PolygonDiscs discs;
       try {
-        discs = shapes::polygon_discs(p, h);
+        discs = shapes::polygon_discs(p, h);  // (meshed at the grain's own size)
       } catch (const InputError& e) {
         r.fail("mesh_size", e.what());
+      }
+      // A grown specimen's grains are placed at growth_from of their size: polygon, discs and
+      // cells scaled alike, so that the grown grain is the one meshed.
+      if (const double f = sc.biaxial ? sc.biaxial->growth_from : 1.0; f != 1.0) {
+        for (Vec3& v : p) v = f * v;
+        for (Vec3& c : discs.centres) c = f * c;
+        for (double& rd : discs.radii) rd *= f;
+        for (auto& cell : discs.cells)
+          for (Vec3& v : cell) v = f * v;
       }
       shapes::MassProperties mp;
       try {

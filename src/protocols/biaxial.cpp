@@ -33,6 +33,18 @@ double wall_gap(const World& w, const BiaxialDef& def) {
   return dot(w.walls[def.right].point - l.point, l.normal);
 }
 
+// The mean stress of the contacts between bodies, tr(sigma) / 2 = sum f . (x_a - x_b) / (2 A t)
+// over the walls' box (Love-Weber over the contact pairs; a growth's measure).
+double interior_mean_stress(const World& w, const BiaxialDef& def) {
+  const ParticleStore& ps = w.particles;
+  const PairContacts& c = w.contacts;
+  double sum = 0;
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
+    if (c.overlap[q] > 0) sum += dot(c.force[q], ps.pos[c.a[q]] - ps.pos[c.b[q]]);
+  });
+  return sum / (2 * wall_gap(w, def) * platen_gap(w, def) * w.thickness);
+}
+
 // Marks the chains' discs by slot in st.is_chain (its buffer reused).
 void mark_chains(const World& w, BiaxialState& st) {
   st.is_chain.assign(w.particles.size(), 0);
@@ -251,14 +263,14 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
   w.breakage.enabled = def.breakable && (st.stage == BiaxialStage::Shear || st.stage == BiaxialStage::Done);
   if (st.stage == BiaxialStage::Growth) {
     const double width = wall_gap(w, def);
-    double mean = 0;
     for (int k = 0; k < 4; ++k) {  // the walls retreat to keep sigma <= p, else hold
       const double length = (k < 2 ? height : width) * t;
       Wall& wall = w.walls[idx[k]];
       wall.velocity = std::min(0.0, servo_velocity(servo_of(def), p * length, load[k], w.dt)) * wall.normal;
-      mean += 0.25 * load[k].force / length;
     }
-    if (w.step % kBiaxialGrowthEvery == 0 && mean < p) {
+    // (the interior's stress as measured after the last step: a restart has it from the state)
+    if (!measured) after_biaxial_step(w, def, st);
+    if (w.step % kBiaxialGrowthEvery == 0 && st.interior_stress < p && st.largest_overlap < kGrowthOverlap) {
       const double to = std::min(1.0, st.growth_scale + (1 - def.growth_from) * double(kBiaxialGrowthEvery) / double(def.growth_steps));
       scale_bodies(w, to / st.growth_scale);
       st.growth_scale = to;
@@ -315,6 +327,14 @@ void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st)
   const std::array<std::uint32_t, 4> idx = walls_of(def);
   if (st.membrane_radius > 0) mark_chains(w, st);
   for (int k = 0; k < 4; ++k) st.wall_load[k] = grain_load_on(w, idx[k], st);
+  if (st.stage == BiaxialStage::Growth && w.step % kBiaxialGrowthEvery == 0) {
+    st.interior_stress = interior_mean_stress(w, def);
+    const ParticleStore& ps = w.particles;
+    const PairContacts& c = w.contacts;
+    st.largest_overlap = 0;
+    for (std::size_t q = 0; q < c.size(); ++q)
+      if (c.overlap[q] > 0) st.largest_overlap = std::max(st.largest_overlap, c.overlap[q] / std::min(ps.radius[c.a[q]], ps.radius[c.b[q]]));
+  }
   // (the chains' loads are needed only to end the recompression)
   st.chain_load = st.stage == BiaxialStage::Recompression ? chain_loads(w, def, st) : std::array<double, 2>{};
 }
@@ -360,6 +380,8 @@ std::string save_biaxial(const BiaxialState& st) {
   w.pod(st.height0);
   w.pod(st.area0);
   w.pod(st.growth_scale);
+  w.pod(st.interior_stress);
+  w.pod(st.largest_overlap);
   w.pod(st.membrane_radius);
   w.vec(st.bottom_ends);
   w.vec(st.top_ends);
@@ -381,6 +403,8 @@ BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
   st.height0 = r.pod<double>();
   st.area0 = r.pod<double>();
   st.growth_scale = r.pod<double>();
+  st.interior_stress = r.pod<double>();
+  st.largest_overlap = r.pod<double>();
   st.membrane_radius = r.pod<double>();
   r.vec(st.bottom_ends);
   r.vec(st.top_ends);

@@ -5,8 +5,9 @@
 //   growth        - (growth_from < 1) the grains, placed at growth_from of their size (a loose
 //                   random placement cannot hold them at full size), grow in place to it in
 //                   equal increments every kBiaxialGrowthEvery steps, brought to rest after
-//                   each, while the walls' mean stress is below p (the walls only retreat, to
-//                   keep it at most p); then compression;
+//                   each, while the mean stress of their contacts is below p and their largest
+//                   overlap below kGrowthOverlap of the smaller radius (the walls only
+//                   retreat, to keep their stress at most p); then compression;
 //   compression   - all four walls servo-controlled to the confining pressure p; ends when
 //                   the means of the four wall stresses over a window of settle_steps steps
 //                   are within `tolerance` of p (a few rigid grains on a wall make each
@@ -64,6 +65,7 @@ struct BiaxialDef {
   bool prepare_only = false;
 };
 inline constexpr std::uint64_t kBiaxialGrowthEvery = 20;
+inline constexpr double kGrowthOverlap = 0.05;
 
 enum class BiaxialStage : std::uint8_t { Growth, Compression, Recompression, Shear, Done };
 const char* stage_name(BiaxialStage s);
@@ -85,6 +87,8 @@ struct BiaxialState {
   std::array<double, 4> window_sum{}; // of the stresses over it: walls left, right, bottom, top (recompression: axial, lateral) [Pa]
   double height0 = 0, area0 = 0;      // at the start of shearing [m], [m^2]
   double growth_scale = 1;            // the grains' size as a share of their own [-]
+  double interior_stress = 0;         // growth: the contacts' mean stress after the last step [Pa]
+  double largest_overlap = 0;         // ... and their largest overlap / smaller radius [-]
   double membrane_radius = 0;         // of the chains' discs once built (0: not yet) [m]
   std::vector<std::uint32_t> bottom_ends, top_ends;  // ids of the chains' end discs on each platen
   // The loads of the contact forces after step measured_step (contact forces are not in

@@ -195,9 +195,16 @@ TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShea
 TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
   // growth_from = 0.6: the polygons are placed at 0.6 of their size and grow to it, the walls
   // held; then compression as before. Interrupted while growing and restarted: the same state.
-  const std::vector<std::string> grow = {"biaxial.growth_from=0.6", "biaxial.growth_steps=2000", "biaxial.target_axial_strain=0.005"};
+  const std::vector<std::string> grow = {"biaxial.growth_from=0.6", "biaxial.growth_steps=10000", "biaxial.target_axial_strain=0.005"};
   auto sc = scenario(kBiaxial, grow);
   World& w = sc.world;
+  // The grains are meshed at their own size and placed scaled down: the same discs as without
+  // growth, at 0.6 of their size.
+  const auto full = scenario(kBiaxial);
+  ASSERT_EQ(w.particles.size(), full.world.particles.size());
+  for (std::size_t k = 0; k < w.clump_shapes.size(); ++k)
+    for (std::size_t j = 0; j < w.clump_shapes[k].radius.size(); ++j)
+      ASSERT_NEAR(w.clump_shapes[k].radius[j], 0.6 * full.world.clump_shapes[k].radius[j], 1e-12) << k;
   double placed = 0;
   for (std::uint32_t c = 0; c < w.clumps.size(); ++c) placed += w.clumps.volume[c];
   const std::string out = out_dir("grainlab_biaxial_growth");
@@ -206,6 +213,9 @@ TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
   double grown = 0;
   for (std::uint32_t c = 0; c < w.clumps.size(); ++c) grown += w.clumps.volume[c];
   EXPECT_NEAR(grown / placed, 1 / (0.6 * 0.6), 1e-9);
+  for (std::size_t k = 0; k < w.clump_shapes.size(); ++k)
+    for (std::size_t j = 0; j < w.clump_shapes[k].radius.size(); ++j)
+      ASSERT_NEAR(w.clump_shapes[k].radius[j], full.world.clump_shapes[k].radius[j], 1e-12) << k;
   // The shapes grew with their clumps: each clump's mass is its shape's volume times its density.
   for (std::uint32_t c = 0; c < w.clumps.size(); ++c)
     EXPECT_NEAR(w.clumps.body.mass[c], 2650 * w.clump_shapes[w.clumps.body.shape[c]].volume, 1e-9 * w.clumps.body.mass[c]);
