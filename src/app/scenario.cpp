@@ -596,19 +596,10 @@ class ScenarioReader {
     if (sc.triaxial) top.fail("biaxial", "a run is one lab test: [triaxial] or [biaxial], not both");
     TableReader r(*t, "biaxial", name);
     protocols::BiaxialDef d;
-    auto wall_named = [&](const char* key, const char* def) {
-      const std::string wall = r.string(key, std::string(def));
-      std::string names;
-      for (std::size_t i = 0; i < w.walls.size(); ++i) {
-        if (w.walls[i].name == wall) return std::uint32_t(i);
-        names += (names.empty() ? "\"" : ", \"") + w.walls[i].name + "\"";
-      }
-      r.fail(key, "no [[wall]] named \"" + wall + "\"; defined: " + (names.empty() ? "none" : names));
-    };
-    d.left = wall_named("left_wall", "left");
-    d.right = wall_named("right_wall", "right");
-    d.bottom = wall_named("bottom_platen", "bottom");
-    d.top = wall_named("top_platen", "top");
+    d.left = wall_named(r, w, "left_wall", "left");
+    d.right = wall_named(r, w, "right_wall", "right");
+    d.bottom = wall_named(r, w, "bottom_platen", "bottom");
+    d.top = wall_named(r, w, "top_platen", "top");
     d.confining_pressure = r.number("confining_pressure", std::nullopt, 1e-300, 1e12, "[Pa], > 0");
     d.platen_speed = r.number("platen_speed", 0.05, 0.0, 1e3, "[m/s], >= 0: each platen's speed while shearing");
     d.target_axial_strain = r.number("target_axial_strain", 0.2, 0.0, 0.9, "[-], 0 to 0.9");

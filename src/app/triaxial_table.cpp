@@ -4,8 +4,6 @@
 
 namespace grainlab::app {
 
-namespace {
-
 std::uint32_t wall_named(TableReader& r, const World& w, const char* key, const char* def) {
   const std::string name = r.string(key, std::string(def));
   std::string names;
@@ -15,8 +13,6 @@ std::uint32_t wall_named(TableReader& r, const World& w, const char* key, const 
   }
   r.fail(key, "no [[wall]] named \"" + name + "\"; defined: " + (names.empty() ? "none" : names));
 }
-
-}  // namespace
 
 protocols::TriaxialDef read_triaxial_table(TableReader& r, const World& w) {
   protocols::TriaxialDef d;
