@@ -17,8 +17,8 @@
 #       run.json says it completed.
 #   crushable_ensemble.sh run DIR [-j N]
 #       runs the jobs with GNU parallel, N at a time (default: 1; each member uses
-#       OMP_NUM_THREADS threads, default 1), logging to DIR/parallel.log (--joblog: restartable
-#       with --resume).
+#       OMP_NUM_THREADS threads, default 1), logging to DIR/parallel.log; run it again after an
+#       interruption: completed members return at once, the others go on.
 #   crushable_ensemble.sh slurm DIR [--time HH:MM:SS] [--cpus N]
 #       writes DIR/ensemble.slurm, a job array of one task per line of DIR/jobs.txt; submit it
 #       with `sbatch DIR/ensemble.slurm`.
@@ -46,6 +46,9 @@ case "$cmd" in
     scenario="$1"; dir="$2"; shift 2
     mkdir -p "$dir"
     "$GRAINLAB" run "$scenario" -o "$dir/prepared" --set biaxial.prepare_only=true "$@"
+    # (a run that reached its duration before shearing began has no prepared specimen)
+    stage="$(tail -1 "$dir/prepared/history.csv" | awk -F, -v col="$(head -1 "$dir/prepared/history.csv" | tr ',' '\n' | grep -n '^stage$' | cut -d: -f1)" '{print $col}')"
+    [ "$stage" = "shear" ] || die "the preparation ended in stage '$stage', not where shearing begins: raise simulation.duration and run prepare again"
     ckpt="$(latest_checkpoint "$dir/prepared")"
     echo "prepared specimen: $ckpt"
     ;;
@@ -61,20 +64,18 @@ case "$cmd" in
         *) die "jobs: unknown option $1" ;;
       esac
     done
-    ckpt="$(latest_checkpoint "$dir/prepared")"
-    ckpt="$(cd "$(dirname "$ckpt")" && pwd)/$(basename "$ckpt")"
-    runs="$(cd "$dir" && pwd)/runs"
-    mkdir -p "$runs"
+    latest_checkpoint "$dir/prepared" > /dev/null  # (prepared?)
+    mkdir -p "$dir/runs"
     : > "$dir/jobs.txt"
-    extra="${sets[*]:-}"
-    self="$here/crushable_ensemble.sh"
     absdir="$(cd "$dir" && pwd)"
+    # One shell-quoted command per line (paths and values may hold spaces).
+    line() { printf 'GRAINLAB=%q ' "$GRAINLAB"; printf '%q ' "$here/crushable_ensemble.sh" member "$absdir" "$@"; echo; }
     for s in $strengths; do
       for seed in $seeds; do
-        echo "$self member $absdir tau${s}_seed${seed} --set breakage.strength=$s --set breakage.seed=$seed $extra" >> "$dir/jobs.txt"
+        line "tau${s}_seed${seed}" --set "breakage.strength=$s" --set "breakage.seed=$seed" "${sets[@]}" >> "$dir/jobs.txt"
       done
     done
-    if [ "$unbreakable" = 1 ]; then echo "$self member $absdir unbreakable --set breakage.enabled=false $extra" >> "$dir/jobs.txt"; fi
+    if [ "$unbreakable" = 1 ]; then line unbreakable --set breakage.enabled=false "${sets[@]}" >> "$dir/jobs.txt"; fi
     echo "$(wc -l < "$dir/jobs.txt") members in $dir/jobs.txt"
     ;;
   member)
@@ -86,7 +87,7 @@ case "$cmd" in
     fi
     if [ -d "$out/checkpoints" ] && ls "$out"/checkpoints/step_*.ckpt >/dev/null 2>&1; then
       from="$(latest_checkpoint "$out")"   # (its scenario has the member's keys already)
-      exec "$GRAINLAB" run --restart "$from" -o "$out" -q
+      exec "$GRAINLAB" run --restart "$from" -o "$out" -q "$@"
     fi
     from="$(latest_checkpoint "$dir/prepared")"
     exec "$GRAINLAB" run --restart "$from" -o "$out" -q --set biaxial.prepare_only=false "$@"
@@ -97,7 +98,9 @@ case "$cmd" in
     [ "${1:-}" = "-j" ] && { jobs="$2"; shift 2; }
     command -v parallel >/dev/null || die "GNU parallel is not installed (Debian: apt-get install parallel; scripts/setup.sh installs it)"
     [ -f "$dir/jobs.txt" ] || die "no $dir/jobs.txt (run jobs first)"
-    OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" parallel --will-cite -j "$jobs" --joblog "$dir/parallel.log" --resume < "$dir/jobs.txt"
+    # Every member each time: a completed one returns at once, an interrupted one goes on from
+    # its own checkpoint (so no --resume, which would skip the interrupted ones too).
+    OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" parallel --will-cite -j "$jobs" --joblog "$dir/parallel.log" < "$dir/jobs.txt"
     ;;
   slurm)
     dir="$1"; shift
@@ -119,7 +122,8 @@ case "$cmd" in
 #SBATCH --array=1-$n
 #SBATCH --cpus-per-task=$cpus
 #SBATCH --time=$time
-#SBATCH --output=$abs/slurm_%A_%a.log
+#SBATCH --output=slurm_%A_%a.log
+#SBATCH --chdir=$abs
 export OMP_NUM_THREADS=\${SLURM_CPUS_PER_TASK:-$cpus}
 line="\$(sed -n "\${SLURM_ARRAY_TASK_ID}p" "$abs/jobs.txt")"
 echo "task \${SLURM_ARRAY_TASK_ID}: \$line"

@@ -611,7 +611,7 @@ class ScenarioReader {
     d.membrane_radius = r.number("membrane_radius", 0.0, 0.0, 1e3, "[m], >= 0 (0: a sixth of the smallest grain's diameter)");
     d.membrane_material = material_of(r, "membrane_material");
     d.membrane_density = r.number("membrane_density", 1000.0, 1e-12, 1e30, "[kg/m^3], > 0");
-    d.bond_kn = r.number("bond_normal_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: 100 x confining_pressure x spacing x thickness)");
+    d.bond_kn = r.number("bond_normal_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the contact stiffness of two of the discs)");
     d.bond_ks = r.number("bond_shear_stiffness", 0.0, 0.0, 1e30, "[N/m], >= 0 (0: the contact's tangential stiffness)");
     d.growth_from = r.number("growth_from", 1.0, 0.05, 1.0, "[-]: the size the grains are placed at, a share of their own, 0.05 to 1 (1: no growth)");
     d.growth_steps = std::uint64_t(r.integer("growth_steps", 20000, 1, std::int64_t(1) << 40));
@@ -1172,6 +1172,16 @@ class ScenarioReader {
 
     if (w.law.levelset.nodes()) level_set_nodes();  // (A_ref from the templates at full size)
     if (sc.triaxial && sc.triaxial->grown_specimen) grown_start();
+    if (sc.biaxial && sc.biaxial->growth_from < 1) {
+      // The growth scales every body up by 1 / growth_from: only the generated discs and
+      // polygons are placed at growth_from of their size.
+      TableReader r(*top.table("biaxial"), "biaxial", name);
+      if (build_particles && ps.size() > 0)
+        r.fail("growth_from", "grows the [[generate]]d specimen; it takes no [[particle]] or [[load]] bodies (they would grow too)");
+      for (const auto& g : generates)
+        if ((g.clumps && !g.one_per_kind) || g.lattice != scenarios::Lattice::None)
+          r.fail("growth_from", "grows generated discs and polygons; " + g.where + " makes [[clump]]s or a lattice at their own size");
+    }
     if (build_particles) {
       for (const auto& g : generates) scenarios::generate_particles(g, ps, &w.clumps, &w.clump_shapes);
     } else {

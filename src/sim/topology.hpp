@@ -83,8 +83,8 @@ std::vector<std::uint32_t> split_body(TopologyChange& change, World& w, std::uin
 
 // Grows (f > 1) or shrinks every body about its own centre by the factor f: free spheres (and
 // discs), and clumps with their shapes (each shape once; its members' offsets, radii and cells),
-// masses as f^dimension and inertias as f^(dimension + 2); bodies fixed in every degree of
-// freedom and level-set grains are left alone. The bodies are brought to rest and the lists
+// masses as f^dimension and inertias as f^(dimension + 2); free particles fixed in every degree
+// of freedom and level-set grains are left alone (every clump is scaled). The bodies are brought to rest and the lists
 // rebuilt (a grown specimen's growth increment).
 void scale_bodies(World& w, double f);
 

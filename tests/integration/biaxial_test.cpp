@@ -262,6 +262,9 @@ TEST(Biaxial, BadTablesAreRefused) {
   says({"biaxial.platen_sped=1"}, kBiaxial, "platen_sped");
   says({"settle.unbalanced_force=0.01"}, kBiaxial, "settles its specimen itself");
   says({"biaxial.growth_from=0"}, kBiaxial, "growth_from");
+  // Growth scales every body: bodies placed at their own size are refused with it.
+  says({"biaxial.growth_from=0.6"}, std::string(kBiaxial) + "[[particle]]\nposition = [0.05, 0.1, 0]\nradius = 0.005\nmaterial = \"rock\"\n",
+       "no [[particle]] or [[load]] bodies");
   // Boundary discs too light for the run's time step: refused before the run, with the fix.
   auto light = scenario(kBiaxial, {"biaxial.membrane_density=10"});
   try {
