@@ -103,6 +103,25 @@ app::RunResult run(app::Scenario& sc, const std::string& out, std::uint64_t stop
   return app::run_scenario(sc, opt);
 }
 
+// The scenario (with `sets`) interrupted after `stop` steps and restarted from its last
+// checkpoint ends in the state of the run straight through, `straight`.
+void expect_restart_ends_the_same(const std::vector<std::string>& sets, std::uint64_t stop, const World& straight,
+                                  const char* name) {
+  auto sc = scenario(kBiaxial, sets);
+  const std::string out = out_dir(name);
+  ASSERT_EQ(run(sc, out, stop).status, app::RunStatus::Interrupted);
+  std::string ckpt;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "checkpoints"))
+    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  Checkpoint c = read_checkpoint(ckpt);
+  auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
+  const app::RunResult r = run(again, out, 0, std::move(c));
+  ASSERT_EQ(r.status, app::RunStatus::Completed) << r.message;
+  EXPECT_EQ(again.world.step, straight.step);
+  EXPECT_EQ(state_hash(again.world), state_hash(straight));
+  fs::remove_all(out);
+}
+
 // history.csv as rows of named columns.
 std::vector<std::map<std::string, std::string>> read_history(const std::string& out) {
   std::ifstream f(fs::path(out) / "history.csv");
@@ -176,20 +195,8 @@ TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShea
   for (const auto& row : rows)
     if (row.at("stage") == "recompression") { stop = std::stoull(row.at("step")) + 20; break; }
   ASSERT_GT(stop, 0u);
-  auto sc2 = scenario(kBiaxial);
-  const std::string out2 = out_dir("grainlab_biaxial_restart");
-  ASSERT_EQ(run(sc2, out2, stop).status, app::RunStatus::Interrupted);
-  std::string ckpt;
-  for (const auto& e : fs::directory_iterator(fs::path(out2) / "checkpoints"))
-    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
-  Checkpoint c = read_checkpoint(ckpt);
-  auto sc3 = app::load_scenario(c.scenario_text, ckpt, {}, &c);
-  const app::RunResult r3 = run(sc3, out2, 0, std::move(c));
-  ASSERT_EQ(r3.status, app::RunStatus::Completed) << r3.message;
-  EXPECT_EQ(sc3.world.step, w.step);
-  EXPECT_EQ(state_hash(sc3.world), state_hash(w));
+  expect_restart_ends_the_same({}, stop, w, "grainlab_biaxial_restart");
   fs::remove_all(out);
-  fs::remove_all(out2);
 }
 
 TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
@@ -227,20 +234,8 @@ TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
   for (const auto& row : rows)
     if (row.at("stage") == "growth") stop = std::stoull(row.at("step"));
   ASSERT_GT(stop, 200u);
-  auto sc2 = scenario(kBiaxial, grow);
-  const std::string out2 = out_dir("grainlab_biaxial_growth_restart");
-  ASSERT_EQ(run(sc2, out2, stop / 2).status, app::RunStatus::Interrupted);
-  std::string ckpt;
-  for (const auto& e : fs::directory_iterator(fs::path(out2) / "checkpoints"))
-    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
-  Checkpoint c = read_checkpoint(ckpt);
-  auto sc3 = app::load_scenario(c.scenario_text, ckpt, {}, &c);
-  const app::RunResult r3 = run(sc3, out2, 0, std::move(c));
-  ASSERT_EQ(r3.status, app::RunStatus::Completed) << r3.message;
-  EXPECT_EQ(sc3.world.step, w.step);
-  EXPECT_EQ(state_hash(sc3.world), state_hash(w));
+  expect_restart_ends_the_same(grow, stop / 2, w, "grainlab_biaxial_growth_restart");
   fs::remove_all(out);
-  fs::remove_all(out2);
 }
 
 TEST(Biaxial, BadTablesAreRefused) {
