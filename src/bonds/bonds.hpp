@@ -83,11 +83,14 @@ struct MembraneFaces {
 // carries p L t along its inward normal (t the run's thickness), half on each of its discs, so
 // an inner disc gets p t (x_k+1 - x_k-1) x z / 2 and an end disc its one segment's half. For
 // touching discs of radius r (L = 2 r) that is eq 8, f = p r (n_1 + n_2) per unit thickness.
-// Recomputed every step from the current positions.
+// A chain whose ends ride on walls (the platens) is loaded up to them: each end disc also
+// carries p t end_reach along its segment's normal (end_reach the gap from its centre to the
+// wall, the discs' radius). Recomputed every step from the current positions.
 struct PressureChains {
   std::vector<std::uint32_t> id;        // stable ids of the discs, chain after chain
   std::vector<std::uint32_t> start{0};  // chain c is id[start[c] .. start[c+1])
   double pressure = 0;                  // [Pa]
+  double end_reach = 0;                 // [m]
   // Derived by resolve(): the slots; and the pressure force on each listed disc this step [N].
   std::vector<std::uint32_t> slot;
   std::vector<Vec3> force;

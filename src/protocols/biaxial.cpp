@@ -17,7 +17,8 @@ namespace grainlab::protocols {
 
 namespace {
 
-constexpr std::uint8_t kStateTag = 'B', kStateVersion = 1;
+// 2: growth, the frames' strain slot
+constexpr std::uint8_t kStateTag = 'B', kStateVersion = 2;
 
 Servo servo_of(const BiaxialDef& def) { return {def.servo_factor, def.max_wall_speed}; }
 
@@ -31,18 +32,6 @@ double platen_gap(const World& w, const BiaxialDef& def) {
 double wall_gap(const World& w, const BiaxialDef& def) {
   const Wall& l = w.walls[def.left];
   return dot(w.walls[def.right].point - l.point, l.normal);
-}
-
-// The mean stress of the contacts between bodies, tr(sigma) / 2 = sum f . (x_a - x_b) / (2 A t)
-// over the walls' box (Love-Weber over the contact pairs; a growth's measure).
-double interior_mean_stress(const World& w, const BiaxialDef& def) {
-  const ParticleStore& ps = w.particles;
-  const PairContacts& c = w.contacts;
-  double sum = 0;
-  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
-    if (c.overlap[q] > 0) sum += dot(c.force[q], ps.pos[c.a[q]] - ps.pos[c.b[q]]);
-  });
-  return sum / (2 * wall_gap(w, def) * platen_gap(w, def) * w.thickness);
 }
 
 // Marks the chains' discs by slot in st.is_chain (its buffer reused).
@@ -111,6 +100,20 @@ bool window_done(const BiaxialDef& def, BiaxialState& st, const std::array<doubl
 
 }  // namespace
 
+double contact_mean_stress(const World& w, double area) {
+  const ParticleStore& ps = w.particles;
+  const ParticleStore& bodies = w.clumps.body;
+  const PairContacts& c = w.contacts;
+  auto centre = [&](std::uint32_t i) {
+    return ps.body[i] == ParticleStore::kNoBody ? ps.pos[i] : bodies.pos[bodies.find(ps.body[i])];
+  };
+  double sum = 0;
+  for_each_pair_in_key_order(c, ps, [&](std::uint32_t q) {
+    if (c.overlap[q] > 0) sum += dot(c.force[q], centre(c.a[q]) - centre(c.b[q]));
+  });
+  return sum / (2 * area * w.thickness);
+}
+
 const char* stage_name(BiaxialStage s) {
   switch (s) {
     case BiaxialStage::Growth: return "growth";
@@ -166,13 +169,18 @@ BoundaryStep boundary_time_step(const World& w, const BiaxialDef& def, double gr
   }
   constexpr double kPi = 3.14159265358979323846;
   b.mass = def.membrane_density * kPi * b.radius * b.radius * w.thickness;
-  // Its two bonds, and a contact with a grain (stiffest pairing: R* -> r against a large disc).
-  double contact = 0;
+  // Its two bonds, the contacts with its two neighbours (R* = r / 2; they touch under
+  // compression) and with two grains (a disc in the hollow between two of a grain's discs; the
+  // stiffest pairing: R* -> r against a large disc).
+  const std::size_t row = std::size_t(def.membrane_material) * w.pair_table.n;
+  double grain = 0;
   for (std::uint32_t m = 0; m < w.pair_table.n; ++m) {
-    const contact::PairParams& q = w.pair_table.params[std::size_t(def.membrane_material) * w.pair_table.n + m];
-    contact = std::max(contact, q.kn + 2 * q.kn_r * b.radius);
+    const contact::PairParams& q = w.pair_table.params[row + m];
+    grain = std::max(grain, q.kn + 2 * q.kn_r * b.radius);
   }
-  b.stiffness = 2 * bond_springs(w, def, b.radius).first + contact;
+  const contact::PairParams& self = w.pair_table.params[row + def.membrane_material];
+  const double neighbour = self.kn + self.kn_r * b.radius;
+  b.stiffness = 2 * bond_springs(w, def, b.radius).first + 2 * neighbour + 2 * grain;
   b.critical = 2 * std::sqrt(b.mass / b.stiffness);
   if (w.dt > kBoundaryStepShare * b.critical) {
     const double rho = def.membrane_density * std::pow(w.dt / (kBoundaryStepShare * b.critical), 2);
@@ -240,6 +248,7 @@ void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) 
   w.bonds.finalize(ps);
   w.chains.resolve(ps);
   w.chains.pressure = p;
+  w.chains.end_reach = r;  // (loaded from platen to platen: the end discs' centres lie r off them)
   evaluate_forces_at_rest(w);  // (with the bonds and the pressure)
   mark_chains(w, st);
   st.stage = BiaxialStage::Recompression;
@@ -291,8 +300,10 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
       wall.velocity = servo_velocity(servo_of(def), p * length, load[k], w.dt) * wall.normal;
       sigma[k] = load[k].force / length;
     }
-    if (window_done(def, st, sigma, 4, within)) build_flexible_boundary(w, def, st);  // -> recompression
-    if (st.stage == BiaxialStage::Compression) return;
+    if (!window_done(def, st, sigma, 4, within)) return;
+    build_flexible_boundary(w, def, st);  // -> recompression, with the loads of the forces it evaluated
+    for (int k = 0; k < 4; ++k) load[k] = grain_load_on(w, idx[k], st);
+    chain = chain_loads(w, def, st);
   }
   Wall& bottom = w.walls[def.bottom];
   Wall& top = w.walls[def.top];
@@ -328,7 +339,7 @@ void after_biaxial_step(const World& w, const BiaxialDef& def, BiaxialState& st)
   if (st.membrane_radius > 0) mark_chains(w, st);
   for (int k = 0; k < 4; ++k) st.wall_load[k] = grain_load_on(w, idx[k], st);
   if (st.stage == BiaxialStage::Growth && w.step % kBiaxialGrowthEvery == 0) {
-    st.interior_stress = interior_mean_stress(w, def);
+    st.interior_stress = contact_mean_stress(w, wall_gap(w, def) * platen_gap(w, def));
     const ParticleStore& ps = w.particles;
     const PairContacts& c = w.contacts;
     st.largest_overlap = 0;
@@ -350,13 +361,19 @@ BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, BiaxialSt
     m.area = m.width * m.height;
     m.sigma_lateral = 0.5 * (plane_load(w, def.left).force + plane_load(w, def.right).force) / (m.height * t);
   } else {
-    // The loop through the discs' centres, each chain moved inwards by the discs' radius.
-    double length = 0;
+    // The loop through the discs' centres, each chain moved inwards by the discs' radius, and
+    // the strips between the end discs' centres and the platens (height r, from the inner edge
+    // of one chain's end disc to the other's).
+    const double r = st.membrane_radius;
+    const ParticleStore& ps = w.particles;
     const bonds::PressureChains& pc = w.chains;
-    for (std::size_t c = 0; c < pc.chains(); ++c)
-      for (std::uint32_t k = pc.start[c] + 1; k < pc.start[c + 1]; ++k)
-        length += norm(w.particles.pos[pc.slot[k]] - w.particles.pos[pc.slot[k - 1]]);
-    m.area = bonds::enclosed_area(pc, w.particles) - st.membrane_radius * length;
+    double length = 0, ends = 0;
+    for (std::size_t c = 0; c < pc.chains(); ++c) {
+      for (std::uint32_t k = pc.start[c] + 1; k < pc.start[c + 1]; ++k) length += norm(ps.pos[pc.slot[k]] - ps.pos[pc.slot[k - 1]]);
+      const std::uint32_t next = pc.start[(c + 1) % pc.chains()];  // (the closing line along a platen)
+      ends += norm(ps.pos[pc.slot[next]] - ps.pos[pc.slot[pc.start[c + 1] - 1]]) - 2 * r;
+    }
+    m.area = bonds::enclosed_area(pc, ps) - r * length + r * ends;
     m.width = m.area / m.height;
     const std::array<double, 2> chain = chain_loads(w, def, st);
     m.sigma_lateral = 0.5 * (chain[0] + chain[1]) / (m.height * t);
@@ -388,6 +405,7 @@ std::string save_biaxial(const BiaxialState& st) {
   w.pod(st.measured_step);
   w.pod(st.wall_load);
   w.pod(st.chain_load);
+  w.pod(st.frame_slot);
   return std::move(w.buf);
 }
 
@@ -411,6 +429,7 @@ BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
   st.measured_step = r.pod<std::uint64_t>();
   st.wall_load = r.pod<std::array<BoundaryLoad, 4>>();
   st.chain_load = r.pod<std::array<double, 2>>();
+  st.frame_slot = r.pod<double>();
   return st;
 }
 
@@ -424,7 +443,7 @@ std::vector<HistoryColumn> BiaxialProtocol::history_columns() const {
           {"sigma_axial", "Pa", "mean platen force / (width x thickness), width = A / H"},
           {"sigma_lateral", "Pa", "mean side-wall force, or mean push of the grains on the chains, / (H x thickness)"},
           {"deviator_stress", "Pa", "sigma_axial - sigma_lateral"},
-          {"area", "m^2", "inside the side walls, or inside the chains (their centres' loop offset inwards by the disc radius)"},
+          {"area", "m^2", "inside the side walls, or inside the chains and platens (the chains' centre loop offset inwards by the disc radius, with the strips between the end discs and the platens)"},
           {"height", "m", "platen gap"},
           {"grains", "-", "clumps and free discs of the specimen"},
           {"splits", "-", "grains split so far ([breakage])"}};
@@ -444,8 +463,8 @@ bool BiaxialProtocol::wants_frame(const World& w, bool last) {
   if (def_.frame_every_strain <= 0) return false;
   const double strain = (st_.height0 - platen_gap(w, def_)) / st_.height0;
   const double slot = std::floor(strain / def_.frame_every_strain + 1e-9);
-  if (slot > last_strain_slot_ || last) {
-    last_strain_slot_ = slot;
+  if (slot > st_.frame_slot || last) {
+    st_.frame_slot = slot;
     return true;
   }
   return false;

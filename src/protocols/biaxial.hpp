@@ -74,7 +74,7 @@ const char* stage_name(BiaxialStage s);
 struct BiaxialMeasures {
   double height = 0;             // platen gap [m]
   double width = 0;              // area / height [m]
-  double area = 0;               // inside the side walls, or inside the chains (the loop through their centres offset inwards by their radius) [m^2]
+  double area = 0;               // inside the side walls, or inside the chains and the platens (the loop through the chains' centres offset inwards by their radius, and the strips between their end discs and the platens) [m^2]
   double axial_strain = 0, volumetric_strain = 0;  // since the start of shearing [-]
   double sigma_axial = 0;        // mean of the platens' forces / (width t) [Pa]
   double sigma_lateral = 0;      // mean of the side walls' forces, or of the grains' pushes on the chains, / (height t) [Pa]
@@ -97,13 +97,14 @@ struct BiaxialState {
   std::uint64_t measured_step = ~std::uint64_t(0);
   std::array<BoundaryLoad, 4> wall_load{};
   std::array<double, 2> chain_load{};  // [N]
+  double frame_slot = -1;              // shear: the last multiple of frame_every_strain a frame was written at
   std::vector<std::uint8_t> is_chain;  // scratch (not saved): per slot, a chain's disc
 };
 
 // The flexible boundary's discs as they will be built: their radius (membrane_radius, or a
 // sixth of the smallest grain's area-equivalent diameter at full size; 0 if there is no grain) and the
-// stability limit of velocity Verlet for one of them, 2 sqrt(m / k) with k its two bonds' and
-// a contact's stiffness [s]. The run's dt must stay below kBoundaryStepShare of it (checked
+// stability limit of velocity Verlet for one of them, 2 sqrt(m / k) with k the stiffness of its
+// two bonds, of its contacts with its two neighbours and of two contacts with grains [s]. The run's dt must stay below kBoundaryStepShare of it (checked
 // before the run and when the boundary is built).
 struct BoundaryStep {
   double radius = 0, mass = 0, stiffness = 0, critical = 0;
@@ -112,6 +113,11 @@ struct BoundaryStep {
 inline constexpr double kBoundaryStepShare = 0.3;
 // grain_scale: the grains' size now as a share of their own (growth_from before a growth).
 BoundaryStep boundary_time_step(const World& w, const BiaxialDef& def, double grain_scale = 1);
+
+// The mean stress of the contacts between bodies over an area A (a growth's measure):
+// tr(sigma) / 2 = sum f . (X_a - X_b) / (2 A t), Love-Weber over the contact pairs with X a
+// body's centroid (a clump's, not its member's: the branch vector joins the bodies) [Pa].
+double contact_mean_stress(const World& w, double area);
 
 // Checks the walls (four planes facing in along +-x and +-y, p > 0) and starts the test.
 BiaxialState start_biaxial(const World& w, const BiaxialDef& def);
@@ -149,7 +155,6 @@ class BiaxialProtocol final : public Protocol {
  private:
   BiaxialDef def_;
   mutable BiaxialState st_;  // (measures reuse its scratch)
-  double last_strain_slot_ = -1;
 };
 
 }  // namespace grainlab::protocols

@@ -22,8 +22,8 @@ constexpr char kMagic[8] = {'G', 'L', 'C', 'K', 'P', 'T', '0', '1'};
 // switch and radius, bonds, membrane, controller state; 6: body column, clumps; 7: bonds and
 // faces by stable id, the id sequence, clump shapes (they may be made during a run); 8: node
 // springs of the node-based level-set laws; 9: clump shapes' cells, excluded pairs, breakage count,
-// pressure chains
-constexpr std::uint32_t kVersion = 9;
+// pressure chains; 10: the chains' end reach
+constexpr std::uint32_t kVersion = 10;
 
 struct WallState {  // the POD part of a wall
   Vec3 point, normal, velocity, angular_velocity, displacement, force, torque;
@@ -126,7 +126,7 @@ void write_checkpoint(const Checkpoint& c, const std::string& path) {
   }
   wr.vec(c.excluded_pairs);
   wr.pod(c.splits);
-  wr.vec(c.chains.id); wr.vec(c.chains.start); wr.pod(c.chains.pressure);
+  wr.vec(c.chains.id); wr.vec(c.chains.start); wr.pod(c.chains.pressure); wr.pod(c.chains.end_reach);
   write_binary_file(path, kMagic, kVersion, wr.buf);
 }
 
@@ -198,6 +198,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.splits = rd.pod<std::uint64_t>();
   rd.vec(c.chains.id); rd.vec(c.chains.start);
   c.chains.pressure = rd.pod<double>();
+  c.chains.end_reach = rd.pod<double>();
   {
     const auto& st = c.chains.start;
     bool ok = !st.empty() && st.front() == 0 && st.back() == c.chains.id.size();

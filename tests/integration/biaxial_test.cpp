@@ -83,7 +83,7 @@ max_wall_speed = 0.5
 servo_factor = 0.05
 settle_steps = 200
 membrane_material = "membrane"
-membrane_density = 3000
+membrane_density = 4000
 )";
 
 std::string out_dir(const char* name) {
@@ -236,6 +236,63 @@ TEST(Biaxial, GrainsPlacedSmallGrowInPlaceAcrossARestart) {
   ASSERT_GT(stop, 200u);
   expect_restart_ends_the_same(grow, stop / 2, w, "grainlab_biaxial_growth_restart");
   fs::remove_all(out);
+}
+
+TEST(Biaxial, ContactStressJoinsTheBodiesCentroids) {
+  // Two dumbbell clumps (discs of 10 mm at +-10 mm) end to end along x, overlapping by 75 um:
+  // the branch vector of their one contact joins the bodies' centroids (40 mm apart), not the
+  // touching discs' centres (20 mm): tr(sigma) / 2 = F . (X_a - X_b) / (2 A t), F the force on
+  // a, summed on its body.
+  auto sc = scenario(R"([simulation]
+dimension = 2
+steps = 1
+dt = 1e-6
+gravity = [0, 0, 0]
+[contact]
+normal = "linear"
+[[material]]
+name = "rock"
+density = 2650
+normal_stiffness_per_radius = 1e10
+restitution = 0.5
+friction = 0.5
+[[clump]]
+name = "dumbbell"
+members = [[-0.01, 0, 0.01], [0.01, 0, 0.01]]
+[[particle]]
+clump = "dumbbell"
+position = [0, 0, 0]
+material = "rock"
+[[particle]]
+clump = "dumbbell"
+position = [0.0399, 0.001, 0]
+material = "rock"
+)");
+  World& w = sc.world;
+  prepare(w);
+  const ParticleStore& b = w.clumps.body;
+  ASSERT_EQ(b.size(), 2u);
+  ASSERT_GT(norm(b.force[0]), 0);
+  const double area = 0.01;
+  const double expected = dot(b.force[0], b.pos[0] - b.pos[1]) / (2 * area * w.thickness);
+  EXPECT_GT(expected, 0);
+  EXPECT_NEAR(protocols::contact_mean_stress(w, area), expected, 1e-9 * expected);
+}
+
+TEST(Biaxial, TheBoundaryEnclosesTheWallsBox) {
+  // Built on the walls: the area inside the chains (their offset centre loop with the strips
+  // at the platens) is the walls' box, and the chains' pressure acts on the whole height.
+  auto sc = scenario(kBiaxial);
+  World& w = sc.world;
+  prepare(w);
+  protocols::BiaxialState st = protocols::start_biaxial(w, *sc.biaxial);
+  const double box = 0.1 * 0.2;
+  EXPECT_NEAR(protocols::measure_biaxial(w, *sc.biaxial, st).area, box, 1e-12);
+  protocols::build_flexible_boundary(w, *sc.biaxial, st);
+  EXPECT_NEAR(protocols::measure_biaxial(w, *sc.biaxial, st).area, box, 1e-9 * box);
+  double right = 0;  // the right chain's pressure force, along -x (inwards)
+  for (std::uint32_t k = w.chains.start[0]; k < w.chains.start[1]; ++k) right += w.chains.force[k].x;
+  EXPECT_NEAR(-right, 1e5 * 0.2 * w.thickness, 1e-9 * 1e5 * 0.2 * w.thickness);
 }
 
 TEST(Biaxial, BadTablesAreRefused) {
