@@ -6,7 +6,8 @@
 #
 #   crushable_ensemble.sh prepare SCENARIO DIR [--set K=V ...]
 #       runs SCENARIO with biaxial.prepare_only = true into DIR/prepared: growth, compression,
-#       the flexible boundary, recompression; its last checkpoint is the prepared specimen.
+#       the flexible boundary, recompression; its last checkpoint is the prepared specimen. Run it
+#       again after an interruption: it goes on from its last checkpoint.
 #   crushable_ensemble.sh jobs DIR [--strengths "2.0e6 2.5e6 3.0e6"] [--seeds "1 2 ... 10"] [--unbreakable] [--set K=V ...]
 #       writes DIR/jobs.txt, one grainlab command per member (DIR/runs/<name>), each restarting
 #       from the prepared specimen with breakage.strength and breakage.seed set (and, with
@@ -45,7 +46,14 @@ case "$cmd" in
     [ $# -ge 2 ] || die "usage: prepare SCENARIO DIR [--set K=V ...]"
     scenario="$1"; dir="$2"; shift 2
     mkdir -p "$dir"
-    "$GRAINLAB" run "$scenario" -o "$dir/prepared" --set biaxial.prepare_only=true "$@"
+    # (an interrupted preparation goes on from its last checkpoint; a finished one is kept)
+    if [ -f "$dir/prepared/run.json" ] && grep -q '"status": *"completed"' "$dir/prepared/run.json"; then
+      echo "prepared already"
+    elif ls "$dir"/prepared/checkpoints/step_*.ckpt >/dev/null 2>&1; then
+      "$GRAINLAB" run --restart "$(latest_checkpoint "$dir/prepared")" -o "$dir/prepared" "$@"
+    else
+      "$GRAINLAB" run "$scenario" -o "$dir/prepared" --set biaxial.prepare_only=true "$@"
+    fi
     # (a run that reached its duration before shearing began has no prepared specimen)
     stage="$(tail -1 "$dir/prepared/history.csv" | awk -F, -v col="$(head -1 "$dir/prepared/history.csv" | tr ',' '\n' | grep -n '^stage$' | cut -d: -f1)" '{print $col}')"
     [ "$stage" = "shear" ] || die "the preparation ended in stage '$stage', not where shearing begins: raise simulation.duration and run prepare again"

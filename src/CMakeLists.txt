@@ -1,7 +1,7 @@
 # One library target per folder; dependencies point one way:
 # core <- imaging <- shapes <- narrowphase; core <- state <- contact/broadphase/boundaries/bonds/integrate <- sim
 # <- scenarios <- protocols <- app <- apps; core <- io (formats) <- analysis, app
-add_library(grainlab_core STATIC core/binary_io.cpp core/spatial_order.cpp)
+add_library(grainlab_core STATIC core/binary_io.cpp core/spatial_order.cpp core/fractal.cpp)
 target_include_directories(grainlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainlab_core PUBLIC OpenMP::OpenMP_CXX)
 

@@ -20,11 +20,28 @@ constexpr int kPlaneTrials = 600, kConeTrials = 200, kConeApexes = 49;
 
 double deg(double rad) { return rad * 180 / kPi; }
 
-// Plane through the points' centroid with the normal of least spread (n_z >= 0).
-BandSurface plane_fit(const std::vector<Vec3>& p) {
+// The normal's sign: towards the axial direction (z; planar: y).
+Vec3 upwards(const Vec3& n, bool planar) { return (planar ? n.y : n.z) < 0 ? -n : n; }
+
+// Plane through the points' centroid with the normal of least spread (planar: the line in the
+// x-y plane, the normal in it).
+BandSurface plane_fit(const std::vector<Vec3>& p, bool planar) {
   Vec3 c;
   for (const Vec3& q : p) c += q;
   c = c / double(p.size());
+  BandSurface s;
+  s.point = c;
+  if (planar) {
+    double xx = 0, xy = 0, yy = 0;
+    for (const Vec3& q : p) {
+      xx += (q.x - c.x) * (q.x - c.x);
+      xy += (q.x - c.x) * (q.y - c.y);
+      yy += (q.y - c.y) * (q.y - c.y);
+    }
+    const double along = 0.5 * std::atan2(2 * xy, xx - yy);  // direction of largest spread
+    s.normal = upwards({-std::sin(along), std::cos(along), 0}, true);
+    return s;
+  }
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const Vec3& q : p) {
     const Eigen::Vector3d d(q.x - c.x, q.y - c.y, q.z - c.z);
@@ -33,14 +50,19 @@ BandSurface plane_fit(const std::vector<Vec3>& p) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);
   const Eigen::Vector3d n = es.eigenvectors().col(0);
-  BandSurface s;
-  s.normal = normalized(Vec3{n(0), n(1), n(2)});
-  if (s.normal.z < 0) s.normal = -s.normal;
-  s.point = c;
+  s.normal = upwards(normalized(Vec3{n(0), n(1), n(2)}), false);
   return s;
 }
 
-void set_plane_angles(BandSurface& s) {
+// 3D: inclination from the horizontal (x-y) plane, orientation the azimuth of the normal.
+// Planar: inclination of the line from the horizontal (x) axis, orientation the line's
+// direction from +x, [0, 180) (a band rising to the right: the inclination; falling: 180 - it).
+void set_plane_angles(BandSurface& s, bool planar) {
+  if (planar) {
+    s.inclination_deg = deg(std::acos(std::clamp(std::fabs(s.normal.y), 0.0, 1.0)));
+    s.orientation_deg = std::fmod(deg(std::atan2(-s.normal.x, s.normal.y)) + 360.0, 180.0);
+    return;
+  }
   s.inclination_deg = deg(std::acos(std::clamp(std::fabs(s.normal.z), 0.0, 1.0)));
   const double h = std::hypot(s.normal.x, s.normal.y);
   s.orientation_deg = h < 1e-12 ? 0.0 : std::fmod(deg(std::atan2(s.normal.y, s.normal.x)) + 360.0, 180.0);
@@ -59,16 +81,17 @@ std::vector<Vec3> within(const BandSurface& s, const std::vector<Vec3>& p, doubl
   return out;
 }
 
-// RANSAC over planes through three points, keeping the one with most points within w, then
-// least squares on its inliers (three rounds). Planes within `avoid_deg` of `avoid` are skipped.
-bool ransac_plane(const std::vector<Vec3>& p, double w, std::mt19937_64& rng, BandSurface& out,
+// RANSAC over planes through three points (planar: lines through two), keeping the one with
+// most points within w, then least squares on its inliers (three rounds). Planes within
+// `avoid_deg` of `avoid` are skipped.
+bool ransac_plane(const std::vector<Vec3>& p, double w, bool planar, std::mt19937_64& rng, BandSurface& out,
                   const BandSurface* avoid = nullptr, double avoid_deg = 0) {
   if (p.size() < 3) return false;
   std::size_t best = 0;
   const double cos_avoid = std::cos(avoid_deg * kPi / 180);
   for (int t = 0; t < kPlaneTrials; ++t) {
     const Vec3 a = p[rng() % p.size()], b = p[rng() % p.size()], c = p[rng() % p.size()];
-    const Vec3 n = cross(b - a, c - a);
+    const Vec3 n = planar ? cross(b - a, Vec3{0, 0, w}) : cross(b - a, c - a);
     if (norm2(n) < 1e-6 * w * w * w * w) continue;
     BandSurface s;
     s.normal = normalized(n);
@@ -84,9 +107,9 @@ bool ransac_plane(const std::vector<Vec3>& p, double w, std::mt19937_64& rng, Ba
   for (int round = 0; round < 3; ++round) {
     const auto in = within(out, p, w);
     if (in.size() < 3) break;
-    out = plane_fit(in);
+    out = plane_fit(in, planar);
   }
-  set_plane_angles(out);
+  set_plane_angles(out, planar);
   return true;
 }
 
@@ -292,13 +315,13 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
   std::vector<std::uint8_t> mask(usable.begin(), usable.end());
   // single
   BandSurface p1;
-  if (!ransac_plane(sel, w, rng, p1)) return res;
+  if (!ransac_plane(sel, w, opt.planar, rng, p1)) return res;
   measure_thickness(p1, x, field, mask, opt.d50);
   for (int round = 0; round < 2; ++round) {  // refit on the whole band's width
     const auto in = within(p1, sel, half_width(p1, w));
     if (in.size() < 3) break;
-    p1 = plane_fit(in);
-    set_plane_angles(p1);
+    p1 = plane_fit(in, opt.planar);
+    set_plane_angles(p1, opt.planar);
     measure_thickness(p1, x, field, mask, opt.d50);
   }
   const double hw1 = half_width(p1, w);
@@ -312,7 +335,7 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
     for (const Vec3& q : sel)
       if (std::fabs(surface_distance(p1, q)) >= hw1) rest.push_back(q);
     BandSurface p2;
-    if (rest.size() >= 20 && ransac_plane(rest, w, rng, p2, &p1, 20.0)) {
+    if (rest.size() >= 20 && ransac_plane(rest, w, opt.planar, rng, p2, &p1, 20.0)) {
       two.surfaces = {p1, p2};
       for (std::size_t s = 0; s < 2; ++s) {
         const auto near = nearest_to(two, s, x, usable);
@@ -335,7 +358,7 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
   // cone
   BandSurface cone;
   std::size_t n_cone = 0;
-  if (fit_cone(sel, centre, w, rng, cone)) {
+  if (!opt.planar && fit_cone(sel, centre, w, rng, cone)) {
     measure_thickness(cone, x, field, mask, opt.d50);
     cone.n_grains = count_within(cone, sel, half_width(cone, w));
     n_cone = resolved(cone, opt.d50) ? cone.n_grains : 0;
@@ -372,16 +395,18 @@ BandResult find_bands(const std::vector<Vec3>& x, const std::vector<double>& fie
     }
   }
   {  // the share of the model's band grains in the specimen's core
+    // (the distance from the vertical axis; planar: from the axial line x = centre.x)
+    auto radial = [&](const Vec3& q) { return opt.planar ? std::fabs(q.x - centre.x) : std::hypot(q.x - centre.x, q.y - centre.y); };
     double r_max = 0;
     for (std::size_t i = 0; i < n; ++i)
-      if (usable[i]) r_max = std::max(r_max, std::hypot(x[i].x - centre.x, x[i].y - centre.y));
+      if (usable[i]) r_max = std::max(r_max, radial(x[i]));
     std::size_t held_n = 0, core = 0;
     for (const Vec3& q : sel) {
       bool on = false;
       for (const BandSurface& s : res.surfaces) on |= std::fabs(surface_distance(s, q)) < half_width(s, w);
       if (!on) continue;
       ++held_n;
-      core += std::hypot(q.x - centre.x, q.y - centre.y) < kCoreRadius * r_max;
+      core += radial(q) < kCoreRadius * r_max;
     }
     res.core_share = held_n ? double(core) / double(held_n) : 0.0;
   }

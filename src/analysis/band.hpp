@@ -21,7 +21,8 @@
 // vertical plane or a steep "cone" hugging the boundary, which is no band).
 // Inclination: angle between the band plane and the horizontal (x-y) plane, [0, 90] degrees
 // (cone: of its generatrix, atan s). Orientation: azimuth of the horizontal projection of the
-// plane's normal from +x towards +y, [0, 180) (cone: NaN).
+// plane's normal from +x towards +y, [0, 180) (cone: NaN). Planar (2D): the line's inclination
+// from the x axis, and its direction from +x, [0, 180).
 // Thickness: the full width at half maximum of the profile of the field against the signed
 // distance from the surface (bins of D50 / 2, usable grains; background = the median bin,
 // maximum within 3 D50 of the surface), interpolated linearly between bins.
@@ -61,6 +62,10 @@ struct BandOptions {
   // The band volume (in_band): the grains within half this thickness [D50] of a surface, as
   // the LS-DEM study's 10 D50; 0: within each surface's half width (max(1.5 D50, FWHM / 2)).
   double thickness_d50 = 0;
+  // 2D (a biaxial run): the grains in the x-y plane, the axial direction y. A band is a line
+  // (a plane holding z), fitted through two points; no cone model; the core is about the
+  // axial line through the centroid; angles of the line from the horizontal x axis.
+  bool planar = false;
 };
 
 struct BandResult {

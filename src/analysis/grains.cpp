@@ -95,14 +95,22 @@ GrainSet read_grain_frame(const std::string& path) {
       throw InputError(fmt::format("{}: not a particle frame (no array '{}' with {} components)", path, n, comps));
     return it->second;
   };
-  if (const auto dim = a.field.find("DIMENSION"); dim != a.field.end() && dim->second == 2)
-    throw InputError(path + ": a frame of a 2D run; grainlab analyze measures 3D packings (2D analysis comes with the "
-                            "biaxial study)");
+  GrainSet g;
+  if (const auto dim = a.field.find("DIMENSION"); dim != a.field.end() && dim->second == 2) {
+    g.dimension = 2;
+    const auto t = a.field.find("THICKNESS");
+    if (t == a.field.end() || !(t->second > 0))
+      throw InputError(path + ": a 2D frame without the field THICKNESS (written before frames had it); run again to rewrite the frames");
+    g.thickness = t->second;
+  }
   const auto& pts = need("Points", 3);
   const auto& id = need("id", 1);
   const auto& ori = need("orientation", 4);
   const auto& req = a.data.count("equivalent_radius") ? need("equivalent_radius", 1) : need("radius", 1);
   const std::vector<double>* group = a.data.count("group") ? &need("group", 1) : nullptr;
+  const std::vector<double>* boundary = a.data.count("boundary") ? &need("boundary", 1) : nullptr;
+  const std::vector<double>* vel = a.data.count("velocity") ? &need("velocity", 3) : nullptr;
+  const std::vector<double>* omg = a.data.count("angular_velocity") ? &need("angular_velocity", 3) : nullptr;
   // Clump members are not grains: their clumps are, from the bodies frame of the same step.
   const std::vector<double>* body = a.data.count("body") ? &need("body", 1) : nullptr;
   // Periodic cells: positions unwrapped (Points + image * period), so displacements are real.
@@ -110,21 +118,26 @@ GrainSet read_grain_frame(const std::string& path) {
   Vec3 period;
   for (int k = 0; k < 3; ++k)
     if (const auto it = a.field.find(std::string("PERIOD_") + "XYZ"[k]); it != a.field.end()) period[k] = it->second;
-  GrainSet g;
   g.source = path;
   const auto st = a.field.find("STEP");
   if (st != a.field.end()) g.step = st->second;
   for (std::size_t i = 0; i < a.n_points; ++i) {
     if (group && (*group)[i] != 0) continue;
     if (body && (*body)[i] >= 0) continue;
+    if (boundary && (*boundary)[i] != 0) continue;
     g.id.push_back(std::int64_t(id[i]));
     Vec3 x{pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]};
     if (image)
       for (int k = 0; k < 3; ++k) x[k] += (*image)[3 * i + k] * period[k];
     g.pos.push_back(x);
     g.orientation.push_back({ori[4 * i], ori[4 * i + 1], ori[4 * i + 2], ori[4 * i + 3]});
-    g.volume.push_back(4.0 / 3.0 * kPi * std::pow(req[i], 3));
+    g.volume.push_back(g.dimension == 2 ? kPi * req[i] * req[i] * g.thickness : 4.0 / 3.0 * kPi * std::pow(req[i], 3));
+    if (vel && omg) {
+      g.velocity.push_back({(*vel)[3 * i], (*vel)[3 * i + 1], (*vel)[3 * i + 2]});
+      g.angular_velocity.push_back({(*omg)[3 * i], (*omg)[3 * i + 1], (*omg)[3 * i + 2]});
+    }
   }
+  const bool velocities = vel && omg;
   if (body) {
     const std::filesystem::path p(path);
     std::string name = p.filename().string();
@@ -145,6 +158,12 @@ GrainSet read_grain_frame(const std::string& path) {
     const auto& bq = need_b("orientation", 4);
     const auto& bv = need_b("volume", 1);
     const std::vector<double>* bimage = b.data.count("image") ? &need_b("image", 3) : nullptr;
+    const std::vector<double>* bvel = velocities && b.data.count("velocity") ? &need_b("velocity", 3) : nullptr;
+    const std::vector<double>* bomg = velocities && b.data.count("angular_velocity") ? &need_b("angular_velocity", 3) : nullptr;
+    if (velocities && !(bvel && bomg)) {  // (all grains or none)
+      g.velocity.clear();
+      g.angular_velocity.clear();
+    }
     for (std::size_t i = 0; i < b.n_points; ++i) {
       g.id.push_back(std::int64_t(bid[i]));
       Vec3 x{bp[3 * i], bp[3 * i + 1], bp[3 * i + 2]};
@@ -153,6 +172,10 @@ GrainSet read_grain_frame(const std::string& path) {
       g.pos.push_back(x);
       g.orientation.push_back({bq[4 * i], bq[4 * i + 1], bq[4 * i + 2], bq[4 * i + 3]});
       g.volume.push_back(bv[i]);
+      if (bvel && bomg) {
+        g.velocity.push_back({(*bvel)[3 * i], (*bvel)[3 * i + 1], (*bvel)[3 * i + 2]});
+        g.angular_velocity.push_back({(*bomg)[3 * i], (*bomg)[3 * i + 1], (*bomg)[3 * i + 2]});
+      }
     }
   }
   return g;

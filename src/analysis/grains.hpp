@@ -16,7 +16,10 @@ struct GrainSet {
   std::vector<std::int64_t> id;
   std::vector<Vec3> pos;             // centroids [length unit of the source]
   std::vector<Quat> orientation;     // body -> world; empty if the source has none
-  std::vector<double> volume;        // [length^3]; empty if the source has none
+  std::vector<double> volume;        // [length^3] (2D: area x thickness); empty if the source has none
+  std::vector<Vec3> velocity, angular_velocity;  // [length/s], [rad/s]; empty if the source has none
+  int dimension = 3;                 // 2: a 2D run's frame (z = 0, discs and disc clumps)
+  double thickness = 0;              // 2D: the run's thickness [length]
   double step = -1;                  // the frame's step (grainlab frames), else -1
   std::string source;                // file it came from (for messages)
   std::size_t size() const { return pos.size(); }
@@ -29,7 +32,9 @@ struct GrainSet {
 GrainSet read_grain_table(const std::string& path);
 
 // A particle frame (frames/particles_*.vtu): the grains only (contact group 0; membrane
-// spheres are left out), volume from the equivalent radius.
+// spheres and a flexible boundary's discs are left out), volume from the equivalent radius
+// (2D: pi r^2 t, t the frame's THICKNESS); clumps from the bodies frame of the same step.
+// Velocities and angular velocities with them.
 GrainSet read_grain_frame(const std::string& path);
 
 // Indices of the grains present in both frames, paired by id, in the order of `a`; and the ids

@@ -13,6 +13,19 @@ using io::Array;
 using io::make_array;
 using io::write_unstructured;
 
+namespace {
+// A frame's field data: its time and step, and in 2D the dimension and the thickness the
+// discs' volumes are per (for readers' area-equivalent sizes).
+std::map<std::string, double> frame_fields(const World& w) {
+  std::map<std::string, double> field{{"TIME", w.time}, {"STEP", double(w.step)}};
+  if (w.dimension == 2) {
+    field["DIMENSION"] = 2;
+    field["THICKNESS"] = w.thickness;
+  }
+  return field;
+}
+}  // namespace
+
 void write_particles_vtu(const World& w, const std::string& path) {
   const ParticleStore& ps = w.particles;
   const std::size_t n = ps.size();
@@ -54,8 +67,14 @@ void write_particles_vtu(const World& w, const std::string& path) {
     }
     arrays.push_back(make_array("body", "Int64", 1, body));
   }
-  std::map<std::string, double> field{{"TIME", w.time}, {"STEP", double(w.step)}};
-  if (w.dimension == 2) field["DIMENSION"] = 2;
+  if (w.chains.size() > 0) {  // 1 for the discs of a flexible boundary (not grains)
+    std::vector<std::uint8_t> chain(ps.size(), 0);
+    for (const std::uint32_t i : w.chains.slot) chain[i] = 1;
+    std::vector<std::int64_t> boundary(n);
+    for (std::size_t r = 0; r < n; ++r) boundary[r] = chain[order[r]];
+    arrays.push_back(make_array("boundary", "Int64", 1, boundary));
+  }
+  std::map<std::string, double> field = frame_fields(w);
   if (w.periodic.any()) {  // unwrapped position = Points + image * PERIOD (per axis; 0: not periodic)
     std::vector<std::int64_t> image(3 * n);
     for (std::size_t r = 0; r < n; ++r)
@@ -148,7 +167,8 @@ bool write_bodies_vtu(const World& w, const std::string& path) {
     ori[4 * b] = q.w; ori[4 * b + 1] = q.x; ori[4 * b + 2] = q.y; ori[4 * b + 3] = q.z;
     mass[b] = c.body.mass[b];
     vol[b] = c.volume[b];
-    r_eq[b] = std::cbrt(3.0 * c.volume[b] / (4.0 * 3.14159265358979323846));
+    constexpr double kPi = 3.14159265358979323846;  // (2D: the area-equivalent disc's)
+    r_eq[b] = w.dimension == 2 ? std::sqrt(c.volume[b] / (kPi * w.thickness)) : std::cbrt(3.0 * c.volume[b] / (4.0 * kPi));
     id[b] = c.body.id[b];
     shape[b] = c.body.shape[b];
     members[b] = c.member_start[b + 1] - c.member_start[b];
@@ -167,8 +187,7 @@ bool write_bodies_vtu(const World& w, const std::string& path) {
       for (int k = 0; k < 3; ++k) image[3 * b + k] = c.body.image[b][k];
     arrays.push_back(make_array("image", "Int64", 3, image));
   }
-  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1), arrays, {},
-                     {{"TIME", w.time}, {"STEP", double(w.step)}});
+  write_unstructured(path, n, pts, conn, offs, std::vector<std::uint8_t>(n, 1), arrays, {}, frame_fields(w));
   return true;
 }
 

@@ -264,7 +264,13 @@ std::vector<Finding> preflight(const Scenario& sc, bool fresh) {
   for (std::uint32_t i = 0; i < w.particles.size(); ++i) {
     if (membrane_group != 0 && w.particles.group[i] == membrane_group) continue;
     sizes[w.particles.material[i]].push_back(w.size_of(i));
-    all.push_back(w.size_of(i));
+    if (w.particles.body[i] == ParticleStore::kNoBody) all.push_back(w.size_of(i));
+  }
+  // (a clump is one grain: its volume-equivalent radius, not its members')
+  constexpr double kPi = 3.14159265358979323846;
+  for (std::size_t c = 0; c < w.clumps.size(); ++c) {
+    const double v = w.clumps.volume[c];
+    all.push_back(w.dimension == 2 ? std::sqrt(v / (kPi * w.thickness)) : std::cbrt(3 * v / (4 * kPi)));
   }
   container(w, median(all), out);
   for (std::size_t m = 0; m < w.materials.size(); ++m) {

@@ -79,6 +79,9 @@ void drift(ParticleStore& ps, double dt) {
   const std::size_t n = ps.size();
 #pragma omp parallel for schedule(static) if (n >= kMinParallel)
   for (std::size_t i = 0; i < n; ++i) {
+    // (a clump's member takes its pose from its body after the body's drift, sync_members: a
+    // rotation of its own here would be thrown away, and costs a quaternion's trigonometry)
+    if (ps.body[i] != ParticleStore::kNoBody) continue;
     ps.pos[i] += dt * ps.vel[i];
     const Vec3 w = ps.omega[i];
     if (w.x == 0.0 && w.y == 0.0 && w.z == 0.0) continue;

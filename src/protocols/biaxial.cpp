@@ -9,6 +9,7 @@
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
+#include "core/fractal.hpp"
 #include "sim/breakage.hpp"
 #include "sim/step.hpp"
 #include "sim/topology.hpp"
@@ -446,16 +447,34 @@ std::vector<HistoryColumn> BiaxialProtocol::history_columns() const {
           {"area", "m^2", "inside the side walls, or inside the chains and platens (the chains' centre loop offset inwards by the disc radius, with the strips between the end discs and the platens)"},
           {"height", "m", "platen gap"},
           {"grains", "-", "clumps and free discs of the specimen"},
-          {"splits", "-", "grains split so far ([breakage])"}};
+          {"splits", "-", "grains split so far ([breakage])"},
+          {"psd_mass_slope", "-", "b of M(<d)/M = (d/d_max)^b over 20 log-spaced sieves from the smallest grain to the largest (area-equivalent d; the study's D)"},
+          {"fractal_dimension", "-", "3 - b"},
+          {"fractal_number_dimension", "-", "D_n of N(>=d) ~ d^-D_n over the same sieves (those with >= 5 grains)"}};
 }
 
 std::string BiaxialProtocol::history_values(const World& w) const {
-  const BiaxialMeasures m = measure_biaxial(w, def_, st_);
-  std::size_t grains = w.clumps.size();
-  for (std::size_t i = 0; i < w.particles.size(); ++i) grains += w.particles.body[i] == ParticleStore::kNoBody;
-  grains -= w.chains.size();
-  return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{}", stage_name(st_.stage), m.axial_strain,
-                     m.volumetric_strain, m.sigma_axial, m.sigma_lateral, m.q, m.area, m.height, grains, w.breakage.splits);
+  const BiaxialMeasures m = measure_biaxial(w, def_, st_);  // (marks the chains)
+  // The specimen's grains: clumps and the free discs that are not the chains'.
+  std::vector<double>& d = st_.grain_size;
+  std::vector<double>& mass = st_.grain_mass;
+  d.clear();
+  mass.clear();
+  for (std::uint32_t c = 0; c < w.clumps.size(); ++c) {
+    d.push_back(breakage::grain_diameter(w, c));
+    mass.push_back(w.clumps.body.mass[c]);
+  }
+  const ParticleStore& ps = w.particles;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.body[i] == ParticleStore::kNoBody && (st_.is_chain.empty() || !st_.is_chain[i])) {
+      d.push_back(2 * ps.radius[i]);
+      mass.push_back(ps.mass[i]);
+    }
+  const FractalFit f = fractal_fit(d, mass);
+  auto g = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); };
+  return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{},{},{},{}", stage_name(st_.stage),
+                     m.axial_strain, m.volumetric_strain, m.sigma_axial, m.sigma_lateral, m.q, m.area, m.height, d.size(),
+                     w.breakage.splits, g(f.mass_slope), g(f.dimension()), g(f.number_dimension));
 }
 
 bool BiaxialProtocol::wants_frame(const World& w, bool last) {

@@ -99,6 +99,7 @@ struct BiaxialState {
   std::array<double, 2> chain_load{};  // [N]
   double frame_slot = -1;              // shear: the last multiple of frame_every_strain a frame was written at
   std::vector<std::uint8_t> is_chain;  // scratch (not saved): per slot, a chain's disc
+  std::vector<double> grain_size, grain_mass;  // scratch (not saved): the history's size distribution
 };
 
 // The flexible boundary's discs as they will be built: their radius (membrane_radius, or a

@@ -3,6 +3,7 @@
 // bands, an axisymmetric double cone, and a field without localisation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -229,6 +230,51 @@ TEST(AnalysisBand, StrainedBoundaryLayerWithoutABandIsNone) {
     EXPECT_EQ(r.kind, analysis::BandKind::None) << (one_side ? "one side: " : "all around: ") << analysis::band_kind_name(r.kind)
                                                 << " inclination " << (r.surfaces.empty() ? 0.0 : r.surfaces[0].inclination_deg)
                                                 << ", contrast " << r.contrast;
+  }
+}
+
+// 2D (planar): a jittered square lattice of 40 x 80 grains (the biaxial specimen's shape),
+// a band of thickness 3 rising to the right at 55 degrees, then an X of two (55 and 125).
+std::vector<Vec3> sheet(int nx, int ny, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.25, 0.25);
+  std::vector<Vec3> x;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) x.push_back({i + u(rng), j + u(rng), 0});
+  return x;
+}
+
+TEST(AnalysisBand, PlanarBandsAreLinesWithTheirInclinationFromTheHorizontal) {
+  const auto x = sheet(40, 80, 17);
+  std::vector<std::uint8_t> usable(x.size(), 1);
+  const Vec3 c{19.5, 39.5, 0};
+  auto normal_of = [](double deg) {  // the normal of a line at `deg` from +x
+    const double a = deg * M_PI / 180;
+    return Vec3{-std::sin(a), std::cos(a), 0};
+  };
+  analysis::BandOptions opt;
+  opt.d50 = 1;
+  opt.planar = true;
+  {
+    const Vec3 n = normal_of(55);
+    const auto f = banded_field(x, 3, [&](const Vec3& p) { return std::fabs(dot(n, p - c)); }, 7);
+    const auto r = analysis::find_bands(x, f, usable, opt);
+    ASSERT_EQ(r.kind, analysis::BandKind::Single) << analysis::band_kind_name(r.kind);
+    EXPECT_NEAR(r.surfaces[0].inclination_deg, 55, 1.0);
+    EXPECT_NEAR(r.surfaces[0].orientation_deg, 55, 1.0);
+    EXPECT_NEAR(r.surfaces[0].normal.z, 0, 1e-12);
+    EXPECT_NEAR(r.surfaces[0].thickness / 3, 1.0, 0.15);
+  }
+  {
+    const Vec3 n1 = normal_of(55), n2 = normal_of(125);
+    const auto f = banded_field(x, 3, [&](const Vec3& p) { return std::min(std::fabs(dot(n1, p - c)), std::fabs(dot(n2, p - c))); }, 8);
+    const auto r = analysis::find_bands(x, f, usable, opt);
+    ASSERT_EQ(r.kind, analysis::BandKind::X) << analysis::band_kind_name(r.kind);
+    std::vector<double> o = {r.surfaces[0].orientation_deg, r.surfaces[1].orientation_deg};
+    std::sort(o.begin(), o.end());
+    EXPECT_NEAR(o[0], 55, 1.0);
+    EXPECT_NEAR(o[1], 125, 1.0);
+    for (const auto& s : r.surfaces) EXPECT_NEAR(s.inclination_deg, 55, 1.0);
   }
 }
 
