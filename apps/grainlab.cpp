@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
   exp->add_flag("--orientation", orientation, "csv: append qw,qx,qy,qz,equivalent_radius");
 
   analysis::AnalyzeOptions an;
-  auto* ana = app.add_subcommand("analyze", "shear-band analysis of a run's frames or of measured grain tables");
+  auto* ana = app.add_subcommand("analyze", "shear-band analysis of a run's frames (3D, or a 2D biaxial run's measures) or of measured grain tables");
   ana->add_option("out", an.out, "output folder of a run");
   ana->add_option("--tables", an.tables, "CSV grain tables (id,x,y,z[,qw,qx,qy,qz][,volume|radius]) in time order");
   ana->add_option("--increment", an.increment, "pair frames every this much axial strain (default 0.01 for a triaxial run)");
@@ -315,9 +315,13 @@ int main(int argc, char** argv) {
   ana->add_option("-o,--output", an.dest, "folder to write (default OUT/analysis, or ./analysis for tables)");
   ana->add_option("--k", an.k, "band grains: field above mean + k standard deviations")->capture_default_str();
   ana->add_option("--d50", an.d50, "median grain diameter [length unit of the input] (default: from volumes or radii)");
-  ana->add_option("--band-field", an.band_field, "field that marks the band: eps_s | rotation | effective_strain")
-      ->check(CLI::IsMember({"eps_s", "rotation", "effective_strain"}))
-      ->capture_default_str();
+  ana->add_option("--band-field", an.band_field,
+                  "field that marks the band: eps_s | rotation | effective_strain (default eps_s; 2D runs: rotation)")
+      ->check(CLI::IsMember({"eps_s", "rotation", "effective_strain"}));
+  ana->add_option("--friction", an.friction,
+                  "2D runs: the friction coefficient of the friction mobilisation |f_t| / (mu f_n) (default: the grains' "
+                  "material's, from OUT/run.json)")
+      ->check(CLI::NonNegativeNumber);
   ana->add_option("--band-thickness", an.band_thickness,
                   "band volume: grains within half this many D50 of the band (0: its measured half width; the LS-DEM study: 10)")
       ->check(CLI::NonNegativeNumber)

@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 
 #include "analysis/band.hpp"
+#include "analysis/biaxial.hpp"
 #include "analysis/csv.hpp"
 #include "analysis/response.hpp"
 #include "analysis/delaunay.hpp"
@@ -509,10 +510,28 @@ std::vector<BandSurface> analyze_increment(const AnalyzeOptions& opt, const Incr
   return band.surfaces;
 }
 
+// The dimension of a run's frames (its first particle frame's DIMENSION field; 3 without).
+int read_frame_dimension(const fs::path& out) {
+  const fs::path dir = fs::path(out) / "frames";
+  if (!fs::is_directory(dir)) return 3;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind("particles_", 0) != 0 || e.path().extension() != ".vtu") continue;
+    const io::VtuArrays a = io::read_vtu(e.path().string());
+    const auto d = a.field.find("DIMENSION");
+    return d != a.field.end() && d->second == 2 ? 2 : 3;
+  }
+  return 3;
+}
+
 }  // namespace
 
-AnalyzeSummary analyze(const AnalyzeOptions& opt, std::ostream& log) {
+AnalyzeSummary analyze(const AnalyzeOptions& given, std::ostream& log) {
   const auto t_all = clock::now();
+  if (given.tables.empty() && !given.out.empty() && read_frame_dimension(given.out) == 2) return analyze_biaxial(given, log);
+  AnalyzeOptions opt = given;
+  if (opt.band_field.empty()) opt.band_field = "eps_s";
+  if (opt.friction >= 0) throw InputError("--friction is for 2D runs (their friction mobilisation)");
   if (opt.band_field != "eps_s" && opt.band_field != "rotation" && opt.band_field != "effective_strain")
     throw InputError("--band-field: '" + opt.band_field + "' is not one of eps_s, rotation, effective_strain");
   if (opt.effective_rotation != "smallest" && opt.effective_rotation != "spherical")

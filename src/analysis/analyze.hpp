@@ -18,7 +18,8 @@ struct AnalyzeOptions {
   std::string dest;                     // default OUT/analysis, or ./analysis for tables
   double k = 2;                         // band grains: field > mean + k sd
   double d50 = 0;                       // [length]; 0: from the grain volumes
-  std::string band_field = "eps_s";     // eps_s | rotation | effective_strain
+  std::string band_field;               // eps_s | rotation | effective_strain (empty: eps_s; 2D: rotation, the only one)
+  double friction = -1;                 // 2D: mu of the friction mobilisation (< 0: the grains' material's, from OUT/run.json)
   std::string effective_rotation = "smallest";  // smallest | spherical: the pair rotation of the effective strain
   bool cumulative = false;              // --increment: every increment from the first shear frame
   double band_thickness = 0;            // band volume: within half this [D50] of the band (0: its measured half width)
@@ -29,7 +30,8 @@ struct AnalyzeOptions {
   bool quiet = false;
 };
 // Without --frames, --strains and --increment: every 1 % of axial strain for a triaxial run, else
-// consecutive frames (or tables).
+// consecutive frames (or tables). A 2D run's OUT folder is measured by analyze_biaxial
+// (analysis/biaxial.hpp): every shear frame, accumulated from the first.
 
 struct AnalyzeSummary {
   std::size_t increments = 0;

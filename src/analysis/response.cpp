@@ -25,6 +25,7 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
   std::string line;
   std::vector<std::string> cols;
   int c_step = -1, c_stage = -1, c_axial = -1, c_vol = -1, c_ratio = -1, c_lx = -1, c_ly = -1;
+  int c_sa = -1, c_sl = -1, c_q = -1;  // a biaxial run's: sigma_axial, sigma_lateral, deviator_stress
   for (std::size_t lineno = 1; std::getline(f, line); ++lineno) {
     if (skip_csv_line(line)) continue;
     const auto fields = split_csv(line);
@@ -37,7 +38,8 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
       c_step = at("step"), c_stage = at("stage"), c_axial = at("axial_strain"), c_vol = at("volumetric_strain");
       c_ratio = at("stress_ratio");
       c_lx = at("platen_lateral_x"), c_ly = at("platen_lateral_y");
-      if (std::min({c_step, c_stage, c_axial, c_vol, c_ratio}) < 0) return h;
+      c_sa = at("sigma_axial"), c_sl = at("sigma_lateral"), c_q = at("deviator_stress");
+      if (std::min({c_step, c_stage, c_axial, c_vol}) < 0 || (c_ratio < 0 && std::min(c_sa, c_sl) < 0)) return h;
       continue;
     }
     if (fields.size() != cols.size()) throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path.string(), lineno, fields.size(), cols.size()));
@@ -45,7 +47,8 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
     h.step.push_back(number(c_step));
     h.axial.push_back(number(c_axial));
     h.volumetric.push_back(number(c_vol));
-    h.ratio.push_back(number(c_ratio));
+    h.ratio.push_back(c_ratio >= 0 ? number(c_ratio) : number(c_sa) / number(c_sl));
+    h.deviator.push_back(c_q >= 0 ? number(c_q) : std::numeric_limits<double>::quiet_NaN());
     h.lateral_x.push_back(c_lx >= 0 ? number(c_lx) : std::numeric_limits<double>::quiet_NaN());
     h.lateral_y.push_back(c_ly >= 0 ? number(c_ly) : std::numeric_limits<double>::quiet_NaN());
     const std::string_view st = fields[std::size_t(c_stage)];
@@ -65,6 +68,11 @@ Macroscopic macroscopic_response(const TriaxialHistory& h) {
     }
   if (e1.size() < 3) return m;
   m.triaxial = true;
+  for (std::size_t r = 0; r < h.step.size(); ++r)
+    if (h.shearing[r] && std::isfinite(h.deviator[r]) && !(h.deviator[r] <= m.peak_deviator)) {
+      m.peak_deviator = h.deviator[r];
+      m.peak_deviator_strain = h.axial[r];
+    }
   const auto peak = std::max_element(ratio.begin(), ratio.end()) - ratio.begin();
   m.peak_ratio = ratio[std::size_t(peak)];
   m.peak_strain = e1[std::size_t(peak)];

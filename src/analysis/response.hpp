@@ -9,10 +9,12 @@
 
 namespace grainlab::analysis {
 
-// The triaxial columns of a run's history.csv (empty if it has none: not a triaxial run).
+// The triaxial (or biaxial) columns of a run's history.csv (empty if it has none: not a
+// triaxial or biaxial run); a biaxial run's stress ratio is sigma_axial / sigma_lateral.
 // Throws InputError naming the file and line for a corrupt row.
 struct TriaxialHistory {
   std::vector<double> step, axial, volumetric, ratio;
+  std::vector<double> deviator;  // deviator_stress (NaN without the column) [Pa]
   std::vector<double> lateral_x, lateral_y;  // the top platen's horizontal travel (NaN without the columns)
   std::vector<std::uint8_t> shearing;  // stage shear or done
 };
@@ -26,6 +28,7 @@ struct Macroscopic {
   bool triaxial = false;
   double peak_ratio = std::numeric_limits<double>::quiet_NaN(), peak_strain = peak_ratio, phi_deg = peak_ratio,
          psi_deg = peak_ratio, psi_strain = peak_ratio;
+  double peak_deviator = peak_ratio, peak_deviator_strain = peak_ratio;  // [Pa], [-] (with deviator_stress)
   double mohr_coulomb_deg() const { return 45 + phi_deg / 2; }
   double roscoe_deg() const { return 45 + psi_deg / 2; }
   double arthur_deg() const { return 45 + (phi_deg + psi_deg) / 4; }

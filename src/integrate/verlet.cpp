@@ -20,6 +20,7 @@ inline Vec3 div(const Vec3& a, const Vec3& b) { return {a.x / b.x, a.y / b.y, a.
 // turns with the body, the body-frame angular momentum turns the other way.
 inline void body_axis_rotation(Quat& q, Vec3& pi, const Vec3& inertia, int k, double h) {
   const double angle = pi[k] / inertia[k] * h;
+  if (angle == 0.0) return;  // (exactly the identity: a body turning about one principal axis, as in 2D, skips the others' trigonometry)
   Vec3 axis{};
   axis[k] = angle;
   q = q * quat_from_rotation_vector(axis);

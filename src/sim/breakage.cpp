@@ -183,10 +183,30 @@ void release_separated(World& w) {
 
 namespace {
 // A grain that can split (two members or more) whose shear stress reaches its strength.
+// (strength: the cached one of slot c, or drawn if the cache holds another grain there)
 bool fails(const World& w, std::uint32_t c, const GrainLoad& g) {
   const ClumpStore& cs = w.clumps;
-  return cs.member_start[c + 1] - cs.member_start[c] >= 2 && g.contacts > 0 &&
-         g.tau >= grain_strength(w.breakage, cs.body.id[c], grain_diameter(w, c));
+  if (cs.member_start[c + 1] - cs.member_start[c] < 2 || g.contacts == 0) return false;
+  const Model& m = w.breakage;
+  const double strength = c < m.strength_of.size() && m.strength_of[c] == cs.body.id[c]
+                              ? m.strength_cache[c]
+                              : grain_strength(m, cs.body.id[c], grain_diameter(w, c));
+  return g.tau >= strength;
+}
+
+// The strengths of the clumps in their slots, drawn again where a slot holds another grain
+// (after splits or a storage sort).
+void cache_strengths(World& w) {
+  Model& m = w.breakage;
+  const ClumpStore& cs = w.clumps;
+  const std::size_t n = cs.size();
+  m.strength_cache.resize(n);
+  m.strength_of.resize(n, ParticleStore::kNoBody);
+  for (std::size_t c = 0; c < n; ++c)
+    if (m.strength_of[c] != cs.body.id[c]) {
+      m.strength_of[c] = cs.body.id[c];
+      m.strength_cache[c] = grain_strength(m, cs.body.id[c], grain_diameter(w, std::uint32_t(c)));
+    }
 }
 }  // namespace
 
@@ -199,6 +219,7 @@ void crush(World& w) {
   const ParticleStore& bodies = w.clumps.body;
   const std::size_t n = w.clumps.size();
   m.load.resize(n);
+  cache_strengths(w);
   std::uint32_t failing = 0;
 #pragma omp parallel for schedule(static) reduction(+ : failing) if (n >= 512)
   for (std::size_t c = 0; c < n; ++c) {

@@ -66,6 +66,10 @@ struct Model {
   std::uint64_t splits = 0;       // grains split so far (checkpointed)
   std::vector<Split> last;        // the splits of the last step (what the run logs)
   std::vector<GrainLoad> load;    // scratch: per clump slot, reused (no allocation per step)
+  // Derived (not checkpointed): per clump slot, the strength of the grain whose id is in
+  // strength_of (a grain's strength depends on its id and size only: drawn once, not per step).
+  std::vector<double> strength_cache;
+  std::vector<std::uint32_t> strength_of;
 };
 
 // tau_a = tau_f^0 (d_0 / d)^k [Pa].
