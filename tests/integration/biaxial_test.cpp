@@ -4,10 +4,13 @@
 // restart; bad tables refused.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
+#include "analysis/analyze.hpp"
 #include "app/runner.hpp"
 #include "core/error.hpp"
 #include "helpers.hpp"
@@ -293,6 +296,84 @@ TEST(Biaxial, TheBoundaryEnclosesTheWallsBox) {
   double right = 0;  // the right chain's pressure force, along -x (inwards)
   for (std::uint32_t k = w.chains.start[0]; k < w.chains.start[1]; ++k) right += w.chains.force[k].x;
   EXPECT_NEAR(-right, 1e5 * 0.2 * w.thickness, 1e-9 * 1e5 * 0.2 * w.thickness);
+}
+
+TEST(Biaxial, AnalyzeMeasuresTheStudysQuantitiesOfACrushingRun) {
+  // Weak grains (tau_f^0 = 0.2 MPa at 100 kPa) break while shearing to 3 %, frames every 0.5 %
+  // with contacts: grainlab analyze's 2D measures agree with the run and obey their bounds.
+  auto sc = scenario(std::string(kBiaxial) + "frame_every_strain = 0.005\n[breakage]\nstrength = 2e5\nweibull_modulus = 3\n"
+                                               "size_exponent = 1\nreference_diameter = 0.016\n",
+                     {"output.contacts=true"});
+  const std::string out = out_dir("grainlab_biaxial_analyze");
+  ASSERT_EQ(run(sc, out).status, app::RunStatus::Completed);
+  const std::uint64_t splits = sc.world.breakage.splits;
+  ASSERT_GT(splits, 3u);
+  analysis::AnalyzeOptions opt;
+  opt.out = out;
+  opt.figures = "none";
+  opt.quiet = true;
+  std::ostringstream log;
+  const analysis::AnalyzeSummary sum = analysis::analyze(opt, log);
+  EXPECT_GE(sum.increments, 6u);  // the shear frames
+  auto table = [&](const char* name) {
+    std::ifstream f(fs::path(out) / "analysis" / name);
+    EXPECT_TRUE(f.good()) << name;
+    std::string line;
+    std::getline(f, line);
+    std::vector<std::string> names;
+    std::stringstream hs(line);
+    for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+    std::vector<std::map<std::string, double>> rows;
+    while (std::getline(f, line)) {
+      std::stringstream ls(line);
+      std::map<std::string, double> row;
+      std::size_t k = 0;
+      for (std::string c; std::getline(ls, c, ',') && k < names.size(); ++k) row[names[k]] = c.empty() || !std::isdigit(c.back()) ? NAN : std::stod(c);
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  // Broken grains per 0.5 %: all the run's splits; the last frame holds 60 + splits grains.
+  const auto bins = table("breakage_bins.csv");
+  ASSERT_FALSE(bins.empty());
+  EXPECT_EQ(bins.back().at("cumulative"), double(splits));
+  const auto fractal = table("fractal.csv");
+  ASSERT_EQ(fractal.size(), sum.increments);
+  EXPECT_EQ(fractal.back().at("grains"), 60.0 + double(splits));
+  EXPECT_EQ(fractal.front().at("fragments"), 0.0);
+  EXPECT_GT(fractal.back().at("fragments"), 0.0);
+  // Crushing makes fines: the mass slope falls (the study's D: 2.903 -> 2.645-2.715).
+  EXPECT_LT(fractal.back().at("psd_mass_slope"), fractal.front().at("psd_mass_slope"));
+  // Coulomb: |f_t| <= mu f_n at every contact, so every mean is within [0, 1].
+  for (const auto& r : table("mobilisation.csv")) {
+    EXPECT_GE(r.at("im_all"), 0.0);
+    EXPECT_LE(r.at("im_all"), 1.0 + 1e-9);
+    EXPECT_EQ(r.at("friction"), 0.5);
+  }
+  for (const auto& r : table("chains.csv")) {
+    EXPECT_GT(r.at("strong"), 0.0);
+    EXPECT_LT(r.at("strong"), r.at("contacts"));
+    EXPECT_NEAR(r.at("threshold"), r.at("f_mean") + 0.2 * (r.at("f_max") - r.at("f_mean")), 1e-6 * r.at("f_max"));
+  }
+  // The maps: porosities of a packing, and no more fragments than there are.
+  const auto maps = table(("maps_" + std::to_string(sc.world.step) + ".csv").c_str());
+  double fragments = 0;
+  std::size_t porous = 0;
+  for (const auto& r : maps) {
+    if (std::isfinite(r.at("porosity"))) {
+      EXPECT_GT(r.at("porosity"), 0.0);
+      EXPECT_LT(r.at("porosity"), 0.6);
+      ++porous;
+    }
+    if (r.at("inside") == 1) fragments += r.at("fragments");
+  }
+  EXPECT_GT(porous, 0u);
+  EXPECT_LE(fragments, fractal.back().at("fragments"));
+  EXPECT_EQ(table("speeds.csv").size(), sum.increments);
+  // 3D options are refused on a 2D run.
+  opt.frames = {1, 2};
+  EXPECT_THROW(analysis::analyze(opt, log), InputError);
+  fs::remove_all(out);
 }
 
 TEST(Biaxial, BadTablesAreRefused) {
