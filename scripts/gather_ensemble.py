@@ -8,9 +8,11 @@ tau<strength>_seed<seed> or unbreakable, and writes
   DIR/ensemble.csv          one row per member: strength [Pa] (inf: unbreakable), seed, peak
                             deviator stress [Pa] and the axial strain at it, and at the end of
                             the run: axial strain, deviator stress [Pa], volumetric strain,
-                            grains, splits; complete (1 if the run reached its target strain)
+                            grains, splits; the size distribution's mass slope b (the study's
+                            D) at the start of shearing and at the end, and D_n at the end;
+                            complete (1 if the run reached its target strain)
   DIR/ensemble_summary.csv  per strength: members, and the mean and sample standard deviation
-                            of the peak deviator stress, its strain and the splits.
+                            of the peak deviator stress, its strain, the splits and the final b.
 Only the standard library: runs on any Python 3.
 """
 import csv
@@ -55,8 +57,20 @@ def member(dir_path, name):
         "final_volumetric_strain": float(last["volumetric_strain"]),
         "grains": int(last["grains"]),
         "splits": int(last["splits"]),
+        # the size distribution's mass slope b (the study's D) at the start of shearing and at the end
+        "initial_psd_mass_slope": number(rows[0].get("psd_mass_slope")),
+        "final_psd_mass_slope": number(last.get("psd_mass_slope")),
+        "final_fractal_number_dimension": number(last.get("fractal_number_dimension")),
         "complete": int(last["stage"] == "done"),
     }
+
+
+def number(text):
+    """A history field as a number (NaN when empty or missing: runs before the column)."""
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def mean_sd(values):
@@ -88,11 +102,12 @@ def main():
     with open(summary, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["strength", "members", "complete", "peak_deviator_stress_mean", "peak_deviator_stress_sd",
-                    "axial_strain_at_peak_mean", "axial_strain_at_peak_sd", "splits_mean", "splits_sd"])
+                    "axial_strain_at_peak_mean", "axial_strain_at_peak_sd", "splits_mean", "splits_sd",
+                    "final_psd_mass_slope_mean", "final_psd_mass_slope_sd"])
         for s in sorted({m["strength"] for m in members}):
             group = [m for m in members if m["strength"] == s]
             row = [s, len(group), sum(m["complete"] for m in group)]
-            for key in ("peak_deviator_stress", "axial_strain_at_peak", "splits"):
+            for key in ("peak_deviator_stress", "axial_strain_at_peak", "splits", "final_psd_mass_slope"):
                 row += list(mean_sd([m[key] for m in group]))
             w.writerow(row)
     print(f"{len(members)} members -> {out}, {summary}")

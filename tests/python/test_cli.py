@@ -835,10 +835,42 @@ class CrushableEnsemble(unittest.TestCase):
             self.assertAlmostEqual(float(row["final_axial_strain"]), 0.004, delta=5e-4)
         summary = read_csv(os.path.join(tmp, "ensemble_summary.csv"))
         self.assertEqual([s["members"] for s in summary], ["2", "1"])
+        for row in rows:  # the size distribution's mass slope, from the history's column
+            self.assertGreater(float(row["initial_psd_mass_slope"]), 1.0)
         # A member already complete is not run again.
         r = sh("member", tmp, "tau1e6_seed1")
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("completed already", r.stdout)
+
+
+class AnalyzeBiaxial(unittest.TestCase):
+    """grainlab analyze on a 2D biaxial run: the study's tables and every figure of
+    scripts/plot_biaxial.py."""
+
+    def test_tables_and_figures(self):
+        out = tempfile.mkdtemp(prefix="grainlab_analyze2d_")
+        sets = []
+        for kv in ("generate.0.count=60", "biaxial.growth_steps=2000", "biaxial.settle_steps=100",
+                   "biaxial.target_axial_strain=0.006", "biaxial.frame_every_strain=0.002", "breakage.strength=3e5",
+                   "output.history_every=500"):
+            sets += ["--set", kv]
+        r = run("run", os.path.join(EXAMPLES, "biaxial_crushable_small.toml"), "-o", out, "-q", "-j", "1", *sets)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run("analyze", out, "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        dest = os.path.join(out, "analysis")
+        for name in ("response.png", "psd.png", "fractal.png", "bands.png", "mobilisation.png", "speeds.png"):
+            self.assertTrue(os.path.getsize(os.path.join(dest, name)) > 1000, name)
+        maps = [f for f in os.listdir(dest) if f.startswith("maps_") and f.endswith(".png")]
+        strong = [f for f in os.listdir(dest) if f.startswith("strong_") and f.endswith(".png")]
+        self.assertEqual(len(maps), 1)  # the last frame's
+        self.assertEqual(len(strong), 1)
+        rows = read_csv(os.path.join(dest, "fractal.csv"))
+        self.assertGreaterEqual(len(rows), 3)
+        with open(os.path.join(dest, "macroscopic.json")) as f:
+            macro = json.load(f)
+        self.assertEqual(macro["dimension"], 2)
+        self.assertEqual(macro["friction"], 0.5)
 
 
 if __name__ == "__main__":
