@@ -79,6 +79,7 @@ inline void expect_same_bits_on_threads_and_restart(const std::string& text, int
   auto first = scenario(text);
   prepare(first.world);
   for (int s = 0; s < n; ++s) step(first.world);
+  sync_member_velocities(first.world);  // (as the runner before a checkpoint)
   const std::string path = (std::filesystem::temp_directory_path() / ("grainlab_" + name + "_restart.ckpt")).string();
   write_checkpoint(capture(first.world, first.text, first.name), path);
   const Checkpoint c = read_checkpoint(path);

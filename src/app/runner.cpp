@@ -492,6 +492,7 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
       const bool want_ckpt = (sc.output.checkpoint_every > 0 && s % sc.output.checkpoint_every == 0) || last;
       const bool stop = g_signal.load() != 0 || (opt.stop_after > 0 && s - start_step >= opt.stop_after);
       if (want_history || want_frame || want_ckpt || stop || s % 50 == 0) {
+        sync_member_velocities(w);  // (what the outputs show of clump members)
         const Diagnostics d = diagnose(w);
         check_sanity(w, d);
         shown = d;

@@ -6,7 +6,7 @@
 namespace grainlab::integrate {
 
 // Members take their clump's pose (x = X + R p, q = Q) and velocities (v = V + w x R p, w).
-// With positions = false only the velocities (after the closing kick).
+// With positions = false only the velocities (sim/step.hpp's sync_member_velocities).
 void sync_members(const ClumpStore& c, ParticleStore& ps, bool positions = true);
 // The same for clump slot b alone (e.g. after it was wrapped across a periodic boundary).
 void sync_clump(const ClumpStore& c, std::size_t b, ParticleStore& ps, bool positions = true);

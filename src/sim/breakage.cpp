@@ -210,6 +210,53 @@ void cache_strengths(World& w) {
 }
 }  // namespace
 
+namespace {
+// The shear stress of every clump from one pass over the contacts (storage order), into
+// m.screen (per slot: mxx, myy, mxy, contacts). Its sums run in another order than
+// grain_load's, so it only screens: a grain whose screened tau is within kScreenMargin of its
+// strength is loaded again by grain_load, which decides (the same splits as loading every
+// grain, at a pass over the contacts instead of over every member's).
+constexpr double kScreenMargin = 1e-6;
+
+void screen_loads(World& w) {
+  Model& m = w.breakage;
+  const ClumpStore& cs = w.clumps;
+  const ParticleStore& ps = w.particles;
+  const PairContacts& pc = w.contacts;
+  const WallContacts& wc = w.wall_contacts;
+  m.screen.assign(4 * cs.size(), 0.0);
+  const bool stored = !pc.normal.empty();
+  auto add = [&](std::uint32_t particle, const Vec3& point, const Vec3& f) {
+    const std::uint32_t body = ps.body[particle];
+    if (body == ParticleStore::kNoBody) return;
+    const std::uint32_t c = cs.body.find(body);
+    const Vec3 X = cs.body.pos[c];
+    const Vec3 d = w.periodic.any() ? w.periodic.minimum_image(point - X) : point - X;
+    double* row = &m.screen[4 * std::size_t(c)];
+    row[0] += d.x * f.x;
+    row[1] += d.y * f.y;
+    row[2] += 0.5 * (d.x * f.y + d.y * f.x);
+    row[3] += 1;
+  };
+  for (std::size_t q = 0; q < pc.size(); ++q) {
+    if (!(pc.overlap[q] > 0)) continue;
+    const std::uint32_t a = pc.a[q], b = pc.b[q];
+    Vec3 point;
+    if (stored && norm2(pc.normal[q]) > 0) {
+      point = pc.point[q];
+    } else {
+      const Vec3 xa = ps.pos[a];
+      const Vec3 d = w.periodic.any() ? w.periodic.minimum_image(xa - ps.pos[b]) : xa - ps.pos[b];
+      point = xa - (ps.radius[a] - 0.5 * pc.overlap[q]) * normalized(d);
+    }
+    add(a, point, pc.force[q]);
+    add(b, point, -1.0 * pc.force[q]);
+  }
+  for (std::size_t q = 0; q < wc.size(); ++q)
+    if (wc.overlap[q] > 0) add(wc.particle[q], wc.point[q], wc.force[q]);
+}
+}  // namespace
+
 void crush(World& w) {
   Model& m = w.breakage;
   std::vector<Split>& out = m.last;
@@ -220,10 +267,17 @@ void crush(World& w) {
   const std::size_t n = w.clumps.size();
   m.load.resize(n);
   cache_strengths(w);
+  screen_loads(w);
   std::uint32_t failing = 0;
-#pragma omp parallel for schedule(static) reduction(+ : failing) if (n >= 512)
   for (std::size_t c = 0; c < n; ++c) {
     GrainLoad& g = m.load[c];
+    g.fails = false;
+    const double* row = &m.screen[4 * c];
+    if (row[3] == 0 || w.clumps.member_start[c + 1] - w.clumps.member_start[c] < 2) continue;
+    const double v = w.clumps.volume[c];
+    const double sxx = -row[0] / v, syy = -row[1] / v, sxy = -row[2] / v;
+    const double tau = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
+    if (tau < (1 - kScreenMargin) * m.strength_cache[c]) continue;
     g = grain_load(w, std::uint32_t(c));
     g.fails = fails(w, std::uint32_t(c), g);
     failing += g.fails;

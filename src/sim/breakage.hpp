@@ -70,6 +70,7 @@ struct Model {
   // strength_of (a grain's strength depends on its id and size only: drawn once, not per step).
   std::vector<double> strength_cache;
   std::vector<std::uint32_t> strength_of;
+  std::vector<double> screen;     // scratch: per clump slot, the screening pass's moments (crush)
 };
 
 // tau_a = tau_f^0 (d_0 / d)^k [Pa].

@@ -55,6 +55,10 @@ void wrap_into_cell(World& w) {
   }
 }
 
+void sync_member_velocities(World& w) {
+  if (w.clumps.size() > 0) integrate::sync_members(w.clumps, w.particles, false);
+}
+
 void update_derived(World& w) {
   w.particles.update_derived();
   if (w.clumps.size() > 0) {
@@ -117,10 +121,9 @@ void step(World& w) {
   }
   if (clumps) integrate::gather_members(w.clumps, w.particles);  // member forces -> bodies, in member order
   integrate::kick(w.particles, w.integration, 0.5 * dt);         // v(t + dt)
-  if (clumps) {
-    integrate::kick(w.clumps.body, w.integration, 0.5 * dt);
-    integrate::sync_members(w.clumps, w.particles, false);
-  }
+  // (the members keep the drift's velocities: the next step's forces need no others, and
+  // sync_member_velocities gives them the bodies' before anything outside the loop looks)
+  if (clumps) integrate::kick(w.clumps.body, w.integration, 0.5 * dt);
   lap(tm.integrate);
   tm.contact_evaluations += w.contacts.size() + w.wall_contacts.size();
   ++tm.steps;

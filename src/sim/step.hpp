@@ -14,6 +14,10 @@ void prepare(World& w, const SavedContacts* restored = nullptr);
 // Derived per-particle data (contact inverse masses, clump member slots and poses) after the
 // stores were filled or restored.
 void update_derived(World& w);
+// Clump members take their bodies' velocities at the end of the step. A step leaves them at
+// those of the drift (v(t + dt/2)), which is all the next step's contacts use; whatever looks
+// at members from outside the step loop (outputs, checkpoints, tests) calls this first.
+void sync_member_velocities(World& w);
 
 // Along the periodic axes, every body back into the periodic box (counting the periods in its
 // image column); called before each neighbour build.
