@@ -318,6 +318,9 @@ int main(int argc, char** argv) {
   ana->add_option("--band-field", an.band_field,
                   "field that marks the band: eps_s | rotation | effective_strain (default eps_s; 2D runs: rotation)")
       ->check(CLI::IsMember({"eps_s", "rotation", "effective_strain"}));
+  ana->add_option("--sieves", an.sieves,
+                  "2D runs: the fractal fits' sieve range LO HI [m] (default: the smallest grain to the largest)")
+      ->expected(2);
   ana->add_option("--friction", an.friction,
                   "2D runs: the friction coefficient of the friction mobilisation |f_t| / (mu f_n) (default: the grains' "
                   "material's, from OUT/run.json)")

@@ -532,6 +532,7 @@ AnalyzeSummary analyze(const AnalyzeOptions& given, std::ostream& log) {
   AnalyzeOptions opt = given;
   if (opt.band_field.empty()) opt.band_field = "eps_s";
   if (opt.friction >= 0) throw InputError("--friction is for 2D runs (their friction mobilisation)");
+  if (!opt.sieves.empty()) throw InputError("--sieves is for 2D runs (their size distribution's fractal fits)");
   if (opt.band_field != "eps_s" && opt.band_field != "rotation" && opt.band_field != "effective_strain")
     throw InputError("--band-field: '" + opt.band_field + "' is not one of eps_s, rotation, effective_strain");
   if (opt.effective_rotation != "smallest" && opt.effective_rotation != "spherical")

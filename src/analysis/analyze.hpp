@@ -20,6 +20,7 @@ struct AnalyzeOptions {
   double d50 = 0;                       // [length]; 0: from the grain volumes
   std::string band_field;               // eps_s | rotation | effective_strain (empty: eps_s; 2D: rotation, the only one)
   double friction = -1;                 // 2D: mu of the friction mobilisation (< 0: the grains' material's, from OUT/run.json)
+  std::vector<double> sieves;           // 2D: the fractal fits' sieve range LO HI [m] (empty: the smallest grain to the largest)
   std::string effective_rotation = "smallest";  // smallest | spherical: the pair rotation of the effective strain
   bool cumulative = false;              // --increment: every increment from the first shear frame
   double band_thickness = 0;            // band volume: within half this [D50] of the band (0: its measured half width)

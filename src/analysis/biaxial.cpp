@@ -383,6 +383,9 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
   if (!opt.band_field.empty() && opt.band_field != "rotation")
     throw InputError("--band-field " + opt.band_field + ": a 2D run's band is found on the grains' rotation (the study's descriptor)");
   const double mu = opt.friction >= 0 ? opt.friction : friction_from_run(out);
+  if (!opt.sieves.empty() && (opt.sieves.size() != 2 || !(opt.sieves[0] > 0) || !(opt.sieves[1] > opt.sieves[0])))
+    throw InputError("--sieves takes the fits' range LO HI in metres, 0 < LO < HI");
+  const double sieve_lo = opt.sieves.empty() ? 0.0 : opt.sieves[0], sieve_hi = opt.sieves.empty() ? 0.0 : opt.sieves[1];
   const Splits splits = read_splits(out / "breakage.csv", h);
   const Macroscopic macro = macroscopic_response(h);
   const fs::path dest = opt.dest.empty() ? out / "analysis" : fs::path(opt.dest);
@@ -608,7 +611,7 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
       d[i] = 2 * std::sqrt(g.volume[i] / (kPi * g.thickness));
       m[i] = g.volume[i];
     }
-    const FractalFit ff = fractal_fit(d, m);
+    const FractalFit ff = fractal_fit(d, m, sieve_lo, sieve_hi);
     fractal += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", fr.step, num(fr.axial_strain), n, n_frag, num(ff.d_lo),
                            num(ff.d_hi), ff.sieves, num(ff.mass_slope), num(ff.dimension()), num(ff.mass_r2),
                            num(ff.number_dimension), num(ff.number_r2));

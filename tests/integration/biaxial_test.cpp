@@ -370,6 +370,16 @@ TEST(Biaxial, AnalyzeMeasuresTheStudysQuantitiesOfACrushingRun) {
   EXPECT_GT(porous, 0u);
   EXPECT_LE(fragments, fractal.back().at("fragments"));
   EXPECT_EQ(table("speeds.csv").size(), sum.increments);
+  // The fits over a given sieve range.
+  opt.sieves = {0.011, 0.021};
+  analysis::analyze(opt, log);
+  for (const auto& r : table("fractal.csv")) {
+    EXPECT_EQ(r.at("d_lo"), 0.011);
+    EXPECT_EQ(r.at("d_hi"), 0.021);
+  }
+  opt.sieves = {0.02, 0.01};
+  EXPECT_THROW(analysis::analyze(opt, log), InputError);
+  opt.sieves.clear();
   // 3D options are refused on a 2D run.
   opt.frames = {1, 2};
   EXPECT_THROW(analysis::analyze(opt, log), InputError);
