@@ -480,6 +480,9 @@ std::string BiaxialProtocol::history_values(const World& w) const {
 bool BiaxialProtocol::wants_frame(const World& w, bool last) {
   if (st_.stage != BiaxialStage::Shear && st_.stage != BiaxialStage::Done) return false;
   if (def_.frame_every_strain <= 0) return false;
+  // (a preparation's last frame is its own: the members that restart from it write theirs at
+  // strain 0, the reference of their analysis)
+  if (def_.prepare_only) return last;
   const double strain = (st_.height0 - platen_gap(w, def_)) / st_.height0;
   const double slot = std::floor(strain / def_.frame_every_strain + 1e-9);
   if (slot > st_.frame_slot || last) {

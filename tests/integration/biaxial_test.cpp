@@ -4,6 +4,7 @@
 // restart; bad tables refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -384,6 +385,33 @@ TEST(Biaxial, AnalyzeMeasuresTheStudysQuantitiesOfACrushingRun) {
   opt.frames = {1, 2};
   EXPECT_THROW(analysis::analyze(opt, log), InputError);
   fs::remove_all(out);
+}
+
+TEST(Biaxial, AMemberRestartedFromAPreparedSpecimenFramesItsStart) {
+  // prepare_only ends where shearing begins; a member restarting from that checkpoint shears
+  // and writes its first frame at its start (strain 0), then one at each 1 %.
+  auto sc = scenario(kBiaxial, {"biaxial.prepare_only=true", "biaxial.frame_every_strain=0.01"});
+  const std::string out = out_dir("grainlab_biaxial_prepared");
+  ASSERT_EQ(run(sc, out).status, app::RunStatus::Completed);
+  const std::uint64_t prepared = sc.world.step;
+  EXPECT_EQ(read_history(out).back().at("stage"), "shear");
+  std::string ckpt;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "checkpoints"))
+    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  Checkpoint c = read_checkpoint(ckpt);
+  auto member = app::load_scenario(c.scenario_text, ckpt, {"biaxial.prepare_only=false"}, &c);
+  const std::string mout = out_dir("grainlab_biaxial_member");
+  ASSERT_EQ(run(member, mout, 0, std::move(c)).status, app::RunStatus::Completed);
+  std::vector<std::uint64_t> frames;
+  for (const auto& e : fs::directory_iterator(fs::path(mout) / "frames")) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind("particles_", 0) == 0) frames.push_back(std::stoull(f.substr(10)));
+  }
+  std::sort(frames.begin(), frames.end());
+  ASSERT_GE(frames.size(), 4u);  // 0, 1, 2, 3 % (and the last)
+  EXPECT_EQ(frames.front(), prepared + 1);
+  fs::remove_all(out);
+  fs::remove_all(mout);
 }
 
 TEST(Biaxial, BadTablesAreRefused) {
