@@ -270,6 +270,14 @@ std::vector<Frame> shear_frames(const fs::path& out, const TriaxialHistory& h) {
       break;
     }
     if (!h.step.empty() && double(f.step) == h.step.back() && h.shearing.back()) f.axial_strain = h.axial.back();
+    // Before the history's first row, which is a shear row (a member restarted from a prepared
+    // specimen: its history begins a row after it): the platens move at constant speed, so the
+    // strain goes back linearly from the first two rows, down to zero at most.
+    if (!std::isfinite(f.axial_strain) && h.step.size() >= 2 && double(f.step) < h.step[0] && h.shearing[0] && h.shearing[1] &&
+        h.step[1] > h.step[0]) {
+      const double e = h.axial[0] - (h.axial[1] - h.axial[0]) / (h.step[1] - h.step[0]) * (h.step[0] - double(f.step));
+      if (e > -1e-9) f.axial_strain = std::max(e, 0.0);
+    }
     if (std::isfinite(f.axial_strain)) shear.push_back(f);
   }
   return shear;
@@ -371,7 +379,8 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
   const TriaxialHistory h = read_triaxial_history(out / "history.csv");
   if (h.step.empty())
     throw InputError((out / "history.csv").string() + ": no biaxial columns (stage, axial_strain, volumetric_strain, "
-                                                      "sigma_axial, sigma_lateral): 2D analysis measures [biaxial] runs");
+                                                      "sigma_axial, sigma_lateral): grainlab analyze measures a 2D run "
+                                                      "only as a [biaxial] test");
   std::vector<Frame> frames = shear_frames(out, h);
   if (frames.empty())
     throw InputError(fmt::format("{}: no frames while shearing (set biaxial.frame_every_strain > 0)", (out / "frames").string()));
