@@ -73,7 +73,7 @@ Macroscopic macroscopic_response(const TriaxialHistory& h) {
   if (e1.size() < 3) return m;
   m.triaxial = true;
   for (std::size_t r = 0; r < h.step.size(); ++r)
-    if (h.shearing[r] && std::isfinite(h.deviator[r]) && !(h.deviator[r] <= m.peak_deviator)) {
+    if (r < h.deviator.size() && h.shearing[r] && std::isfinite(h.deviator[r]) && !(h.deviator[r] <= m.peak_deviator)) {
       m.peak_deviator = h.deviator[r];
       m.peak_deviator_strain = h.axial[r];
     }

@@ -14,7 +14,7 @@ namespace grainlab::analysis {
 // Throws InputError naming the file and line for a corrupt row.
 struct TriaxialHistory {
   std::vector<double> step, axial, volumetric, ratio;
-  std::vector<double> deviator;  // deviator_stress (NaN without the column) [Pa]
+  std::vector<double> deviator;  // deviator_stress (NaN without the column; may be left empty) [Pa]
   std::vector<double> lateral_x, lateral_y;  // the top platen's horizontal travel (NaN without the columns)
   std::vector<std::uint8_t> shearing;  // stage shear or done
 };
