@@ -216,12 +216,7 @@ struct Discs {
 
 Discs read_discs(const std::string& path) {
   const io::VtuArrays a = io::read_vtu(path);
-  auto need = [&](const char* n, int comps) -> const std::vector<double>& {
-    const auto it = a.data.find(n);
-    if (it == a.data.end() || a.components.at(n) != comps || it->second.size() != a.n_points * std::size_t(comps))
-      throw InputError(fmt::format("{}: not a particle frame (no array '{}' with {} components)", path, n, comps));
-    return it->second;
-  };
+  auto need = [&](const char* n, int comps) -> const std::vector<double>& { return io::point_array(a, n, comps, path, "particle frame"); };
   const auto &pts = need("Points", 3), &id = need("id", 1), &r = need("radius", 1);
   const std::vector<double>* body = a.data.count("body") ? &need("body", 1) : nullptr;
   const std::vector<double>* boundary = a.data.count("boundary") ? &need("boundary", 1) : nullptr;

@@ -89,12 +89,7 @@ GrainSet read_grain_table(const std::string& path) {
 
 GrainSet read_grain_frame(const std::string& path) {
   const io::VtuArrays a = io::read_vtu(path);
-  auto need = [&](const char* n, int comps) -> const std::vector<double>& {
-    const auto it = a.data.find(n);
-    if (it == a.data.end() || a.components.at(n) != comps || it->second.size() != a.n_points * std::size_t(comps))
-      throw InputError(fmt::format("{}: not a particle frame (no array '{}' with {} components)", path, n, comps));
-    return it->second;
-  };
+  auto need = [&](const char* n, int comps) -> const std::vector<double>& { return io::point_array(a, n, comps, path, "particle frame"); };
   GrainSet g;
   if (const auto dim = a.field.find("DIMENSION"); dim != a.field.end() && dim->second == 2) {
     g.dimension = 2;
@@ -148,10 +143,7 @@ GrainSet read_grain_frame(const std::string& path) {
       throw InputError(path + ": its clumps' frame " + bodies_path + " is missing (clump members are not grains)");
     const io::VtuArrays b = io::read_vtu(bodies_path);
     auto need_b = [&](const char* n, int comps) -> const std::vector<double>& {
-      const auto it = b.data.find(n);
-      if (it == b.data.end() || b.components.at(n) != comps || it->second.size() != b.n_points * std::size_t(comps))
-        throw InputError(fmt::format("{}: not a clump frame (no array '{}' with {} components)", bodies_path, n, comps));
-      return it->second;
+      return io::point_array(b, n, comps, bodies_path, "clump frame");
     };
     const auto& bp = need_b("Points", 3);
     const auto& bid = need_b("id", 1);

@@ -115,6 +115,14 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
   write_file_atomic(path, x.str());
 }
 
+const std::vector<double>& point_array(const VtuArrays& a, const std::string& name, int comps, const std::string& path,
+                                       const std::string& kind) {
+  const auto it = a.data.find(name);
+  if (it == a.data.end() || a.components.at(name) != comps || it->second.size() != a.n_points * std::size_t(comps))
+    throw InputError(path + ": not a " + kind + " (no array '" + name + "' with " + std::to_string(comps) + " components)");
+  return it->second;
+}
+
 VtuArrays read_vtu(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open frame");

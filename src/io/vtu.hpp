@@ -53,5 +53,9 @@ struct VtuArrays {
   std::map<std::string, double> field;  // FieldData scalars (STEP, TIME)
 };
 VtuArrays read_vtu(const std::string& path);
+// Array `name` of `comps` components per point (a.n_points of them), else InputError
+// "<path>: not a <kind> (no array '<name>' with <comps> components)".
+const std::vector<double>& point_array(const VtuArrays& a, const std::string& name, int comps, const std::string& path,
+                                       const std::string& kind);
 
 }  // namespace grainlab::io
