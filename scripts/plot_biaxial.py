@@ -161,7 +161,11 @@ def fig_maps(rows, title):
                                   ("|rotation| [deg]", "local porosity [-]", "fragments per d*50 square"),
                                   ("jet", "viridis", "magma_r")):
         v = col(rows, key).reshape(ny, nx)
-        im = a.imshow(np.ma.masked_invalid(v), origin="lower", extent=extent, cmap=cmap, interpolation="nearest")
+        finite = v[np.isfinite(v)]
+        # (colour scale to the 99th percentile: a few spinning fragments would wash out the band)
+        top = np.percentile(finite, 99) if finite.size else None
+        im = a.imshow(np.ma.masked_invalid(v), origin="lower", extent=extent, cmap=cmap, interpolation="nearest",
+                      vmax=top if top and top > 0 else None)
         fig.colorbar(im, ax=a, shrink=0.8, label=name)
         a.set_xlabel("x [mm]")
         a.set_aspect("equal")
