@@ -5,7 +5,8 @@
 usage: plot_biaxial.py DIR [last|all]
 
 Over the run:
-  response.png      deviator stress and volumetric strain against axial strain (DIR/../history.csv),
+  response.png      deviator stress and volumetric strain against axial strain (the run's history.csv,
+                    named in macroscopic.json),
                     with the broken grains per 0.5 % of axial strain (breakage_bins.csv)
   psd.png           mass passing against size at the first and the last shear frame
   fractal.png       the mass slope b (the study's D), 3 - b and D_n against axial strain
@@ -198,7 +199,7 @@ def main(argv):
     d = argv[1]
     which = argv[2] if len(argv) > 2 else "last"
     macro = json.load(open(os.path.join(d, "macroscopic.json"))) if os.path.exists(os.path.join(d, "macroscopic.json")) else {}
-    history = read(os.path.join(d, os.pardir, "history.csv"))
+    history = read(macro.get("history") or os.path.join(d, os.pardir, "history.csv"))
     figs = {
         "response.png": fig_response(history, read(os.path.join(d, "breakage_bins.csv"))),
         "psd.png": fig_psd(read(os.path.join(d, "psd.csv"))),
@@ -210,8 +211,9 @@ def main(argv):
     for name, fig in figs.items():
         fig.savefig(os.path.join(d, name), dpi=120)
         plt.close(fig)
-    steps = sorted(int(f[5:-4]) for f in os.listdir(d) if f.startswith("maps_") and f.endswith(".csv"))
+    # (the frames this analysis wrote, from its fractal.csv: not older maps left in DIR)
     strains = {int(r["step"]): r["axial_strain"] for r in read(os.path.join(d, "fractal.csv"))}
+    steps = sorted(strains)
     for s in steps if which == "all" else steps[-1:]:
         title = f"axial strain {100 * strains.get(s, math.nan):.1f} % (step {s})"
         fig = fig_maps(read(os.path.join(d, f"maps_{s}.csv")), title)

@@ -48,7 +48,7 @@ add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/lattice.c
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
 # Lab tests as controllers of a run (protocol.hpp), and the boundary servos they share.
-add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/triaxial.cpp protocols/settle.cpp
+add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/friction.cpp protocols/triaxial.cpp protocols/settle.cpp
             protocols/biaxial.cpp)
 target_link_libraries(grainlab_protocols PUBLIC grainlab_scenarios PRIVATE fmt::fmt)
 target_compile_definitions(grainlab_protocols PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

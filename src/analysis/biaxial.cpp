@@ -237,6 +237,28 @@ struct Frame {
   double axial_strain = kNaN;
 };
 
+// Axial strain at a step: interpolated between the history's shear rows; before the first of
+// them, back from the first two along the platens' constant speed (down to zero: shearing
+// began between the last other row and the first shear row, or before the history's first row
+// for a member restarted from a prepared specimen); NaN before shearing or after the last row.
+double strain_at(const TriaxialHistory& h, double step) {
+  std::size_t first = 0;
+  while (first < h.step.size() && !h.shearing[first]) ++first;
+  if (first + 1 >= h.step.size()) return first < h.step.size() && step == h.step[first] ? h.axial[first] : kNaN;
+  if (step < h.step[first]) {
+    if (first > 0 && step <= h.step[first - 1]) return kNaN;  // (an earlier stage)
+    const double slope = (h.axial[first + 1] - h.axial[first]) / (h.step[first + 1] - h.step[first]);
+    const double e = h.axial[first] - slope * (h.step[first] - step);
+    return e > -1e-9 ? std::max(e, 0.0) : kNaN;
+  }
+  for (std::size_t r = first; r + 1 < h.step.size(); ++r)
+    if (h.step[r] <= step && step <= h.step[r + 1]) {
+      const double t = h.step[r + 1] > h.step[r] ? (step - h.step[r]) / (h.step[r + 1] - h.step[r]) : 1.0;
+      return h.axial[r] + t * (h.axial[r + 1] - h.axial[r]);
+    }
+  return step == h.step.back() ? h.axial.back() : kNaN;
+}
+
 // The frames of OUT/frames with their axial strain, interpolated in steps between history rows.
 std::vector<Frame> shear_frames(const fs::path& out, const TriaxialHistory& h) {
   const fs::path dir = out / "frames";
@@ -257,35 +279,10 @@ std::vector<Frame> shear_frames(const fs::path& out, const TriaxialHistory& h) {
   std::sort(all.begin(), all.end(), [](const Frame& a, const Frame& b) { return a.step < b.step; });
   std::vector<Frame> shear;
   for (Frame& f : all) {
-    for (std::size_t r = 0; r + 1 < h.step.size(); ++r) {
-      if (!(h.step[r] <= double(f.step) && double(f.step) <= h.step[r + 1])) continue;
-      if (!h.shearing[r + 1]) break;
-      const double t = h.step[r + 1] > h.step[r] ? (double(f.step) - h.step[r]) / (h.step[r + 1] - h.step[r]) : 1.0;
-      f.axial_strain = h.shearing[r] ? h.axial[r] + t * (h.axial[r + 1] - h.axial[r]) : h.axial[r + 1] * t;
-      break;
-    }
-    if (!h.step.empty() && double(f.step) == h.step.back() && h.shearing.back()) f.axial_strain = h.axial.back();
-    // Before the history's first row, which is a shear row (a member restarted from a prepared
-    // specimen: its history begins a row after it): the platens move at constant speed, so the
-    // strain goes back linearly from the first two rows, down to zero at most.
-    if (!std::isfinite(f.axial_strain) && h.step.size() >= 2 && double(f.step) < h.step[0] && h.shearing[0] && h.shearing[1] &&
-        h.step[1] > h.step[0]) {
-      const double e = h.axial[0] - (h.axial[1] - h.axial[0]) / (h.step[1] - h.step[0]) * (h.step[0] - double(f.step));
-      if (e > -1e-9) f.axial_strain = std::max(e, 0.0);
-    }
+    f.axial_strain = strain_at(h, double(f.step));
     if (std::isfinite(f.axial_strain)) shear.push_back(f);
   }
   return shear;
-}
-
-// Axial strain at a step, interpolated between the history's shear rows (NaN outside them).
-double strain_at(const TriaxialHistory& h, double step) {
-  for (std::size_t r = 0; r + 1 < h.step.size(); ++r)
-    if (h.shearing[r + 1] && h.step[r] <= step && step <= h.step[r + 1]) {
-      const double t = h.step[r + 1] > h.step[r] ? (step - h.step[r]) / (h.step[r + 1] - h.step[r]) : 1.0;
-      return (h.shearing[r] ? h.axial[r] : 0.0) * (1 - t) + h.axial[r + 1] * t;
-    }
-  return kNaN;
 }
 
 // The grains' friction coefficient from OUT/run.json: the material of the generated grains
@@ -391,6 +388,8 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
     throw InputError("--sieves takes the fits' range LO HI in metres, 0 < LO < HI");
   const double sieve_lo = opt.sieves.empty() ? 0.0 : opt.sieves[0], sieve_hi = opt.sieves.empty() ? 0.0 : opt.sieves[1];
   const Splits splits = read_splits(out / "breakage.csv", h);
+  if (const auto lost = std::count_if(splits.strain.begin(), splits.strain.end(), [](double e) { return !std::isfinite(e); }))
+    log << fmt::format("warning: {} split(s) of breakage.csv lie outside the history's shearing rows: not in breakage_bins.csv\n", lost);
   const Macroscopic macro = macroscopic_response(h);
   const fs::path dest = opt.dest.empty() ? out / "analysis" : fs::path(opt.dest);
   fs::create_directories(dest);
@@ -401,10 +400,11 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
                                   "  \"axial_strain_at_peak_deviator\": {},\n  \"peak_stress_ratio\": {},\n"
                                   "  \"axial_strain_at_peak\": {},\n  \"friction_angle_deg\": {},\n  \"dilatancy_angle_deg\": {},\n"
                                   "  \"axial_strain_at_max_dilatancy\": {},\n  \"mohr_coulomb_band_deg\": {},\n  \"roscoe_band_deg\": {},\n"
-                                  "  \"friction\": {},\n  \"splits\": {}\n}}\n",
+                                  "  \"friction\": {},\n  \"splits\": {},\n  \"history\": \"{}\"\n}}\n",
                                   j(macro.peak_deviator), j(macro.peak_deviator_strain), j(macro.peak_ratio), j(macro.peak_strain),
                                   j(macro.phi_deg), j(macro.psi_deg), j(macro.psi_strain), j(macro.mohr_coulomb_deg()),
-                                  j(macro.roscoe_deg()), j(mu), splits.strain.size()));
+                                  j(macro.roscoe_deg()), j(mu), splits.strain.size(),
+                                  fs::absolute(out / "history.csv").string()));
   }
   {  // broken grains per 0.5 % of axial strain
     double upto = kSplitBin;
@@ -449,11 +449,14 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
     const std::unordered_map<std::int64_t, double> acc_before = acc;
     std::vector<double> rot_deg(n), abs_rot(n);
     std::vector<std::uint8_t> fragment(n);
+    std::size_t large_turns = 0;  // grains that turned by over 90 degrees since the last frame
     for (std::size_t i = 0; i < n; ++i) {
       const std::int64_t id = g.id[i];
       double a = 0;
       if (const auto it = last_ori.find(id); it != last_ori.end()) {
-        a = acc_before.at(id) + planar_rotation(it->second, g.orientation[i]);
+        const double turn = planar_rotation(it->second, g.orientation[i]);
+        large_turns += std::fabs(turn) > 0.5 * kPi;
+        a = acc_before.at(id) + turn;
       } else if (k > 0) {
         std::int64_t up = id;
         for (int depth = 0; depth < 64; ++depth) {
@@ -620,9 +623,7 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
                            num(ff.d_hi), ff.sieves, num(ff.mass_slope), num(ff.dimension()), num(ff.mass_r2),
                            num(ff.number_dimension), num(ff.number_r2));
     if (ff.d_hi > ff.d_lo) {
-      std::vector<double> sieve(kFractalSieves);
-      for (std::size_t s = 0; s < sieve.size(); ++s)
-        sieve[s] = ff.d_lo * std::pow(ff.d_hi / ff.d_lo, double(s) / double(sieve.size() - 1));
+      const std::vector<double> sieve = sieve_sizes(ff.d_lo, ff.d_hi, kFractalSieves);
       const std::vector<double> pass = mass_finer(d, m, sieve);
       for (std::size_t s = 0; s < sieve.size(); ++s) psd += fmt::format("{},{},{},{}\n", fr.step, num(fr.axial_strain), num(sieve[s]), num(pass[s]));
     }
@@ -641,6 +642,10 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
     write_file_atomic((dest / "chains.csv").string(), chains);
     write_file_atomic((dest / "speeds.csv").string(), speeds);
     ++sum.increments;
+    if (large_turns > 0)
+      log << fmt::format("warning: step {}: {} grain(s) turned by over 90 degrees since the last frame; a turn is read within "
+                         "(-180, 180], so frames this far apart can alias the accumulated rotation: write them every 1 % of "
+                         "axial strain or less (biaxial.frame_every_strain)\n", fr.step, large_turns);
     if (!opt.quiet) {
       std::string what = band_kind_name(band.kind);
       for (const auto& s : band.surfaces) what += fmt::format("; {:.1f} deg ({:.1f} from +x)", s.inclination_deg, s.orientation_deg);

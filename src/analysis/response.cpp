@@ -42,11 +42,11 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
       if (std::min({c_step, c_stage, c_axial, c_vol}) < 0 || (c_ratio < 0 && std::min(c_sa, c_sl) < 0)) return h;
       continue;
     }
-    if (fields.size() != cols.size()) {
-      // (the last line of a running run's history may be half written: left out)
-      if (f.peek() == std::char_traits<char>::eof() && fields.size() < cols.size()) break;
+    // (the last line of a running run's history may be half written: getline met the end of
+    // the file before its newline; left out)
+    if (f.eof()) break;
+    if (fields.size() != cols.size())
       throw InputError(fmt::format("{}:{}: {} fields, the header has {}", path.string(), lineno, fields.size(), cols.size()));
-    }
     auto number = [&](int c) { return csv_number(fields[std::size_t(c)], path.string(), lineno, cols[std::size_t(c)], true); };
     h.step.push_back(number(c_step));
     h.axial.push_back(number(c_axial));

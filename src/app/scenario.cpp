@@ -616,6 +616,9 @@ class ScenarioReader {
     d.growth_from = r.number("growth_from", 1.0, 0.05, 1.0, "[-]: the size the grains are placed at, a share of their own, 0.05 to 1 (1: no growth)");
     d.growth_steps = std::uint64_t(r.integer("growth_steps", 20000, 1, std::int64_t(1) << 40));
     d.prepare_only = r.boolean("prepare_only", false);
+    d.compaction_friction = r.has("compaction_friction")
+                                ? r.number("compaction_friction", std::nullopt, 0.0, 1e3, ">= 0: grain friction while growing and compressing")
+                                : -1.0;
     r.finish();
     try {
       (void)protocols::start_biaxial(w, d);

@@ -207,7 +207,7 @@ void evaluate_chain_pressure(PressureChains& pc, const ParticleStore& ps, double
       const Vec3 d = ps.pos[pc.slot[k + 1 < e ? k + 1 : k]] - ps.pos[pc.slot[k > b ? k - 1 : k]];
       pc.force[k] = share * Vec3{d.y, -d.x, 0};
     }
-    if (pc.end_reach > 0)  // (e > b + 1: a chain has at least two discs)
+    if (pc.end_reach > 0 && e >= b + 2)  // (a chain left with one disc, after losses, has no segment)
       for (const std::uint32_t k : {b, e - 1}) {
         const Vec3 d = normalized(ps.pos[pc.slot[k == b ? b + 1 : k]] - ps.pos[pc.slot[k == b ? b : k - 1]]);
         pc.force[k] += (2 * share * pc.end_reach) * Vec3{d.y, -d.x, 0};

@@ -26,6 +26,14 @@ std::pair<double, double> line_fit(const std::vector<double>& x, const std::vect
 
 }  // namespace
 
+std::vector<double> sieve_sizes(double lo, double hi, std::size_t n) {
+  std::vector<double> s(n);
+  for (std::size_t k = 0; k < n; ++k) s[k] = lo * std::pow(hi / lo, double(k) / double(n - 1));
+  if (n > 0) s.front() = lo;
+  if (n > 1) s.back() = hi;  // (pow may round below it: the largest grain passes the top sieve)
+  return s;
+}
+
 std::vector<double> mass_finer(const std::vector<double>& d, const std::vector<double>& m, const std::vector<double>& sieve) {
   std::vector<std::size_t> order(d.size());
   std::iota(order.begin(), order.end(), 0);
@@ -47,9 +55,7 @@ FractalFit fractal_fit(const std::vector<double>& d, const std::vector<double>& 
   f.d_lo = d_lo > 0 ? d_lo : *std::min_element(d.begin(), d.end());
   f.d_hi = d_hi > 0 ? d_hi : *std::max_element(d.begin(), d.end());
   if (!(f.d_hi > f.d_lo)) return f;
-  std::vector<double> sieve(sieves);
-  for (std::size_t k = 0; k < sieves; ++k)
-    sieve[k] = f.d_lo * std::pow(f.d_hi / f.d_lo, double(k) / double(sieves - 1));
+  const std::vector<double> sieve = sieve_sizes(f.d_lo, f.d_hi, sieves);
   const std::vector<double> finer = mass_finer(d, m, sieve);
   std::vector<double> lx, ly, nx, ny;
   for (std::size_t k = 0; k < sieves; ++k) {

@@ -32,6 +32,8 @@ inline constexpr std::size_t kFractalMinCount = 5;
 FractalFit fractal_fit(const std::vector<double>& d, const std::vector<double>& m, double d_lo = 0, double d_hi = 0,
                        std::size_t sieves = kFractalSieves);
 
+// n sieve sizes spaced logarithmically from lo to hi, both exactly.
+std::vector<double> sieve_sizes(double lo, double hi, std::size_t n);
 // Mass finer than each size of `sieve` (ascending), as a fraction of the total.
 std::vector<double> mass_finer(const std::vector<double>& d, const std::vector<double>& m, const std::vector<double>& sieve);
 

@@ -10,6 +10,7 @@
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "core/fractal.hpp"
+#include "protocols/friction.hpp"
 #include "sim/breakage.hpp"
 #include "sim/step.hpp"
 #include "sim/topology.hpp"
@@ -196,6 +197,7 @@ BoundaryStep boundary_time_step(const World& w, const BiaxialDef& def, double gr
 
 void build_flexible_boundary(World& w, const BiaxialDef& def, BiaxialState& st) {
   const double p = def.confining_pressure;
+  restore_own_friction(w, st.own_friction);  // (before the time step's check: the contacts' own)
   const BoundaryStep step = boundary_time_step(w, def);
   const double r = step.radius;
   if (!(r > 0)) throw InputError("biaxial: no grain to size the flexible boundary's discs by; give membrane_radius");
@@ -271,6 +273,8 @@ void control_biaxial(World& w, const BiaxialDef& def, BiaxialState& st) {
   const double height = platen_gap(w, def);
   auto within = [&](double sigma) { return std::fabs(sigma / p - 1) < def.tolerance; };
   w.breakage.enabled = def.breakable && (st.stage == BiaxialStage::Shear || st.stage == BiaxialStage::Done);
+  if (st.stage == BiaxialStage::Growth || st.stage == BiaxialStage::Compression)
+    apply_compaction_friction(w, def.compaction_friction, def.membrane_material, st.own_friction);
   if (st.stage == BiaxialStage::Growth) {
     const double width = wall_gap(w, def);
     for (int k = 0; k < 4; ++k) {  // the walls retreat to keep sigma <= p, else hold
@@ -370,9 +374,11 @@ BiaxialMeasures measure_biaxial(const World& w, const BiaxialDef& def, BiaxialSt
     const bonds::PressureChains& pc = w.chains;
     double length = 0, ends = 0;
     for (std::size_t c = 0; c < pc.chains(); ++c) {
+      if (pc.start[c + 1] == pc.start[c]) continue;  // (a chain emptied by losses)
       for (std::uint32_t k = pc.start[c] + 1; k < pc.start[c + 1]; ++k) length += norm(ps.pos[pc.slot[k]] - ps.pos[pc.slot[k - 1]]);
-      const std::uint32_t next = pc.start[(c + 1) % pc.chains()];  // (the closing line along a platen)
-      ends += norm(ps.pos[pc.slot[next]] - ps.pos[pc.slot[pc.start[c + 1] - 1]]) - 2 * r;
+      std::size_t d = (c + 1) % pc.chains();  // the next chain with a disc: the closing line along a platen
+      while (pc.start[d + 1] == pc.start[d]) d = (d + 1) % pc.chains();
+      ends += norm(ps.pos[pc.slot[pc.start[d]]] - ps.pos[pc.slot[pc.start[c + 1] - 1]]) - 2 * r;
     }
     m.area = bonds::enclosed_area(pc, ps) - r * length + r * ends;
     m.width = m.area / m.height;

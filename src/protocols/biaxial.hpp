@@ -2,6 +2,8 @@
 // +-y), first held laterally by two rigid side walls (normals +-x), then by a flexible boundary
 // of bonded discs carrying the confining pressure (the crushable-polygon study, §3, eq 8).
 // Stages:
+//   (growth and compression at compaction_friction, if given: a dense specimen; the
+//   materials' own friction is back from the flexible boundary on)
 //   growth        - (growth_from < 1) the grains, placed at growth_from of their size (a loose
 //                   random placement cannot hold them at full size), grow in place to it in
 //                   equal increments every kBiaxialGrowthEvery steps, brought to rest after
@@ -59,6 +61,9 @@ struct BiaxialDef {
   // if nothing holds them back.
   double growth_from = 1;
   std::uint64_t growth_steps = 20000;
+  // The friction of every material but the boundary's while growing and compressing (< 0: their
+  // own); their own comes back when the flexible boundary is built (protocols/friction.hpp).
+  double compaction_friction = -1;
   bool breakable = false;            // [breakage] is on: grains break while shearing
   // End the test where shearing begins: its last checkpoint is the prepared specimen, which
   // the members of an ensemble restart from (with prepare_only = false).
@@ -100,6 +105,7 @@ struct BiaxialState {
   double frame_slot = -1;              // shear: the last multiple of frame_every_strain a frame was written at
   std::vector<std::uint8_t> is_chain;  // scratch (not saved): per slot, a chain's disc
   std::vector<double> grain_size, grain_mass;  // scratch (not saved): the history's size distribution
+  std::vector<double> own_friction;    // (not saved) the materials' own, while compaction_friction is on
 };
 
 // The flexible boundary's discs as they will be built: their radius (membrane_radius, or a

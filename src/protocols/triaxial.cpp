@@ -10,6 +10,7 @@
 #include "core/binary_io.hpp"
 #include "contact/mixing.hpp"
 #include "core/error.hpp"
+#include "protocols/friction.hpp"
 #include "protocols/servo.hpp"
 #include "sim/step.hpp"
 
@@ -46,25 +47,10 @@ bool is_membrane_material(const TriaxialDef& def, std::size_t material) {
   return !def.rigid_confinement && material == def.membrane_material;
 }
 
-// The compaction friction on every material but the membrane's (saving their own first), or
-// their own back.
-void apply_compaction_friction(World& w, const TriaxialDef& def, TriaxialState& st) {
-  if (st.compaction_friction < 0) return;
-  if (st.own_friction.empty())
-    for (const Material& m : w.materials) st.own_friction.push_back(m.friction);
-  bool changed = false;
-  for (std::size_t i = 0; i < w.materials.size(); ++i)
-    if (!is_membrane_material(def, i) && w.materials[i].friction != st.compaction_friction) {
-      w.materials[i].friction = st.compaction_friction;
-      changed = true;
-    }
-  if (changed) w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
-}
-void restore_own_friction(World& w, TriaxialState& st) {
-  if (st.own_friction.empty()) return;
-  for (std::size_t i = 0; i < w.materials.size(); ++i) w.materials[i].friction = st.own_friction[i];
-  st.own_friction.clear();
-  w.pair_table = contact::build_pair_table(w.materials, w.material_pairs, w.law);
+// The compaction friction on every material but the membrane's (protocols/friction.hpp).
+void compaction_friction_on(World& w, const TriaxialDef& def, TriaxialState& st) {
+  apply_compaction_friction(w, st.compaction_friction, def.rigid_confinement ? kNoMaterial : std::size_t(def.membrane_material),
+                            st.own_friction);
 }
 
 // Volume of the grains outside contact group `skip` (if not 0) [m^3], clumps included;
@@ -280,7 +266,7 @@ MembraneVerdict judge_membrane(const bonds::MembraneStability& s, bool estimated
 }
 
 void build_triaxial_membrane(World& w, const TriaxialDef& def, TriaxialState& st) {
-  restore_own_friction(w, st);
+  restore_own_friction(w, st.own_friction);
   if (def.rigid_confinement) {  // the mould stays, its radius becomes servo-controlled
     st.stage = TriaxialStage::Isotropic;
     st.settled_checks = 0;
@@ -392,7 +378,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     build_triaxial_membrane(w, def, st);
   }
   if (st.stage == TriaxialStage::Growth) {
-    apply_compaction_friction(w, def, st);
+    compaction_friction_on(w, def, st);
     if (w.step == 0) place_top_platen_for_growth(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
@@ -418,7 +404,7 @@ void control_triaxial(World& w, const TriaxialDef& def, TriaxialState& st) {
     }
   }
   if (st.stage == TriaxialStage::Compaction) {
-    apply_compaction_friction(w, def, st);
+    compaction_friction_on(w, def, st);
     const Wall& mould = w.walls[def.mould];
     const double area = kPi * mould.radius * mould.radius;
     speed = servo(area);

@@ -279,6 +279,7 @@ void scale_bodies(World& w, double f) {
   const double fm = std::pow(f, w.dimension), fi = fm * f * f;
   ParticleStore& ps = w.particles;
   ClumpStore& cs = w.clumps;
+  w.breakage.strength_of.clear();  // (a grain's strength depends on its size: drawn again)
   std::vector<std::uint8_t> scaled(w.clump_shapes.size(), 0);
   for (std::uint32_t c = 0; c < cs.size(); ++c) {
     const std::uint32_t k = cs.body.shape[c];

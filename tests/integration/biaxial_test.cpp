@@ -414,6 +414,29 @@ TEST(Biaxial, AMemberRestartedFromAPreparedSpecimenFramesItsStart) {
   fs::remove_all(mout);
 }
 
+TEST(Biaxial, CompactionFrictionPacksDenserAndGivesTheGrainsTheirOwnBack) {
+  // Frictionless grains pack denser than grains of friction 0.5; the friction is back to 0.5
+  // once the flexible boundary is built (the materials and the contacts' pair table).
+  auto porosity_at_boundary = [&](const std::vector<std::string>& sets, const char* name) {
+    std::vector<std::string> all = sets;
+    all.push_back("biaxial.prepare_only=true");
+    auto sc = scenario(kBiaxial, all);
+    const std::string out = out_dir(name);
+    EXPECT_EQ(run(sc, out).status, app::RunStatus::Completed);
+    EXPECT_EQ(sc.world.materials[0].friction, 0.5);
+    EXPECT_EQ(sc.world.pair_table(0, 0).friction, 0.5);
+    double phi = -1;
+    for (const auto& row : read_history(out))
+      if (row.at("stage") == "compression") phi = std::stod(row.at("porosity"));  // (the walls' box: the last compression row)
+    fs::remove_all(out);
+    return phi;
+  };
+  const double own = porosity_at_boundary({}, "grainlab_biaxial_own_friction");
+  const double dense = porosity_at_boundary({"biaxial.compaction_friction=0"}, "grainlab_biaxial_compaction_friction");
+  EXPECT_GT(own, 0.1);
+  EXPECT_LT(dense, own - 0.01) << "frictionless packing " << dense << ", own friction " << own;
+}
+
 TEST(Biaxial, BadTablesAreRefused) {
   auto says = [](const std::vector<std::string>& sets, const std::string& text, const char* what) {
     try {
