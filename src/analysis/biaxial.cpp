@@ -330,9 +330,9 @@ Splits read_splits(const fs::path& path, const TriaxialHistory& h) {
     if (cols.empty()) {
       cols.assign(fields.begin(), fields.end());
       auto at = [&](const char* n) {
-        const auto it = std::find(cols.begin(), cols.end(), n);
-        if (it == cols.end()) throw InputError(fmt::format("{}: no column '{}'", path.string(), n));
-        return int(it - cols.begin());
+        const int c = csv_column(cols, n);
+        if (c < 0) throw InputError(fmt::format("{}: no column '{}'", path.string(), n));
+        return c;
       };
       c_step = at("step"), c_parent = at("parent"), c_a = at("fragment_a"), c_b = at("fragment_b");
       continue;

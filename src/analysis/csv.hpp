@@ -39,6 +39,13 @@ inline std::string_view csv_column_name(std::string_view field) {
   return field;
 }
 
+// The index of column `name` in a header, -1 if it has none.
+inline int csv_column(const std::vector<std::string>& header, std::string_view name) {
+  for (std::size_t k = 0; k < header.size(); ++k)
+    if (header[k] == name) return int(k);
+  return -1;
+}
+
 // A blank line or a '#' comment.
 inline bool skip_csv_line(std::string_view line) {
   return line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string_view::npos;

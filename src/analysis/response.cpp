@@ -31,10 +31,7 @@ TriaxialHistory read_triaxial_history(const std::filesystem::path& path) {
     const auto fields = split_csv(line);
     if (cols.empty()) {
       cols.assign(fields.begin(), fields.end());
-      auto at = [&](const char* n) {
-        const auto it = std::find(cols.begin(), cols.end(), n);
-        return it == cols.end() ? -1 : int(it - cols.begin());
-      };
+      auto at = [&](const char* n) { return csv_column(cols, n); };
       c_step = at("step"), c_stage = at("stage"), c_axial = at("axial_strain"), c_vol = at("volumetric_strain");
       c_ratio = at("stress_ratio");
       c_lx = at("platen_lateral_x"), c_ly = at("platen_lateral_y");
