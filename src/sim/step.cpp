@@ -189,7 +189,7 @@ Diagnostics diagnose(const World& w) {
     if (o <= 0) continue;
     ++d.n_contacts;
     d.max_overlap = std::max(d.max_overlap, o);
-    const double rmin = std::min(ps.radius[w.contacts.a[q]], ps.radius[w.contacts.b[q]]);
+    const double rmin = std::min(w.overlap_scale(w.contacts.a[q]), w.overlap_scale(w.contacts.b[q]));
     d.max_overlap_ratio = std::max(d.max_overlap_ratio, o / rmin);
   }
   for (std::size_t q = 0; q < w.wall_contacts.size(); ++q) {
@@ -197,7 +197,7 @@ Diagnostics diagnose(const World& w) {
     if (o <= 0) continue;
     ++d.n_contacts;
     d.max_overlap = std::max(d.max_overlap, o);
-    d.max_overlap_ratio = std::max(d.max_overlap_ratio, o / ps.radius[w.wall_contacts.particle[q]]);
+    d.max_overlap_ratio = std::max(d.max_overlap_ratio, o / w.overlap_scale(w.wall_contacts.particle[q]));
   }
   return d;
 }
@@ -291,12 +291,12 @@ WorstOverlap worst_overlap(const World& w) {
   const PairContacts& c = w.contacts;
   for (std::size_t q = 0; q < c.size(); ++q) {
     const std::uint32_t a = c.a[q], b = c.b[q];
-    consider(c.overlap[q], std::min(ps.radius[a], ps.radius[b]), std::min(ps.id[a], ps.id[b]), std::max(ps.id[a], ps.id[b]),
+    consider(c.overlap[q], std::min(w.overlap_scale(a), w.overlap_scale(b)), std::min(ps.id[a], ps.id[b]), std::max(ps.id[a], ps.id[b]),
              false);
   }
   const WallContacts& wc = w.wall_contacts;
   for (std::size_t q = 0; q < wc.size(); ++q)
-    consider(wc.overlap[q], ps.radius[wc.particle[q]], ps.id[wc.particle[q]], wc.wall[q], true);
+    consider(wc.overlap[q], w.overlap_scale(wc.particle[q]), ps.id[wc.particle[q]], wc.wall[q], true);
   return r;
 }
 

@@ -33,7 +33,7 @@ struct Diagnostics {
   double potential_energy = 0;    // gravitational, relative to the origin [J]
   std::size_t n_contacts = 0;     // touching pairs + touching wall contacts
   double max_overlap = 0;         // [m]
-  double max_overlap_ratio = 0;   // max overlap / smaller radius [-]
+  double max_overlap_ratio = 0;   // max overlap / smaller radius (World::overlap_scale) [-]
   double max_speed = 0;           // [m/s]
 };
 Diagnostics diagnose(const World& w);

@@ -1,5 +1,6 @@
 // The World is a plain aggregate of stores; behaviour lives in free functions (step.hpp).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -71,7 +72,7 @@ struct World {
   std::uint64_t step = 0;
   Vec3 domain_lo, domain_hi;  // a particle leaving this box stops the run (or is removed) [m]
   bool remove_lost = false;   // simulation.lost = "remove": bodies leaving the domain are removed
-  double max_overlap_ratio = 0.5;  // overlap / smaller radius that counts as a blow-up [-]
+  double max_overlap_ratio = 0.5;  // overlap / smaller radius (overlap_scale) that counts as a blow-up [-]
   // Re-sort the particle storage into spatial order at the first neighbour rebuild after
   // every sort_every steps (0: never); results do not depend on it (ADR 0003).
   std::uint64_t sort_every = 0;
@@ -89,6 +90,19 @@ struct World {
   // (its `radius` is the bounding one) [m].
   double size_of(std::uint32_t i) const {
     return particles.shape[i] == ParticleStore::kSphere ? particles.radius[i] : templates[particles.shape[i]].equivalent_radius;
+  }
+  // The radius an overlap of slot i is measured against when telling a blow-up: its own, or for
+  // a clump member its clump's area- (2D) or volume-equivalent radius. A member is a cell of its
+  // grain's mesh: a small one at a vertex may sink deep into a neighbour under a strong force
+  // chain while the grains themselves barely interpenetrate [m].
+  double overlap_scale(std::uint32_t i) const {
+    const std::uint32_t b = particles.body[i];
+    if (b == ParticleStore::kNoBody) return particles.radius[i];
+    const std::uint32_t c = clumps.body.find(b);
+    if (c == ParticleStore::kNoSlot) return particles.radius[i];
+    constexpr double kPi = 3.14159265358979323846;
+    const double v = clumps.volume[c];
+    return dimension == 2 ? std::sqrt(v / (kPi * thickness)) : std::cbrt(3.0 * v / (4.0 * kPi));
   }
 };
 

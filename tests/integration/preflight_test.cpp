@@ -153,6 +153,55 @@ TEST(Preflight, OverlappingParticlesAndParticlesOutsideTheDomainAreNamed) {
             "0.01, 0.01 m): enlarge simulation.domain_min / domain_max or move the particles");
 }
 
+// A clump member's overlap counts against its clump's equivalent radius: a small disc at the
+// edge of a grain sunk 60 % of its own radius into a neighbour is 7 % of the grain's size (a
+// warning), where two free discs so overlapping would blow up.
+TEST(Preflight, AClumpMembersOverlapIsMeasuredAgainstItsGrain) {
+  const char* text = R"([simulation]
+dimension = 2
+steps = 10
+dt = 1e-7
+gravity = [0, 0, 0]
+[contact]
+normal = "linear"
+tangential = "linear"
+[[material]]
+name = "rock"
+density = 2650
+normal_stiffness_per_radius = 1e11
+[[clump]]
+name = "grain"
+members = [[0, 0, 0.01], [0.011, 0, 0.002]]
+[[particle]]
+clump = "grain"
+position = [0, 0, 0]
+material = "rock"
+[[particle]]
+radius = 0.02
+position = [0.0322, 0, 0]
+material = "rock"
+)";
+  const Checked c = check(text);
+  const WorstOverlap o = worst_overlap(c.sc.world);
+  ASSERT_FALSE(o.wall);
+  EXPECT_NEAR(o.overlap, 0.0008, 1e-12);  // the small member (r 2 mm) against the free disc
+  const World& w = c.sc.world;
+  const double r_grain = w.overlap_scale(w.particles.find(2));
+  EXPECT_GT(r_grain, 0.01);  // the union of the two discs: over the large one's radius
+  EXPECT_NEAR(o.ratio, 0.0008 / r_grain, 1e-12);
+  EXPECT_DOUBLE_EQ(w.overlap_scale(w.particles.find(3)), 0.02);  // a free disc: its own radius
+  ASSERT_EQ(c.findings.size(), 1u) << all(c.findings);
+  EXPECT_FALSE(c.findings[0].error) << c.findings[0].message;
+  // The same small disc free: 0.8 mm is 40 % of its radius (a warning); 1.2 mm, 60 %: an error.
+  std::string free_discs = text;
+  free_discs.replace(free_discs.find("[[clump]]"), free_discs.find("[[particle]]\nradius") - free_discs.find("[[clump]]"),
+                     "[[particle]]\nradius = 0.002\nposition = [0.011, 0, 0]\nmaterial = \"rock\"\n");
+  const Checked d = check(free_discs, {"particle.1.position=[0.0318, 0, 0]"});
+  const app::Finding* e = find(d.findings, "(60 % of the smaller radius)");
+  ASSERT_TRUE(e);
+  EXPECT_TRUE(e->error);
+}
+
 const char* kBox = R"([simulation]
 steps = 10
 gravity = [0, 0, -9.81]
