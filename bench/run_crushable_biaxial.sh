@@ -72,7 +72,7 @@ print(f"preparation: {prep_steps} steps, {prep_wall:.0f} s (threads: {prep.get('
       ", ".join(f"{k} {v['steps']} steps {v['wall_time']:.0f} s" for k, v in prep.get("biaxial_stages", {}).items()))
 with open(out, "w") as f:
     f.write(f"# {time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())} {platform.machine()}; examples/biaxial_crushable_study.toml, "
-            f"{steps} steps timed after {warm['steps']} of shearing; dt {dt:.4g} s, {shear_steps:.0f} steps to the target strain\n")
+            f"{steps} steps timed after {warm['steps_done']} of shearing; dt {dt:.4g} s, {shear_steps:.0f} steps to the target strain\n")
     f.write("threads,ms_per_step,contacts,projected_shear_hours," + ",".join(f"{k}_ms" for k in rows[0][3]) + "\n")
     for t, loop, c, parts, hours in rows:
         f.write(f"{t},{1e3 * loop:.5g},{c},{hours:.4g}," + ",".join(f"{1e3 * v:.4g}" for v in parts.values()) + "\n")
