@@ -837,6 +837,19 @@ class CrushableEnsemble(unittest.TestCase):
         self.assertEqual([s["members"] for s in summary], ["2", "1"])
         for row in rows:  # the size distribution's mass slope, from the history's column
             self.assertGreater(float(row["initial_psd_mass_slope"]), 1.0)
+        # The study's ensemble figures and summary (scripts/plot_crushable_study.py).
+        plot = os.path.join(EXAMPLES, "..", "scripts", "plot_crushable_study.py")
+        figs = os.path.join(tmp, "study")
+        r = subprocess.run(["/usr/bin/python3", plot, tmp, figs], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        for name in ("response.png", "peaks.png"):
+            self.assertTrue(os.path.getsize(os.path.join(figs, name)) > 1000, name)
+        with open(os.path.join(figs, "study.json")) as f:
+            study = json.load(f)
+        self.assertEqual(study["tau_f0 = 1.0 MPa"]["members"], 2)
+        peaks = [float(row["peak_deviator_stress"]) for row in rows[:2]]
+        self.assertAlmostEqual(study["tau_f0 = 1.0 MPa"]["peak_deviator_stress_mean"], sum(peaks) / 2, delta=1e-6 * abs(peaks[0]))
+        self.assertEqual(study["unbreakable"]["members"], 1)
         # A member already complete is not run again.
         r = sh("member", tmp, "tau1e6_seed1")
         self.assertEqual(r.returncode, 0, r.stderr)
