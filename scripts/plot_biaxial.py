@@ -178,16 +178,16 @@ def fig_maps(rows, title):
 
 def fig_strong(rows, title):
     from matplotlib.collections import LineCollection
-    fig, ax = plt.subplots(figsize=(4.5, 8))
+    fig, ax = plt.subplots(figsize=(5, 8.5))
     if rows:
         seg = [((1000 * r["xa"], 1000 * r["ya"]), (1000 * r["xb"], 1000 * r["yb"])) for r in rows]
         f = col(rows, "normal_force")
-        ax.add_collection(LineCollection(seg, linewidths=0.4 + 2.5 * f / f.max(), colors="k"))
+        ax.add_collection(LineCollection(seg, linewidths=0.3 + 2.0 * f / f.max(), colors="k"))
         ax.autoscale()
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.set_title(title)
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     return fig
 

@@ -582,7 +582,7 @@ AnalyzeSummary analyze_biaxial(const AnalyzeOptions& opt, std::ostream& log) {
       std::vector<double> strong_f;
       for (const Touch& t : touches) {
         if (!(t.fn > threshold)) continue;
-        const Vec3 a = dd.pos[t.da], b = dd.pos[t.db];
+        const Vec3 a = g.pos[t.ga], b = g.pos[t.gb];  // (a chain joins grains: their centroids, as the study draws them)
         strong += fmt::format("{},{},{},{},{},{}\n", num(a.x), num(a.y), num(b.x), num(b.y), num(t.fn), int(in_band[t.ga] || in_band[t.gb]));
         ends.push_back(a);
         ends.push_back(b);
