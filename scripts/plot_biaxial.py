@@ -157,7 +157,9 @@ def fig_maps(rows, title):
     y = 1000 * col(rows, "y")
     h = (x.max() - x.min()) / max(nx - 1, 1) if nx > 1 else 1
     extent = [x.min() - h / 2, x.max() + h / 2, y.min() - h / 2, y.max() + h / 2]
-    fig, ax = plt.subplots(1, 3, figsize=(12, 7.5))
+    # (height from the specimen's shape: three panels of about 2.8 in wide, colour bars beside)
+    aspect = (extent[3] - extent[2]) / max(extent[1] - extent[0], 1e-12)
+    fig, ax = plt.subplots(1, 3, figsize=(12, min(12.0, 2.8 * aspect + 1.3)))
     for a, key, name, cmap in zip(ax, ("rotation_deg", "porosity", "fragments"),
                                   ("|rotation| [deg]", "local porosity [-]", "fragments per d*50 square"),
                                   ("jet", "viridis", "magma_r")):
@@ -167,7 +169,7 @@ def fig_maps(rows, title):
         top = np.percentile(finite, 99) if finite.size else None
         im = a.imshow(np.ma.masked_invalid(v), origin="lower", extent=extent, cmap=cmap, interpolation="nearest",
                       vmax=top if top and top > 0 else None)
-        fig.colorbar(im, ax=a, shrink=0.8, label=name)
+        fig.colorbar(im, ax=a, shrink=0.9, label=name)
         a.set_xlabel("x [mm]")
         a.set_aspect("equal")
     ax[0].set_ylabel("y [mm]")
