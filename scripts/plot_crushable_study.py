@@ -39,6 +39,12 @@ def label(strength):
     return "unbreakable" if math.isinf(strength) else f"tau_f0 = {strength / 1e6:.1f} MPa"
 
 
+def save(fig, dest, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(dest, name), dpi=130)
+    plt.close(fig)
+
+
 def shear_rows(path):
     return [r for r in read_csv(path) if r["stage"] in ("shear", "done")]
 
@@ -67,9 +73,7 @@ def main(ens, dest):
     ax_s.set_ylabel("splits")
     ax_s.set_xlabel("axial strain [%]")
     ax_q.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(dest, "response.png"), dpi=130)
-    plt.close(fig)
+    save(fig, dest, "response.png")
 
     summary = {}
     fig, ax = plt.subplots(figsize=(5.5, 4))
@@ -99,9 +103,7 @@ def main(ens, dest):
     ax.set_xlabel("characteristic strength tau_f0 [MPa]")
     ax.set_ylabel("peak deviator stress [MPa]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(dest, "peaks.png"), dpi=130)
-    plt.close(fig)
+    save(fig, dest, "peaks.png")
     summary["study_initial_D"] = PAPER_INITIAL_D
     with open(os.path.join(dest, "study.json"), "w") as f:
         json.dump(summary, f, indent=2)
