@@ -14,10 +14,6 @@
 
 namespace grainlab::breakage {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
-
 double characteristic_strength(const Model& m, double d) {
   return m.size_exponent == 0 ? m.strength : m.strength * std::pow(m.reference_diameter / d, m.size_exponent);
 }
@@ -29,9 +25,7 @@ double grain_strength(const Model& m, std::uint32_t id, double d) {
   return characteristic_strength(m, d) * std::pow(-std::log(u), 1.0 / m.weibull_modulus);
 }
 
-double grain_diameter(const World& w, std::uint32_t c) {
-  return 2.0 * std::sqrt(w.clumps.volume[c] / (kPi * w.thickness));
-}
+double grain_diameter(const World& w, std::uint32_t c) { return 2.0 * w.clump_equivalent_radius(c); }
 
 GrainLoad grain_load(const World& w, std::uint32_t c) {
   const ClumpStore& cs = w.clumps;

@@ -99,7 +99,10 @@ struct World {
     const std::uint32_t b = particles.body[i];
     if (b == ParticleStore::kNoBody) return particles.radius[i];
     const std::uint32_t c = clumps.body.find(b);
-    if (c == ParticleStore::kNoSlot) return particles.radius[i];
+    return c == ParticleStore::kNoSlot ? particles.radius[i] : clump_equivalent_radius(c);
+  }
+  // The area- (2D, per the thickness) or volume-equivalent radius of the clump in slot c [m].
+  double clump_equivalent_radius(std::uint32_t c) const {
     constexpr double kPi = 3.14159265358979323846;
     const double v = clumps.volume[c];
     return dimension == 2 ? std::sqrt(v / (kPi * thickness)) : std::cbrt(3.0 * v / (4.0 * kPi));
