@@ -78,8 +78,9 @@ case "$cmd" in
     absdir="$(cd "$dir" && pwd)"
     # One shell-quoted command per line (paths and values may hold spaces).
     line() { printf 'GRAINLAB=%q ' "$GRAINLAB"; printf '%q ' "$here/crushable_ensemble.sh" member "$absdir" "$@"; echo; }
-    for s in $strengths; do
-      for seed in $seeds; do
+    # (seeds outer: an ensemble stopped part-way has every strength at the same seeds)
+    for seed in $seeds; do
+      for s in $strengths; do
         line "tau${s}_seed${seed}" --set "breakage.strength=$s" --set "breakage.seed=$seed" "${sets[@]}" >> "$dir/jobs.txt"
       done
     done

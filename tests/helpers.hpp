@@ -10,6 +10,7 @@
 #include <string>
 
 #include "imaging/label_volume.hpp"
+#include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "app/scenario.hpp"
 #include "sim/checkpoint.hpp"
@@ -19,6 +20,26 @@ namespace grainlab::test {
 
 inline app::Scenario scenario(const std::string& toml, const std::vector<std::string>& sets = {}) {
   return app::load_scenario(toml, "test.toml", sets);
+}
+
+// Expects load_scenario (as file `name`: relative paths start at its folder) to throw an
+// InputError whose message contains every fragment.
+inline void expect_error(const std::string& toml, std::initializer_list<const char*> fragments,
+                         const std::vector<std::string>& sets = {}, const std::string& name = "case.toml") {
+  try {
+    app::load_scenario(toml, name, sets);
+    ADD_FAILURE() << "no error for:\n" << toml;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  }
+}
+
+// s with the first `from` replaced by `to` (which must be there).
+inline std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
 }
 
 // FNV-1a over the ids and the bytes of positions, velocities, orientations and spins, in id

@@ -209,6 +209,8 @@ std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const Wor
     return std::make_unique<protocols::TriaxialProtocol>(w, *sc.triaxial, restart ? restart->controller : std::string());
   if (sc.biaxial)
     return std::make_unique<protocols::BiaxialProtocol>(w, *sc.biaxial, restart ? restart->controller : std::string());
+  if (sc.shear_cell)
+    return std::make_unique<protocols::ShearCellProtocol>(w, *sc.shear_cell, restart ? restart->controller : std::string());
   if (sc.settle) return std::make_unique<protocols::SettleProtocol>(*sc.settle, restart ? restart->controller : std::string());
   return nullptr;
 }

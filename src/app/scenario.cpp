@@ -262,6 +262,7 @@ class ScenarioReader {
     walls();
     triaxial();
     biaxial();
+    shear_cell();
     settle();
     breakage();
     templates();
@@ -390,6 +391,21 @@ class ScenarioReader {
         chosen.push_back(&choice);
       }
       if (auto bad = contact::incompatibility(w.law)) rc.fail(bad->first, bad->second);
+      // The keys that go with a choice; given without it, they are an error (they would do nothing).
+      const bool viscoelastic = w.law.damping == contact::DampingModel::Viscoelastic;
+      for (const char* key : {"viscous_damping", "spring_damping"}) {
+        const std::optional<double> v = rc.optional_number(key, 0.0, kBig);
+        if (v && !viscoelastic)
+          rc.fail(key, "goes with damping = \"viscoelastic\"; remove it or set contact.damping = \"viscoelastic\"");
+        if (v) (std::string(key) == "viscous_damping" ? w.law.viscoelastic.viscous : w.law.viscoelastic.spring) = *v;
+      }
+      if (rc.has("rolling_limit")) {
+        if (!std::holds_alternative<contact::rolling::Sds>(w.law.rolling))
+          rc.fail("rolling_limit", "goes with rolling = \"sds\"; remove it or set contact.rolling = \"sds\"");
+        w.law.rolling_limit = rc.choice("rolling_limit", "friction", {"friction", "contact_size"}) == "friction"
+                                  ? contact::RollingLimit::Friction
+                                  : contact::RollingLimit::ContactSize;
+      }
       node_area = rc.optional_number("levelset_node_area", 1e-300, kBig);
       if (node_area && w.law.levelset.law != contact::LevelSetLaw::NodeVolume)
         rc.fail("levelset_node_area", "is the reference node area of levelset = \"node_volume\"; remove it or set levelset");
@@ -495,13 +511,17 @@ class ScenarioReader {
     }
     // A rolling law with no rolling friction anywhere never resists: say so instead of
     // running a silent no-op.
-    if (std::holds_alternative<contact::rolling::Epsd>(w.law.rolling)) {
+    const bool epsd = std::holds_alternative<contact::rolling::Epsd>(w.law.rolling);
+    if (epsd || (std::holds_alternative<contact::rolling::Sds>(w.law.rolling) &&
+                 w.law.rolling_limit == contact::RollingLimit::Friction)) {
       bool any = false;
       for (const Material& m : w.materials) any = any || m.rolling_friction > 0;
       for (const MaterialPairOverride& o : w.material_pairs) any = any || o.rolling_friction.value_or(0.0) > 0;
+      const std::string law = epsd ? "rolling = \"epsd\"" : "rolling = \"sds\" with rolling_limit = \"friction\"";
       if (!any)
-        top.fail("contact", "rolling = \"epsd\" needs rolling_friction > 0 in a [[material]] (or a [[material_pair]]); "
-                            "with none the rolling spring never resists: give rolling_friction, or rolling = \"none\"");
+        top.fail("contact", law + " needs rolling_friction > 0 in a [[material]] (or a [[material_pair]]); "
+                                  "with none the rolling spring never resists: give rolling_friction, or rolling = \"none\"" +
+                                  (epsd ? "" : ", or rolling_limit = \"contact_size\""));
     }
   }
 
@@ -523,20 +543,11 @@ class ScenarioReader {
         wall.angular_velocity = r.vec3("angular_velocity", Vec3{});
         if (type == "mesh") {
           wall.kind = WallKind::Mesh;
-          wall.mesh = std::uint32_t(w.meshes.size());
           WallMesh m = read_mesh_wall(r, base_dir);
           wall.merge_cos = std::cos(r.number("merge_angle", 20.0, 1e-3, 89.0, "[deg], the largest angle between the "
                                              "normals of two touching places of one particle that still count as one") *
                                     M_PI / 180.0);
-          // The mesh frame: origin at `point` (the centre of rotation), axes the world's at t = 0.
-          for (Vec3& v : m.mesh.vertices) {
-            extend(v, 0);
-            v -= wall.point;
-            m.reach = std::max(m.reach, norm(v));
-          }
-          shapes::finalize(m.mesh);
-          m.index = shapes::build_mesh_index(m.mesh);
-          w.meshes.push_back(std::move(m));
+          add_mesh(wall, std::move(m.mesh));
         } else if (type == "plane") {
           wall.kind = WallKind::Plane;
           const Vec3 n = r.vec3("normal", std::nullopt);
@@ -570,6 +581,109 @@ class ScenarioReader {
         w.walls.push_back(wall);
       }
     }
+  }
+
+  // A mesh wall's geometry (world coordinates at t = 0) into World::meshes, in the wall's frame:
+  // origin at `point` (the centre of rotation), axes the world's at t = 0.
+  void add_mesh(Wall& wall, shapes::TriangleMesh mesh) {
+    wall.mesh = std::uint32_t(w.meshes.size());
+    WallMesh m;
+    m.mesh = std::move(mesh);
+    for (Vec3& v : m.mesh.vertices) {
+      extend(v, 0);
+      v -= wall.point;
+      m.reach = std::max(m.reach, norm(v));
+    }
+    shapes::finalize(m.mesh);
+    m.index = shapes::build_mesh_index(m.mesh);
+    w.meshes.push_back(std::move(m));
+  }
+
+  // [shear_cell] (after walls and materials): builds the cell's three walls after the file's
+  // own (protocols/shear_cell.hpp).
+  void shear_cell() {
+    const toml::table* t = top.table("shear_cell");
+    if (!t) return;
+    if (w.dimension != 3) top.fail("shear_cell", "the shear cell is 3D (simulation.dimension = 3)");
+    if (sc.triaxial || sc.biaxial) top.fail("shear_cell", "a run is one lab test: [triaxial], [biaxial] or [shear_cell], not two");
+    TableReader r(*t, "shear_cell", name);
+    protocols::ShearCellDef d;
+    d.radius = r.number("radius", std::nullopt, 1e-300, kBig, "[m], > 0: the cylinder's");
+    const double gap = r.number("gap", std::nullopt, 1e-300, kBig, "[m], > 0: between the pistons' rims and the cylinder");
+    if (!(gap < d.radius)) r.fail("gap", fmt::format("must be smaller than radius ({} m)", d.radius));
+    d.piston_radius = d.radius - gap;
+    const int vanes = int(r.integer("vanes", 6, 2, 64));
+    d.vane_height = r.number("vane_height", std::nullopt, 1e-300, kBig, "[m], > 0");
+    const double thickness = r.number("vane_thickness", std::nullopt, 1e-300, kBig, "[m], > 0");
+    const double rod = r.number("piston_length", 2 * d.radius, 1e-300, kBig, "[m], > 0: each piston's rod below (above) its face");
+    const int around = int(r.integer("around", 120, 3, 100000));
+    d.lower_face = r.number("lower_face", 0.0, -kBig, kBig, "[m]: z of the lower piston's face");
+    d.upper_face = r.number("upper_face", std::nullopt, -kBig, kBig, "[m]: z of the upper piston's face");
+    if (!(d.upper_face - d.lower_face > 2 * d.vane_height))
+      r.fail("upper_face", fmt::format("must lie more than two vane heights ({} m) above lower_face ({} m)", 2 * d.vane_height,
+                                       d.lower_face));
+    const std::uint32_t material = material_of(r);
+    d.normal_stress = r.number("normal_stress", std::nullopt, 1e-300, 1e12, "[Pa], > 0: on the lower piston");
+    if (r.has("angular_velocity") == r.has("quasi_static_number"))
+      r.fail("angular_velocity", "give angular_velocity [rad/s] or quasi_static_number (omega sqrt(rho x50^2 / sigma)), one of them");
+    d.angular_velocity = r.has("angular_velocity") ? r.number("angular_velocity", std::nullopt, 1e-300, 1e12, "[rad/s], > 0") : 0.0;
+    d.quasi_static_number = r.has("quasi_static_number") ? r.number("quasi_static_number", std::nullopt, 1e-300, 1.0, "(0, 1]") : 0.0;
+    d.target_angle = r.number("target_angle", std::nullopt, 1e-300, 1e6, "[deg], > 0: the shear angle that ends the test");
+    d.frame_every_angle = r.number("frame_every_angle", 1.0, 0.0, 1e6, "[deg], >= 0 (0: frames by [output] frame_every only)");
+    d.relax_damping = r.number("relax_damping", 0.0, 0.0, 1e12, "[1/s], >= 0 (0: no relaxation stage)");
+    d.relax_overlap = r.number("relax_overlap", 0.01, 1e-12, 1.0, "[-]: largest overlap / smaller radius that ends the relaxation");
+    d.scenario_damping = w.integration.viscous_damping;
+    d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / normal_stress - 1| that counts as reached");
+    d.settle_steps = std::uint64_t(r.integer("settle_steps", 2000, 1, std::int64_t(1) << 40));
+    d.servo.gain = r.number("servo_gain", 0.05, 1e-6, 1.0, "share of (force error / piston contact stiffness) moved per step");
+    d.servo.max_speed = r.number("max_piston_speed", 0.01, 1e-300, 1e6, "[m/s], > 0");
+    r.finish();
+    for (const char* n : {"cylinder", "lower_piston", "upper_piston"})
+      for (const Wall& o : w.walls)
+        if (o.name == n) r.fail("radius", fmt::format("builds a wall \"{}\" and the file has one: rename wall \"{}\"", n, n));
+    shapes::TriangleMesh piston;
+    try {
+      piston = shapes::make_vane_piston_mesh(d.piston_radius, rod, vanes, d.vane_height, thickness, around);
+    } catch (const InputError& e) {
+      r.fail("vane_thickness", e.what());
+    }
+    const double half = 0.5 * thickness;
+    d.star_area = vanes * thickness * std::sqrt(d.piston_radius * d.piston_radius - half * half) -
+                  vanes * half * half / std::tan(M_PI / vanes);
+    Wall cyl;
+    cyl.name = "cylinder";
+    cyl.kind = WallKind::Cylinder;
+    cyl.material = material;
+    cyl.point = {0, 0, d.lower_face - rod};
+    cyl.normal = {0, 0, 1};
+    cyl.radius = d.radius;
+    cyl.length = d.upper_face - d.lower_face + 2 * rod;
+    extend(cyl.point, cyl.radius);
+    extend(cyl.point + cyl.length * cyl.normal, cyl.radius);
+    d.cylinder = std::uint32_t(w.walls.size());
+    w.walls.push_back(cyl);
+    for (bool up : {false, true}) {
+      Wall p;
+      p.name = up ? "upper_piston" : "lower_piston";
+      p.kind = WallKind::Mesh;
+      p.material = material;
+      p.point = {0, 0, up ? d.upper_face : d.lower_face};
+      p.normal = {0, 0, up ? -1.0 : 1.0};  // (towards the specimen: plane_load's direction)
+      shapes::TriangleMesh m = piston;
+      for (Vec3& v : m.vertices) {
+        if (up) v = {v.x, -v.y, -v.z};  // (turned half a turn about x: vanes down)
+        v += p.point;
+      }
+      (up ? d.upper : d.lower) = std::uint32_t(w.walls.size());
+      add_mesh(p, std::move(m));
+      w.walls.push_back(p);
+    }
+    try {
+      (void)protocols::start_shear_cell(w, d);
+    } catch (const InputError& e) {
+      r.fail("normal_stress", e.what());
+    }
+    sc.shear_cell = d;
   }
 
   // [triaxial] (after walls and materials, which it names)
@@ -635,6 +749,7 @@ class ScenarioReader {
     TableReader r(*t, "settle", name);
     if (sc.triaxial) top.fail("settle", "a [triaxial] test settles its specimen itself; remove [settle]");
     if (sc.biaxial) top.fail("settle", "a [biaxial] test settles its specimen itself; remove [settle]");
+    if (sc.shear_cell) top.fail("settle", "a [shear_cell] test settles its specimen itself; remove [settle]");
     protocols::SettleDef d;
     d.unbalanced_force = r.number("unbalanced_force", 0.0, 0.0, 1e3,
                                   "[-], >= 0: settled when YADE's unbalanced-force ratio is below it (0: not a criterion)");

@@ -9,6 +9,7 @@
 
 #include "protocols/biaxial.hpp"
 #include "protocols/settle.hpp"
+#include "protocols/shear_cell.hpp"
 #include "protocols/triaxial.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/timestep.hpp"
@@ -38,6 +39,7 @@ struct Scenario {
   bool dt_from_file = false;
   std::optional<protocols::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
   std::optional<protocols::BiaxialDef> biaxial;    // [biaxial]: a 2D biaxial test with a flexible boundary
+  std::optional<protocols::ShearCellDef> shear_cell;  // [shear_cell]: a torsional vane shear cell under normal load
   std::optional<protocols::SettleDef> settle;      // [settle]: the run ends when the packing is at rest
 };
 

@@ -1,7 +1,8 @@
 // A contact law is one choice per slot (normal / damping / tangential / rolling / twisting /
 // cohesion). Each alternative is a plain struct with a stateless kernel; the composed kernel
 // below is instantiated once per combination and chosen once per batch (no per-contact
-// dispatch). The damping slot is the coefficient beta in PairParams (0 for "none").
+// dispatch). The damping slot is a set of coefficients in PairParams: beta and beta_t
+// ("restitution"; 0 for "none"), or gamma_hv and beta_t ("viscoelastic").
 #pragma once
 #include <string>
 #include <variant>
@@ -18,10 +19,21 @@ namespace grainlab::contact {
 
 using NormalModel = std::variant<normal::Linear, normal::Hertz>;
 using TangentialModel = std::variant<tangential::None, tangential::Linear, tangential::Mindlin>;
-using RollingModel = std::variant<rolling::None, rolling::Epsd>;
+using RollingModel = std::variant<rolling::None, rolling::Epsd, rolling::Sds>;
 using TwistingModel = std::variant<twisting::None, twisting::Sds>;
 using CohesionModel = std::variant<cohesion::None, cohesion::Dmt>;
-enum class DampingModel { Restitution, None };
+enum class DampingModel { Restitution, None, Viscoelastic };
+
+// Coefficients of the "viscoelastic" damping (docs/models/damping_viscoelastic.md): gamma_n =
+// viscous sqrt(E* m*) on the normal, beta_t = spring on the friction springs. The defaults
+// are the micro-shear-tester study's (gamma_n = sqrt(4/3 E* m*), gamma = 2 sqrt(k m*)).
+struct ViscoelasticDamping {
+  double viscous = 1.1547005383792515;  // sqrt(4/3) [-]
+  double spring = 2.0;                  // [-]
+};
+
+// What limits the "sds" rolling torque: mu_r R* |Fn + Fc|, or sqrt(2 R* overlap) |Fn + Fc|.
+enum class RollingLimit { Friction, ContactSize };
 
 // How level-set contacts are turned into forces (contact.levelset; contact/node_law.hpp): one
 // equivalent-sphere contact per pair through the slots above, or a spring at every node inside.
@@ -40,10 +52,12 @@ struct LevelSetOptions {
 struct ContactLaw {
   NormalModel normal = normal::Hertz{};
   DampingModel damping = DampingModel::Restitution;
+  ViscoelasticDamping viscoelastic;
   TangentialModel tangential = tangential::Mindlin{};
   RollingModel rolling = rolling::None{};
   TwistingModel twisting = twisting::None{};
   CohesionModel cohesion = cohesion::None{};
+  RollingLimit rolling_limit = RollingLimit::Friction;
   LevelSetOptions levelset;
 };
 
@@ -67,13 +81,20 @@ GL_KERNEL void rotate_history(H& h, const KinematicsT<Real>& k) {
 
 // Normal force with dashpot; the dashpot is not allowed to pull (the restitution
 // calibration assumes the same). Returns the repulsive part |Fn + Fc| in f_repulsive.
+// Dashpot: beta sqrt(m* k) ("restitution") or gamma_hv sqrt(m* overlap) ("viscoelastic");
+// the other coefficient is zero.
 template <class N, class Real>
 GL_KERNEL normal::NormalResult<Real> normal_with_damping(const PairParamsT<Real>& p, const KinematicsT<Real>& k,
                                                          Real& f_repulsive) {
   normal::NormalResult<Real> nr = N::eval(p, k.overlap, k.r_eff);
   nr.sqrt_mk = sqrt(k.m_eff * nr.stiffness);
   const Real v_n = dot(k.v_rel, k.n);  // > 0 separating
-  const Real f = nr.force - p.beta * nr.sqrt_mk * v_n;
+  Real gamma = p.beta * nr.sqrt_mk;
+  if (simd::any(p.gamma_hv > 0)) {  // (one test per batch; "restitution" pays nothing)
+    const Real m_overlap = k.m_eff * k.overlap;
+    gamma += p.gamma_hv * sqrt(select(m_overlap > 0, m_overlap, Real(0.0)));
+  }
+  const Real f = nr.force - gamma * v_n;
   f_repulsive = select(f > 0, f, Real(0.0));
   return nr;
 }
@@ -90,7 +111,7 @@ GL_KERNEL ResultT<Real> evaluate_law(const PairParamsT<Real>& p, const Kinematic
   const V v_t = k.v_rel - dot(k.v_rel, k.n) * k.n;
   Real kt = 0;
   const V ft = T::template eval<N>(p, k, nr, v_t, f_rep, h, kt);
-  const V couple = R::eval(p, k, nr, f_rep, h) + W::eval(p, k, nr, kt, f_rep, h);
+  const V couple = R::eval(p, k, nr, kt, f_rep, h) + W::eval(p, k, nr, kt, f_rep, h);
   return {fn * k.n + ft, couple};
 }
 

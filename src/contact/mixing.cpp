@@ -68,7 +68,11 @@ PairTable build_pair_table(const std::vector<Material>& materials,
   const NormalShape shape =
       std::holds_alternative<normal::Linear>(law.normal) ? NormalShape::Linear : NormalShape::Hertz;
   for (auto& p : t.params) {
-    p.beta = law.damping == DampingModel::None ? 0.0 : beta_for_restitution(shape, p.restitution);
+    const bool viscoelastic = law.damping == DampingModel::Viscoelastic;
+    p.beta = law.damping == DampingModel::Restitution ? beta_for_restitution(shape, p.restitution) : 0.0;
+    p.beta_t = viscoelastic ? law.viscoelastic.spring : p.beta;
+    p.gamma_hv = viscoelastic ? law.viscoelastic.viscous * std::sqrt(p.e_star) : 0.0;
+    p.rolling_contact_lever = law.rolling_limit == RollingLimit::ContactSize ? 1.0 : 0.0;
     p.sqrt_kt_kn_mindlin = p.e_star > 0 ? std::sqrt(4.0 * p.g_star / p.e_star) : 0.0;
     p.sqrt_kt_kn_linear = p.kn > 0 ? std::sqrt(p.kt / p.kn) : p.kn_r > 0 ? std::sqrt(p.kt_r / p.kn_r) : 0.0;
   }

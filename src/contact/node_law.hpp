@@ -80,7 +80,7 @@ GL_KERNEL NodeForces node_forces(const PairParams& p, const LevelSetOptions& o, 
       }
       const double kt = w * p.kt;
       const Vec3 v_t = v_rel - v_n * t.n;
-      f += tangential::spring_slider(kt, p.beta * std::sqrt(m_eff * kt), v_t, dt, p.friction * f_n, xi);
+      f += tangential::spring_slider(kt, p.beta_t * std::sqrt(m_eff * kt), v_t, dt, p.friction * f_n, xi);
       out.push_back({t.node, xi});
     }
     const Vec3 f_a = of_b ? -1.0 * f : f;  // on a

@@ -1,5 +1,6 @@
 #include "contact/registry.hpp"
 
+#include <sstream>
 #include <stdexcept>
 
 namespace grainlab::contact {
@@ -19,7 +20,10 @@ const std::vector<Slot>& registry() {
       {"damping",
        {{"restitution", "dashpot calibrated to reproduce the restitution with the chosen normal law",
          [](ContactLaw& l) { l.damping = DampingModel::Restitution; }, nullptr, nullptr},
-        {"none", "no dashpot (elastic)", [](ContactLaw& l) { l.damping = DampingModel::None; }, nullptr, nullptr}}},
+        {"none", "no dashpot (elastic)", [](ContactLaw& l) { l.damping = DampingModel::None; }, nullptr, nullptr},
+        {"viscoelastic", "Hertz dashpot gamma_n sqrt(d) v_n, gamma_n = viscous_damping sqrt(E* m*); friction springs' "
+                         "dashpots spring_damping sqrt(k m*)",
+         [](ContactLaw& l) { l.damping = DampingModel::Viscoelastic; }, nullptr, nullptr}}},
       {"tangential",
        {{"mindlin", "no-slip Mindlin spring kt = 8 G* a with Coulomb limit",
          [](ContactLaw& l) { l.tangential = tangential::Mindlin{}; }, "youngs_modulus", &Material::youngs_modulus},
@@ -29,7 +33,9 @@ const std::vector<Slot>& registry() {
       {"rolling",
        {{"none", "no rolling resistance", [](ContactLaw& l) { l.rolling = rolling::None{}; }, nullptr, nullptr},
         {"epsd", "elastic-plastic rolling spring (type C), |M| <= mu_r R* |Fn + Fc|",
-         [](ContactLaw& l) { l.rolling = rolling::Epsd{}; }, nullptr, nullptr}}},
+         [](ContactLaw& l) { l.rolling = rolling::Epsd{}; }, nullptr, nullptr},
+        {"sds", "rolling spring-dashpot-slider (Luding), K = kt R*^2, |M| <= lever |Fn + Fc|",
+         [](ContactLaw& l) { l.rolling = rolling::Sds{}; }, nullptr, nullptr}}},
       {"twisting",
        {{"none", "no twisting resistance", [](ContactLaw& l) { l.twisting = twisting::None{}; }, nullptr, nullptr},
         {"sds", "twisting spring-slider, |M| <= mu_t R* |Fn + Fc|", [](ContactLaw& l) { l.twisting = twisting::Sds{}; },
@@ -76,6 +82,13 @@ std::optional<std::pair<std::string, std::string>> incompatibility(const Contact
   if (!is<TwistingModel, twisting::None>(law.twisting) && is<TangentialModel, tangential::None>(law.tangential))
     return std::make_pair(std::string("twisting"),
                           std::string("the twisting spring takes its stiffness from the tangential slot; set contact.tangential"));
+  if (is<RollingModel, rolling::Sds>(law.rolling) && is<TangentialModel, tangential::None>(law.tangential))
+    return std::make_pair(std::string("rolling"),
+                          std::string("the \"sds\" rolling spring takes its stiffness from the tangential slot; set contact.tangential"));
+  if (law.damping == DampingModel::Viscoelastic && !is<NormalModel, normal::Hertz>(law.normal))
+    return std::make_pair(std::string("damping"),
+                          std::string("\"viscoelastic\" is the dashpot of the Hertz law (gamma_n sqrt(overlap) v_n); "
+                                      "with normal = \"linear\" use damping = \"restitution\""));
   if (law.levelset.nodes()) {
     const char* why = nullptr;
     if (!is<NormalModel, normal::Linear>(law.normal)) why = "normal = \"linear\" (kn per node)";
@@ -92,8 +105,16 @@ std::optional<std::pair<std::string, std::string>> incompatibility(const Contact
 
 std::vector<std::pair<std::string, std::string>> describe(const ContactLaw& law) {
   auto name = [](const auto& v) { return std::visit([](auto m) { return std::string(decltype(m)::kName); }, v); };
-  return {{"normal", name(law.normal)},
-          {"damping", law.damping == DampingModel::Restitution ? "restitution" : "none"},
+  auto number = [](double x) { std::ostringstream o; o.precision(17); o << x; return o.str(); };
+  std::vector<std::pair<std::string, std::string>> options;  // (the keys that go with a choice)
+  if (law.damping == DampingModel::Viscoelastic)
+    options = {{"viscous_damping", number(law.viscoelastic.viscous)}, {"spring_damping", number(law.viscoelastic.spring)}};
+  if (is<RollingModel, rolling::Sds>(law.rolling))
+    options.emplace_back("rolling_limit", law.rolling_limit == RollingLimit::Friction ? "friction" : "contact_size");
+  std::vector<std::pair<std::string, std::string>> slots = {{"normal", name(law.normal)},
+          {"damping", law.damping == DampingModel::Restitution ? "restitution"
+                      : law.damping == DampingModel::None      ? "none"
+                                                               : "viscoelastic"},
           {"tangential", name(law.tangential)},
           {"rolling", name(law.rolling)},
           {"twisting", name(law.twisting)},
@@ -101,6 +122,8 @@ std::vector<std::pair<std::string, std::string>> describe(const ContactLaw& law)
           {"levelset", law.levelset.law == LevelSetLaw::EquivalentSphere ? "equivalent_sphere"
                        : law.levelset.law == LevelSetLaw::NodeSprings    ? "node_springs"
                                                                          : "node_volume"}};
+  slots.insert(slots.end(), options.begin(), options.end());
+  return slots;
 }
 
 }  // namespace grainlab::contact

@@ -410,7 +410,7 @@ std::string save_biaxial(const BiaxialState& st) {
   w.vec(st.bottom_ends);
   w.vec(st.top_ends);
   w.pod(st.measured_step);
-  w.pod(st.wall_load);
+  for (const BoundaryLoad& l : st.wall_load) write_load(w, l);
   w.pod(st.chain_load);
   w.pod(st.frame_slot);
   return std::move(w.buf);
@@ -434,7 +434,7 @@ BiaxialState load_biaxial(const std::string& bytes, const std::string& what) {
   r.vec(st.bottom_ends);
   r.vec(st.top_ends);
   st.measured_step = r.pod<std::uint64_t>();
-  st.wall_load = r.pod<std::array<BoundaryLoad, 4>>();
+  for (BoundaryLoad& l : st.wall_load) l = read_load(r);
   st.chain_load = r.pod<std::array<double, 2>>();
   st.frame_slot = r.pod<double>();
   return st;
@@ -489,13 +489,7 @@ bool BiaxialProtocol::wants_frame(const World& w, bool last) {
   // (a preparation's last frame is its own: the members that restart from it write theirs at
   // strain 0, the reference of their analysis)
   if (def_.prepare_only) return last;
-  const double strain = (st_.height0 - platen_gap(w, def_)) / st_.height0;
-  const double slot = std::floor(strain / def_.frame_every_strain + 1e-9);
-  if (slot > st_.frame_slot || last) {
-    st_.frame_slot = slot;
-    return true;
-  }
-  return false;
+  return frame_at_multiple((st_.height0 - platen_gap(w, def_)) / st_.height0, def_.frame_every_strain, st_.frame_slot, last);
 }
 
 Progress BiaxialProtocol::progress(const World& w) const {

@@ -4,6 +4,7 @@
 // knows no test by name; a test is one implementation of this interface (triaxial.hpp).
 // The calls are per step, never per contact: a virtual call costs nothing here.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,18 @@ struct Progress {
 struct HistoryColumn {
   std::string name, unit, meaning;
 };
+
+// A frame at each multiple of `every` of a test's measure (a strain, an angle): true when the
+// measure has passed a multiple beyond `slot`, the last one a frame was written at (updated),
+// or at the run's last step.
+inline bool frame_at_multiple(double measure, double every, double& slot, bool last) {
+  const double s = std::floor(measure / every + 1e-9);
+  if (s > slot || last) {
+    slot = s;
+    return true;
+  }
+  return false;
+}
 
 class Protocol {
  public:

@@ -2,8 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 namespace grainlab::protocols {
+
+namespace {
+// The normal dashpot's coefficient of wall contact q (F_d = -c v_n): beta sqrt(m* k_n) +
+// gamma_hv sqrt(m* overlap), m* the particle's mass, k_n the normal law's tangent stiffness at
+// R* = the particle's radius (contact/law.hpp).
+double wall_dashpot(const World& w, std::size_t q) {
+  const WallContacts& c = w.wall_contacts;
+  const std::uint32_t i = c.particle[q];
+  const ParticleStore& ps = w.particles;
+  const contact::PairParams& p = w.pair_table(ps.material[i], w.walls[c.wall[q]].material);
+  const double m = ps.mass[i], d = c.overlap[q], r = ps.radius[i];
+  const double k = std::visit([&](auto n) { return decltype(n)::eval(p, d, r).stiffness; }, w.law.normal);
+  return p.beta * std::sqrt(m * k) + p.gamma_hv * std::sqrt(m * d);
+}
+}  // namespace
 
 BoundaryLoad plane_load(const World& w, std::uint32_t wall, std::uint32_t skip) {
   BoundaryLoad l;
@@ -12,7 +28,10 @@ BoundaryLoad plane_load(const World& w, std::uint32_t wall, std::uint32_t skip) 
   for (std::size_t q = 0; q < c.size(); ++q) {  // (rows are in id order)
     if (c.wall[q] != wall || (skip != 0 && w.particles.group[c.particle[q]] == skip)) continue;
     l.force += dot(c.force[q], p.normal);  // the contact force is on the particle
-    if (c.overlap[q] > 0) l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+    if (c.overlap[q] > 0) {
+      l.stiffness += std::fabs(dot(c.force[q], c.normal[q])) / c.overlap[q];
+      l.damping += wall_dashpot(w, q);
+    }
   }
   return l;
 }
@@ -27,12 +46,14 @@ BoundaryLoad radial_load(const World& w, std::uint32_t wall) {
     r -= dot(r, c.normal) * c.normal;
     l.force -= dot(wc.force[q], normalized(r));  // the contact force is on the particle
     l.stiffness += std::fabs(dot(wc.force[q], wc.normal[q])) / wc.overlap[q];
+    l.damping += wall_dashpot(w, q);
   }
   return l;
 }
 
 double servo_velocity(const Servo& s, double target, const BoundaryLoad& load, double dt) {
-  const double v = load.stiffness > 0 ? s.gain * (target - load.force) / (load.stiffness * dt) : s.max_speed;
+  const double c = s.count_dashpots ? load.damping : 0.0;
+  const double v = load.stiffness > 0 ? s.gain * (target - load.force) / (load.stiffness * dt + c) : s.max_speed;
   return std::clamp(v, -s.max_speed, s.max_speed);
 }
 

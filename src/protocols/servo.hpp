@@ -4,15 +4,31 @@
 #pragma once
 #include <cstdint>
 
+#include "core/binary_io.hpp"
 #include "sim/world.hpp"
 
 namespace grainlab::protocols {
 
-// A load on a wall and the stiffness of its contacts (sum of secant stiffnesses |F_n| / overlap).
+// A load on a wall, the stiffness of its contacts (sum of secant stiffnesses |F_n| / overlap)
+// and their normal dashpots (sum of the coefficients c of F_d = -c v_n).
 struct BoundaryLoad {
   double force = 0;      // [N]
   double stiffness = 0;  // [N/m]
+  double damping = 0;    // [N s/m]
 };
+
+// A load in a test's checkpoint state: its force and stiffness (the layout the tests' states
+// have always had; the dashpots are measured again after a restart).
+inline void write_load(BinaryWriter& w, const BoundaryLoad& l) {
+  w.pod(l.force);
+  w.pod(l.stiffness);
+}
+inline BoundaryLoad read_load(BinaryReader& r) {
+  BoundaryLoad l;
+  l.force = r.pod<double>();
+  l.stiffness = r.pod<double>();
+  return l;
+}
 
 // Compressive force of the particles on a plane wall along its normal. Particles of contact
 // group `skip` (if not 0: a membrane's spheres) are left out. Summed in id order.
@@ -21,14 +37,20 @@ BoundaryLoad plane_load(const World& w, std::uint32_t wall, std::uint32_t skip =
 BoundaryLoad radial_load(const World& w, std::uint32_t wall);
 
 // A servo's gains: each step closes `gain` of the load error through the contacts' stiffness,
-// at most `max_speed`.
+// at most `max_speed`. With count_dashpots the contacts' dashpots count too: a wall moving at
+// v adds c v to the load at once, and where c exceeds k dt (well-resolved, strongly damped
+// Hertz contacts) a servo that ignores it overshoots every step and locks into a limit cycle
+// at +-max_speed. (The triaxial and biaxial servos leave it off: their contacts' c is small
+// against k dt, and their prepared specimens stay as they were.)
 struct Servo {
   double gain = 0.2;       // [-]
   double max_speed = 0.1;  // [m/s]
+  bool count_dashpots = false;
 };
 
 // The velocity (towards more load) that moves `load` to `target` this step:
-// gain (target - F) / (k dt), within +-max_speed; max_speed while nothing touches (k = 0).
+// gain (target - F) / (k dt + c), c = load.damping with count_dashpots (else 0), within
+// +-max_speed; max_speed while nothing touches (k = 0).
 double servo_velocity(const Servo& s, double target, const BoundaryLoad& load, double dt);
 
 }  // namespace grainlab::protocols

@@ -599,8 +599,8 @@ std::string save_triaxial(const TriaxialState& st) {
   w.pod(std::uint8_t(st.growth_next));
   w.pod(st.measured_step);
   w.pod(std::uint8_t(st.measured_stage));
-  w.pod(st.top_load);
-  w.pod(st.mould_load);
+  write_load(w, st.top_load);
+  write_load(w, st.mould_load);
   w.pod(st.measures);
   return std::move(w.buf);
 }
@@ -639,8 +639,8 @@ TriaxialState load_triaxial(const std::string& bytes, const std::string& what) {
   const auto measured_stage = r.pod<std::uint8_t>();
   if (measured_stage > std::uint8_t(TriaxialStage::Done)) throw InputError(what + ": corrupt triaxial state (measured stage)");
   st.measured_stage = TriaxialStage(measured_stage);
-  st.top_load = r.pod<BoundaryLoad>();
-  st.mould_load = r.pod<BoundaryLoad>();
+  st.top_load = read_load(r);
+  st.mould_load = read_load(r);
   st.measures = r.pod<TriaxialMeasures>();
   return st;
 }

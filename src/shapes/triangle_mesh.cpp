@@ -476,6 +476,74 @@ TriangleMesh make_box_mesh(const Vec3& lo, const Vec3& hi, bool normals_inward) 
   return m;
 }
 
+TriangleMesh make_vane_piston_mesh(double radius, double length, int vanes, double height, double thickness,
+                                   int around) {
+  auto bad = [](const std::string& what) { throw InputError("vane piston mesh: " + what); };
+  for (auto [v, name] : {std::pair{radius, "radius"}, {length, "length"}, {height, "vane height"}, {thickness, "vane thickness"}})
+    if (!(v > 0) || !std::isfinite(v)) bad(std::string(name) + " must be positive and finite, got " + std::to_string(v));
+  if (vanes < 2) bad("needs at least 2 vanes, got " + std::to_string(vanes));
+  if (around < 3 * vanes) bad("needs at least 3 segments per vane around the rim, got " + std::to_string(around));
+  const double pi = std::numbers::pi, w = 0.5 * thickness, sector = 2 * pi / vanes;
+  const double alpha = std::asin(std::min(1.0, w / radius));  // half the blade's angle at the rim
+  const double inner = w / std::sin(pi / vanes);               // corner between two blades, on their bisector
+  if (!(w < radius) || !(2 * alpha < 0.5 * sector) || !(inner < 0.5 * radius))
+    bad("vanes " + std::to_string(thickness) + " m thick do not part on a rim of radius " + std::to_string(radius) +
+        " m with " + std::to_string(vanes) + " vanes: make them thinner or fewer");
+  TriangleMesh m;
+  m.name = "vane piston mesh";
+  // The rim at z = 0 and z = -length: for each blade its two corners, then the arc to the next.
+  const int arc = std::max(1, int(std::lround((sector - 2 * alpha) / (2 * pi / around))));
+  std::vector<double> rim;
+  std::vector<std::uint32_t> right, left;  // (indices into rim of each blade's corners)
+  for (int k = 0; k < vanes; ++k) {
+    const double phi = k * sector;
+    right.push_back(std::uint32_t(rim.size()));
+    rim.push_back(phi - alpha);
+    left.push_back(std::uint32_t(rim.size()));
+    rim.push_back(phi + alpha);
+    for (int j = 1; j < arc; ++j) rim.push_back(phi + alpha + (sector - 2 * alpha) * j / arc);
+  }
+  const std::uint32_t nr = std::uint32_t(rim.size());
+  auto add = [&](Vec3 v) { m.vertices.push_back(v); return std::uint32_t(m.vertices.size() - 1); };
+  std::vector<std::uint32_t> top(nr), bottom(nr), high(2 * vanes);
+  for (std::uint32_t j = 0; j < nr; ++j) top[j] = add({radius * std::cos(rim[j]), radius * std::sin(rim[j]), 0.0});
+  for (std::uint32_t j = 0; j < nr; ++j) bottom[j] = add({radius * std::cos(rim[j]), radius * std::sin(rim[j]), -length});
+  std::vector<std::uint32_t> corner(vanes), corner_high(vanes);  // between blade k and k + 1
+  for (int k = 0; k < vanes; ++k) {
+    const double phi = k * sector + 0.5 * sector;
+    corner[k] = add({inner * std::cos(phi), inner * std::sin(phi), 0.0});
+    corner_high[k] = add({inner * std::cos(phi), inner * std::sin(phi), height});
+    high[2 * k] = add({radius * std::cos(rim[right[k]]), radius * std::sin(rim[right[k]]), height});
+    high[2 * k + 1] = add({radius * std::cos(rim[left[k]]), radius * std::sin(rim[left[k]]), height});
+  }
+  const std::uint32_t axis_low = add({0, 0, -length}), axis_high = add({0, 0, height});
+  auto quad = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {  // counter-clockwise from outside
+    m.triangles.push_back({a, b, c});
+    m.triangles.push_back({a, c, d});
+  };
+  for (std::uint32_t j = 0; j < nr; ++j) {
+    const std::uint32_t n = (j + 1) % nr;
+    quad(bottom[j], bottom[n], top[n], top[j]);              // the rod's side, outward
+    m.triangles.push_back({axis_low, bottom[n], bottom[j]});  // its base, -z
+  }
+  for (int k = 0; k < vanes; ++k) {
+    const int next = (k + 1) % vanes;
+    const std::uint32_t prev_corner = corner[(k + vanes - 1) % vanes], prev_high = corner_high[(k + vanes - 1) % vanes];
+    // The face between blade k and k + 1 (+z): a fan from their corner over the arc.
+    const std::uint32_t first = left[k], last = right[next];
+    for (std::uint32_t j = first; j != last; j = (j + 1) % nr) m.triangles.push_back({corner[k], top[j], top[(j + 1) % nr]});
+    quad(top[right[k]], top[left[k]], high[2 * k + 1], high[2 * k]);  // the blade's end on the rim
+    quad(prev_corner, top[right[k]], high[2 * k], prev_high);         // its side towards blade k - 1
+    quad(top[left[k]], corner[k], corner_high[k], high[2 * k + 1]);   // its side towards blade k + 1
+    // The star's top (+z): a fan from the axis.
+    m.triangles.push_back({axis_high, prev_high, high[2 * k]});
+    m.triangles.push_back({axis_high, high[2 * k], high[2 * k + 1]});
+    m.triangles.push_back({axis_high, high[2 * k + 1], corner_high[k]});
+  }
+  finalize(m);
+  return m;
+}
+
 TriangleMesh make_plane_mesh(const Vec3& origin, const Vec3& u, const Vec3& v, int nu, int nv,
                              bool alternate_diagonals) {
   if (nu < 1 || nv < 1)

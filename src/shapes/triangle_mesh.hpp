@@ -89,6 +89,15 @@ void write_stl(const TriangleMesh& mesh, const std::string& path);
 TriangleMesh make_cylinder_mesh(double radius, double length, int n_around, int n_along, bool caps,
                                 bool normals_inward);
 TriangleMesh make_box_mesh(const Vec3& lo, const Vec3& hi, bool normals_inward);
+// A vane piston (the torsional shear cell's): a solid rod of radius `radius` about z from
+// z = -length to 0, and on its face `vanes` radial blades of thickness `thickness` and height
+// `height` (z from 0 to height) in a regular star, the first along +x, each reaching the rod's
+// rim. One closed, outward-oriented mesh: the face between two blades is a fan from their inner
+// corner, the star's top a fan from the axis, the rim `around` segments (a multiple of `vanes`
+// is not needed). Throws InputError naming the value for a radius, length, height or thickness
+// <= 0, fewer than 2 vanes or 3 x vanes segments, or blades too thick to part at the rim.
+TriangleMesh make_vane_piston_mesh(double radius, double length, int vanes, double height, double thickness,
+                                   int around);
 // The rectangle origin + s u + t v, s, t in [0, 1], as nu x nv quads of two triangles each,
 // normal along u x v. The diagonals run from (i, j) to (i+1, j+1), or alternate between the two
 // diagonals in a checkerboard if alternate_diagonals.

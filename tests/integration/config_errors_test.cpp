@@ -1,6 +1,7 @@
 // Every configuration error exits with a message that names file, line, key and the fix.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -24,24 +25,6 @@ material = "glass"
 radius = 0.001
 position = [0, 0, 0.01]
 )";
-
-// Expects load_scenario to throw InputError whose message contains every fragment.
-void expect_error(const std::string& toml, std::initializer_list<const char*> fragments,
-                  const std::vector<std::string>& sets = {}) {
-  try {
-    app::load_scenario(toml, "case.toml", sets);
-    ADD_FAILURE() << "no error for:\n" << toml;
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
-  }
-}
-
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return s.replace(at, from.size(), to);
-}
 
 TEST(ConfigErrors, ValidBaseLoads) { EXPECT_NO_THROW(app::load_scenario(kBase, "case.toml", {})); }
 
@@ -74,6 +57,24 @@ TEST(ConfigErrors, RollingLawWithoutRollingFrictionIsRefused) {
   const std::string epsd = replace(kBase, "[[material]]", "[contact]\nrolling = \"epsd\"\n[[material]]");
   expect_error(epsd, {"rolling = \"epsd\" needs rolling_friction > 0", "rolling = \"none\""});
   EXPECT_NO_THROW(app::load_scenario(replace(epsd, "density = 2500", "density = 2500\nrolling_friction = 0.1"), "case.toml", {}));
+}
+
+TEST(ConfigErrors, KeysThatGoWithAChoiceNeedIt) {
+  auto with = [](const std::string& contact) { return replace(kBase, "[[material]]", "[contact]\n" + contact + "[[material]]"); };
+  expect_error(with("viscous_damping = 1.0\n"), {"contact.viscous_damping", "damping = \"viscoelastic\""});
+  expect_error(with("spring_damping = 1.0\n"), {"contact.spring_damping", "damping = \"viscoelastic\""});
+  expect_error(with("rolling_limit = \"contact_size\"\n"), {"contact.rolling_limit", "rolling = \"sds\""});
+  expect_error(with("rolling = \"sds\"\nrolling_limit = \"width\"\n"), {"contact.rolling_limit", "\"friction\", \"contact_size\""});
+  expect_error(with("normal = \"linear\"\ndamping = \"viscoelastic\"\n"), {"contact.damping", "Hertz"});
+  expect_error(with("rolling = \"sds\"\ntangential = \"none\"\n"), {"contact.rolling", "tangential"});
+  expect_error(with("rolling = \"sds\"\n"), {"rolling = \"sds\" with rolling_limit = \"friction\" needs rolling_friction", "contact_size"});
+  const auto sc = app::load_scenario(with("damping = \"viscoelastic\"\nspring_damping = 0.5\nrolling = \"sds\"\nrolling_limit = \"contact_size\"\n"),
+                                     "case.toml", {});
+  const contact::PairParams& p = sc.world.pair_table(0, 0);
+  EXPECT_EQ(p.beta, 0.0);
+  EXPECT_EQ(p.beta_t, 0.5);
+  EXPECT_NEAR(p.gamma_hv, std::sqrt(4.0 / 3.0) * std::sqrt(p.e_star), 1e-12 * p.gamma_hv);
+  EXPECT_EQ(p.rolling_contact_lever, 1.0);
 }
 
 TEST(ConfigErrors, UnknownChoicesAndReferences) {

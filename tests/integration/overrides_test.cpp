@@ -48,12 +48,6 @@ std::string error_of(const std::string& toml, const std::vector<std::string>& se
   return "no error";
 }
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto at = s.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  return s.replace(at, from.size(), to);
-}
-
 TEST(Overrides, ArrayEntriesByIndexOrName) {
   const auto sc = app::load_scenario(kBase, "case.toml",
                                      {"material.steel.friction=0.2", "material.0.friction=0.3",

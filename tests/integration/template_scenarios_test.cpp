@@ -24,13 +24,9 @@ density = 2650
 youngs_modulus = 1e7
 )";
 
-void expect_error(const std::string& toml, std::initializer_list<const char*> fragments) {
-  try {
-    app::load_scenario(toml, kTmp + "case.toml", {});
-    ADD_FAILURE() << "no error for:\n" << toml;
-  } catch (const InputError& e) {
-    for (const char* f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << f << " not in: " << e.what();
-  }
+// (the scenario as a file in the temporary folder, where its templates are)
+void expect_error_here(const std::string& toml, std::initializer_list<const char*> fragments) {
+  test::expect_error(toml, fragments, {}, kTmp + "case.toml");
 }
 
 TEST(TemplateScenarios, SandVariantsAndAScaledSizeDistribution) {
@@ -120,7 +116,7 @@ position = [0, 0, 0]
   ASSERT_EQ(lib.world.templates.size(), 2u);
   EXPECT_EQ(lib.world.templates[1].volume, sc.world.templates[1].volume);
   EXPECT_EQ(lib.world.particles.mass[0], sc.world.particles.mass[0]);
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[template]]
 name = "ct"
 kind = "voxels"
@@ -128,7 +124,7 @@ path = "two_grains.tif"
 label = 5
 voxel_size = 2e-5
 )", {"case.toml", "label", "label 5 is not in"});
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[template]]
 name = "ct"
 kind = "voxels"
@@ -183,7 +179,7 @@ material = "sand"
       std::ofstream f(kTmp + "bad_grains.txt");
       f << "0 0 0.002 1 0 0 0 egg\n" << line << "\n";
     }
-    expect_error(kHead + templates + R"(
+    expect_error_here(kHead + templates + R"(
 [[load]]
 file = "bad_grains.txt"
 format = "grains"
@@ -198,14 +194,14 @@ material = "sand"
 }
 
 TEST(TemplateScenarios, KeysOfOtherKindsAreErrors) {
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[template]]
 name = "g"
 kind = "sand"
 semi_axes = [1e-3, 8e-4, 6e-4]
 exponents = [0.5, 0.5]
 )", {"exponents", "not a parameter of kind = \"sand\""});
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[generate]]
 count = 3
 material = "sand"
@@ -215,13 +211,13 @@ region = "box"
 min = [0, 0, 0]
 max = [0.01, 0.01, 0.01]
 )", {"size_classes", "only for level-set grains"});
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[template]]
 name = "g"
 kind = "stl"
 path = "missing.stl"
 )", {"case.toml", "path", "missing.stl"});
-  expect_error(kHead + R"(
+  expect_error_here(kHead + R"(
 [[template]]
 name = "g"
 kind = "sphere"

@@ -38,6 +38,9 @@ Case random_case(Rng& rng) {
   c.p.kt = c.p.kn * rng.uniform(0.2, 1.0);
   if (rng.uniform(0, 1) < 0.3) { c.p.kn_r = c.p.kn * 1e3; c.p.kn = 0; c.p.kt_r = c.p.kt * 1e3; c.p.kt = 0; }
   c.p.beta = rng.uniform(0, 1.5);
+  c.p.beta_t = rng.uniform(0, 1) < 0.5 ? c.p.beta : rng.uniform(0, 2);
+  c.p.gamma_hv = rng.uniform(0, 1) < 0.5 ? 0.0 : rng.uniform(0, 2) * std::sqrt(c.p.e_star);
+  c.p.rolling_contact_lever = rng.uniform(0, 1) < 0.5 ? 0.0 : 1.0;
   c.p.friction = rng.uniform(0, 1);
   c.p.rolling_friction = rng.uniform(0, 0.3);
   c.p.twisting_friction = rng.uniform(0, 0.3);
@@ -114,7 +117,7 @@ TEST(ContactLanes, EveryLaneGivesTheScalarBitsForEveryLaw) {
   for (NormalModel nm : {NormalModel{normal::Linear{}}, NormalModel{normal::Hertz{}}})
     for (TangentialModel tm : {TangentialModel{tangential::None{}}, TangentialModel{tangential::Linear{}},
                                TangentialModel{tangential::Mindlin{}}})
-      for (RollingModel rm : {RollingModel{rolling::None{}}, RollingModel{rolling::Epsd{}}})
+      for (RollingModel rm : {RollingModel{rolling::None{}}, RollingModel{rolling::Epsd{}}, RollingModel{rolling::Sds{}}})
         for (TwistingModel wm : {TwistingModel{twisting::None{}}, TwistingModel{twisting::Sds{}}})
           for (CohesionModel cm : {CohesionModel{cohesion::None{}}, CohesionModel{cohesion::Dmt{}}}) {
             ContactLaw law;
@@ -129,7 +132,7 @@ TEST(ContactLanes, EveryLaneGivesTheScalarBitsForEveryLaw) {
               }
             });
           }
-  EXPECT_EQ(laws, 48);
+  EXPECT_EQ(laws, 72);
 }
 
 TEST(ContactLanes, SlidingAndStickingLanesInOneBatch) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "contact/law.hpp"
 #include "contact/restitution.hpp"
@@ -195,6 +196,109 @@ TEST(Rolling, TorqueLimit) {
   const double f_el = normal::Hertz::eval(p, 1e-6, 1e-3).force;
   EXPECT_NEAR(norm(h.roll), 0.1 * 1e-3 * f_el, 1e-12 * f_el);
   EXPECT_LT(r.couple.y, 0.0);
+}
+
+
+// The study's eq. 5 slots: viscoelastic Hertz dashpot, "sds" rolling and twisting with a dashpot.
+using Eq5 = std::tuple<normal::Hertz, tangential::Linear, rolling::Sds, twisting::Sds, cohesion::Dmt>;
+ContactResult eval_eq5(const PairParams& p, const ContactKinematics& k, ContactHistory& h) {
+  return evaluate_law<normal::Hertz, tangential::Linear, rolling::Sds, twisting::Sds, cohesion::Dmt>(p, k, h);
+}
+
+TEST(ViscoelasticDamping, DashpotGrowsWithTheSquareRootOfTheOverlap) {
+  PairParams p = glass();
+  p.gamma_hv = std::sqrt(4.0 / 3.0) * std::sqrt(p.e_star);
+  const double m = 1e-9, v = -0.01;  // approaching
+  for (double d : {1e-8, 4e-8}) {
+    ContactKinematics k = at_rest(1e-5, d, m);
+    k.v_rel = {0, 0, v};
+    ContactHistory h;
+    const ContactResult r = eval_eq5(p, k, h);
+    const double gamma_n = std::sqrt(4.0 / 3.0 * p.e_star * m);
+    const double expected = normal::Hertz::eval(p, d, 1e-5).force - gamma_n * std::sqrt(d) * v;
+    EXPECT_NEAR(r.force.z, expected, 1e-12 * expected) << d;
+  }
+  // Separating fast, the dashpot would pull: the force is clamped at zero.
+  ContactKinematics k = at_rest(1e-5, 1e-9, m);
+  k.v_rel = {0, 0, 10.0};
+  ContactHistory h;
+  EXPECT_EQ(eval_eq5(p, k, h).force.z, 0.0);
+}
+
+// Turn one contact (R* 1 mm, fixed overlap) at a rate w about `axis` for `steps` steps of dt,
+// returning the couple on a after each step.
+std::vector<Vec3> turn(const PairParams& p, Vec3 axis, double w, int steps, double dt, ContactHistory& h,
+                       double overlap = 1e-6) {
+  std::vector<Vec3> out;
+  for (int s = 0; s < steps; ++s) {
+    ContactKinematics k = at_rest(1e-3, overlap, 1e-3);
+    k.omega_rel = w * axis;
+    k.dt = dt;
+    out.push_back(eval_eq5(p, k, h).couple);
+  }
+  return out;
+}
+
+PairParams eq5_params() {
+  PairParams p = glass();
+  p.kt = 2e5;  // N/m
+  p.rolling_friction = 0.05;
+  p.twisting_friction = 0.3;
+  return p;
+}
+
+TEST(RollingSds, TorqueAngleResponseUpToEitherLimit) {
+  const double r_eff = 1e-3, d = 1e-6, w = 1e-2, dt = 1e-3;
+  const double f = normal::Hertz::eval(glass(), d, r_eff).force;
+  const double K = 2e5 * r_eff * r_eff;  // kt R*^2 [N m / rad]
+  for (double lever_flag : {0.0, 1.0}) {
+    PairParams p = eq5_params();
+    p.rolling_contact_lever = lever_flag;
+    const double lever = lever_flag > 0 ? std::sqrt(2 * r_eff * d) : 0.05 * r_eff;
+    const double limit = lever * f;
+    const int steps = int(2.0 * limit / K / (w * dt));  // twice the turn to the limit
+    ContactHistory h;
+    const std::vector<Vec3> m = turn(p, {0, 1, 0}, w, steps, dt, h);
+    for (int s = 0; s < steps; ++s) {
+      const double theta = (s + 1) * w * dt;
+      EXPECT_NEAR(m[s].y, -std::min(K * theta, limit), 1e-9 * limit) << "lever " << lever_flag << " step " << s;
+      EXPECT_NEAR(m[s].x, 0.0, 1e-12 * limit);
+    }
+    // Turned back, the spring unloads elastically: from -L to +L over a turn of 2 L / K.
+    const int back = int(2.0 * limit / K / (w * dt)) + 10;
+    const std::vector<Vec3> b = turn(p, {0, 1, 0}, -w, back, dt, h);
+    EXPECT_NEAR(b[back / 4].y, -limit + K * (back / 4 + 1) * w * dt, 1e-9 * limit);
+    EXPECT_NEAR(b.back().y, limit, 1e-9 * limit);
+  }
+}
+
+TEST(RollingSds, DashpotAddsToTheSpringWhileItSticks) {
+  PairParams p = eq5_params();
+  p.beta_t = 0.7;
+  const double w = 1e-3, dt = 1e-4, m_eff = 1e-3, r_eff = 1e-3;
+  ContactHistory h;
+  const std::vector<Vec3> m = turn(p, {1, 0, 0}, w, 1, dt, h);
+  const double K = 2e5 * r_eff * r_eff, G = 0.7 * std::sqrt(m_eff * 2e5) * r_eff * r_eff;
+  EXPECT_NEAR(m[0].x, -(K * w * dt + G * w), 1e-12 * G * w);
+  EXPECT_NEAR(h.roll.x, -K * w * dt, 1e-15);  // (the history holds the spring alone)
+}
+
+TEST(TwistingSds, TorqueAngleResponseAndDashpot) {
+  const double r_eff = 1e-3, d = 1e-6, w = 1e-2, dt = 1e-3;
+  PairParams p = eq5_params();
+  const double f = normal::Hertz::eval(p, d, r_eff).force;
+  const double a2 = r_eff * d, K = 0.5 * 2e5 * a2, limit = 0.3 * r_eff * f;
+  const int steps = int(2.0 * limit / K / (w * dt));
+  ContactHistory h;
+  const std::vector<Vec3> m = turn(p, {0, 0, 1}, w, steps, dt, h);
+  for (int s = 0; s < steps; ++s)
+    EXPECT_NEAR(m[s].z, -std::min(K * (s + 1) * w * dt, limit), 1e-9 * limit) << s;
+  // With a dashpot: one sticking step adds beta_t sqrt(m* kt) a^2 / 2 w.
+  p.beta_t = 1.3;
+  ContactHistory h2;
+  const std::vector<Vec3> m2 = turn(p, {0, 0, 1}, w, 1, dt, h2);
+  const double G = 1.3 * std::sqrt(1e-3 * 2e5) * 0.5 * a2;
+  EXPECT_NEAR(m2[0].z, -(K * w * dt + G * w), 1e-9 * G * w);
 }
 
 }  // namespace

@@ -337,6 +337,28 @@ TEST(TriangleMesh, EnclosedVolume) {
   }
 }
 
+TEST(TriangleMesh, VanePistonIsAClosedRodWithAStarOfBlades) {
+  // The micro-shear-tester's lower piston: rim 0.79 mm, six blades 50 um thick, 0.1 mm high.
+  const double r = 0.79e-3, l = 0.5e-3, h = 0.1e-3, t = 50e-6;
+  const shapes::TriangleMesh m = shapes::make_vane_piston_mesh(r, l, 6, h, t, 240);
+  EXPECT_FALSE(shapes::closed_mesh_problem(m).has_value());
+  // Volume: the rod (its rim polygon) plus the star of blades, n t x - n w^2 cot(pi/n) with
+  // w = t/2 and x = sqrt(r^2 - w^2) the blade's reach (n fans of three triangles each).
+  const double w = t / 2, x = std::sqrt(r * r - w * w), star = 6 * t * x - 6 * w * w / std::tan(kPi / 6);
+  EXPECT_NEAR(shapes::enclosed_volume(m) / (kPi * r * r * l + star * h), 1.0, 2e-4);  // (a 240-gon rim)
+  for (const Vec3& v : m.vertices) {
+    EXPECT_LE(std::hypot(v.x, v.y), r * (1 + 1e-12));
+    EXPECT_TRUE(v.z >= -l && v.z <= h);
+  }
+  EXPECT_NEAR(m.hi.z, h, 1e-18);
+  EXPECT_NEAR(m.lo.z, -l, 1e-18);
+  // Bad shapes name the value.
+  EXPECT_HAS(error_of([&] { shapes::make_vane_piston_mesh(r, l, 1, h, t, 240); }), "at least 2 vanes");
+  EXPECT_HAS(error_of([&] { shapes::make_vane_piston_mesh(r, l, 6, h, 0.9e-3, 240); }), "thinner or fewer");
+  EXPECT_HAS(error_of([&] { shapes::make_vane_piston_mesh(r, -l, 6, h, t, 240); }), "length must be positive");
+  EXPECT_HAS(error_of([&] { shapes::make_vane_piston_mesh(r, l, 6, h, t, 12); }), "3 segments per vane");
+}
+
 // Independent reference: projection onto the plane if inside, else the nearest of the three
 // edges as clamped segments. Returns the feature or 255 when the point is too close to a
 // region boundary for the feature to be well defined.

@@ -2,7 +2,7 @@
 // rotated with the contact frame), dashpot, Coulomb limit |Ft| <= mu |Fn + Fc|.
 //   xi += v_t dt;  Ft = -kt xi - gamma_t v_t;  if |Ft| > mu |Fn + Fc|: Ft scaled to the
 //   limit and xi = -Ft / kt (the spring carries the sliding force, no dashpot in slip).
-// gamma_t = beta sqrt(m* kt) with the normal beta. Cundall & Strack (1979); Mindlin (1949).
+// gamma_t = beta_t sqrt(m* kt): beta_t is the normal beta, or contact.spring_damping. Cundall & Strack (1979); Mindlin (1949).
 #pragma once
 #include <type_traits>
 
@@ -49,7 +49,7 @@ struct Linear {
     Real sqrt_mkt;  // sqrt(m* kt)
     if constexpr (std::is_same_v<N, normal::Linear>) sqrt_mkt = nr.sqrt_mk * p.sqrt_kt_kn_linear;
     else sqrt_mkt = sqrt(k.m_eff * kt);
-    const Real gamma_t = p.beta * sqrt_mkt;
+    const Real gamma_t = p.beta_t * sqrt_mkt;
     return spring_slider(kt, gamma_t, v_t, k.dt, p.friction * f_repulsive, h.shear);
   }
 };
@@ -66,7 +66,7 @@ struct Mindlin {
     Real sqrt_mkt;  // sqrt(m* kt)
     if constexpr (std::is_same_v<N, normal::Hertz>) sqrt_mkt = nr.sqrt_mk * p.sqrt_kt_kn_mindlin;
     else sqrt_mkt = sqrt(k.m_eff * kt);
-    const Real gamma_t = p.beta * sqrt_mkt;
+    const Real gamma_t = p.beta_t * sqrt_mkt;
     return spring_slider(kt, gamma_t, v_t, k.dt, p.friction * f_repulsive, h.shear);
   }
 };
