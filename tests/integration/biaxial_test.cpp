@@ -15,6 +15,7 @@
 #include "app/runner.hpp"
 #include "core/error.hpp"
 #include "helpers.hpp"
+#include "run_helpers.hpp"
 #include "protocols/biaxial.hpp"
 
 namespace grainlab::test {
@@ -90,22 +91,6 @@ membrane_material = "membrane"
 membrane_density = 4000
 )";
 
-std::string out_dir(const char* name) {
-  const fs::path p = fs::temp_directory_path() / name;
-  fs::remove_all(p);
-  return p.string();
-}
-
-app::RunResult run(app::Scenario& sc, const std::string& out, std::uint64_t stop_after = 0,
-                   std::optional<Checkpoint> restart = std::nullopt) {
-  app::RunOptions opt;
-  opt.out_dir = out;
-  opt.progress = false;
-  opt.threads = 2;
-  opt.stop_after = stop_after;
-  opt.restart = std::move(restart);
-  return app::run_scenario(sc, opt);
-}
 
 // The scenario (with `sets`) interrupted after `stop` steps and restarted from its last
 // checkpoint ends in the state of the run straight through, `straight`.
@@ -114,9 +99,7 @@ void expect_restart_ends_the_same(const std::vector<std::string>& sets, std::uin
   auto sc = scenario(kBiaxial, sets);
   const std::string out = out_dir(name);
   ASSERT_EQ(run(sc, out, stop).status, app::RunStatus::Interrupted);
-  std::string ckpt;
-  for (const auto& e : fs::directory_iterator(fs::path(out) / "checkpoints"))
-    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  const std::string ckpt = last_checkpoint(out);
   Checkpoint c = read_checkpoint(ckpt);
   auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
   const app::RunResult r = run(again, out, 0, std::move(c));
@@ -126,24 +109,6 @@ void expect_restart_ends_the_same(const std::vector<std::string>& sets, std::uin
   fs::remove_all(out);
 }
 
-// history.csv as rows of named columns.
-std::vector<std::map<std::string, std::string>> read_history(const std::string& out) {
-  std::ifstream f(fs::path(out) / "history.csv");
-  std::string line;
-  std::getline(f, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(f, line)) {
-    std::stringstream ls(line);
-    std::map<std::string, std::string> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(ls, c, ',') && k < names.size(); ++k) row[names[k]] = c;
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 TEST(Biaxial, FlexibleBoundaryHoldsTheConfiningStressThroughRecompressionAndShear) {
   auto sc = scenario(kBiaxial);
@@ -395,9 +360,7 @@ TEST(Biaxial, AMemberRestartedFromAPreparedSpecimenFramesItsStart) {
   ASSERT_EQ(run(sc, out).status, app::RunStatus::Completed);
   const std::uint64_t prepared = sc.world.step;
   EXPECT_EQ(read_history(out).back().at("stage"), "shear");
-  std::string ckpt;
-  for (const auto& e : fs::directory_iterator(fs::path(out) / "checkpoints"))
-    if (e.path().extension() == ".ckpt" && e.path().string() > ckpt) ckpt = e.path().string();
+  const std::string ckpt = last_checkpoint(out);
   Checkpoint c = read_checkpoint(ckpt);
   auto member = app::load_scenario(c.scenario_text, ckpt, {"biaxial.prepare_only=false"}, &c);
   const std::string mout = out_dir("grainlab_biaxial_member");

@@ -12,6 +12,7 @@
 #include "app/runner.hpp"
 #include "core/error.hpp"
 #include "helpers.hpp"
+#include "run_helpers.hpp"
 #include "sim/step.hpp"
 #include "sim/topology.hpp"
 
@@ -96,22 +97,6 @@ unbalanced_force = 0.01
 check_every = 200
 )";
 
-std::string out_dir(const char* name) {
-  const fs::path p = fs::temp_directory_path() / name;
-  fs::remove_all(p);
-  return p.string();
-}
-
-app::RunResult run(app::Scenario& sc, const std::string& out, std::uint64_t stop_after = 0,
-                   std::optional<Checkpoint> restart = std::nullopt) {
-  app::RunOptions opt;
-  opt.out_dir = out;
-  opt.progress = false;
-  opt.threads = 2;
-  opt.stop_after = stop_after;
-  opt.restart = std::move(restart);
-  return app::run_scenario(sc, opt);
-}
 
 TEST(Settle, PouredPackingStopsWhenTheUnbalancedForceIsBelowTheThreshold) {
   auto sc = scenario(kPour);

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "helpers.hpp"
+#include "run_helpers.hpp"
 #include "protocols/shear_cell.hpp"
 
 namespace grainlab::test {
@@ -169,6 +170,40 @@ TEST(ShearCell, ServoHoldsTheNormalLoadOnARigidBlock) {
   }
   EXPECT_LT(worst, 0.02);
   EXPECT_GT(protocols::measure_shear_cell(w, d, st).angle, 0.0);
+}
+
+TEST(ShearCell, RunsThroughItsStagesAndRestartsInTheSameBits) {
+  // The rigid block through the run loop: compress, shear to 2 degrees, done; interrupted in
+  // the shear stage and restarted from its checkpoint, it ends in the same state.
+  const std::string block = "[[particle]]\nmaterial = \"bead\"\nradius = 0.19e-3\nposition = [0, 0, 0.3e-3]\n";
+  const std::vector<std::string> sets = {"simulation.steps=200000", "output.checkpoint_every=1000", "output.frame_every=0",
+                                         "shear_cell.target_angle=2", "shear_cell.frame_every_angle=0"};
+  const std::string text = cell(block, "settle_steps = 200\nmax_piston_speed = 0.05");
+  auto straight = scenario(text, sets);
+  const std::string out = out_dir("grainlab_shear_cell");
+  ASSERT_EQ(run(straight, out).status, app::RunStatus::Completed);
+  const auto rows = read_history(out);
+  EXPECT_EQ(rows.front().at("stage"), "compress");
+  EXPECT_EQ(rows.back().at("stage"), "done");
+  EXPECT_NEAR(std::stod(rows.back().at("shear_angle")), 2.0, 1e-6);
+  EXPECT_NEAR(std::stod(rows.back().at("normal_stress")), 500, 10);
+  const std::uint64_t shear_begins = [&] {
+    for (const auto& r : rows)
+      if (r.at("stage") == "shear") return std::uint64_t(std::stoull(r.at("step")));
+    return std::uint64_t(0);
+  }();
+  ASSERT_GT(shear_begins, 0u);
+  auto interrupted = scenario(text, sets);
+  const std::string out2 = out_dir("grainlab_shear_cell_restart");
+  ASSERT_EQ(run(interrupted, out2, shear_begins + 2500).status, app::RunStatus::Interrupted);
+  const std::string ckpt = last_checkpoint(out2);
+  Checkpoint c = read_checkpoint(ckpt);
+  auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
+  ASSERT_EQ(run(again, out2, 0, std::move(c)).status, app::RunStatus::Completed);
+  EXPECT_EQ(again.world.step, straight.world.step);
+  EXPECT_EQ(state_hash(again.world), state_hash(straight.world));
+  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(out2);
 }
 
 TEST(ShearCell, TableErrors) {
