@@ -64,6 +64,14 @@ void cell_step(World& w, const protocols::ShearCellDef& d, protocols::ShearCellS
   protocols::after_shear_cell_step(w, d, st);
 }
 
+// A state already shearing at omega [rad/s] (the tests below drive the stages themselves).
+protocols::ShearCellState shearing(double omega) {
+  protocols::ShearCellState st;
+  st.stage = ShearCellStage::Shear;
+  st.omega = omega;
+  return st;
+}
+
 const char* kOneBead = R"([[particle]]
 material = "bead"
 radius = 15e-6
@@ -98,9 +106,7 @@ TEST(ShearCell, EmptyCellTurnsWithoutTorque) {
   World& w = sc.world;
   prepare(w);
   const protocols::ShearCellDef& d = *sc.shear_cell;
-  protocols::ShearCellState st;
-  st.stage = ShearCellStage::Shear;
-  st.omega = 10;
+  protocols::ShearCellState st = shearing(10);
   const Vec3 v0 = w.meshes[w.walls[d.upper].mesh].mesh.vertices[0];
   for (int s = 0; s < 5000; ++s) {
     cell_step(w, d, st);
@@ -129,9 +135,7 @@ TEST(ShearCell, ABeadAgainstAVaneMovesWithIt) {
   World& w = sc.world;
   prepare(w);
   const protocols::ShearCellDef& d = *sc.shear_cell;
-  protocols::ShearCellState st;
-  st.stage = ShearCellStage::Shear;
-  st.omega = 10;
+  protocols::ShearCellState st = shearing(10);
   auto azimuth = [&] { return std::atan2(w.particles.pos[0].y, w.particles.pos[0].x); };
   auto turn_to = [&](double degrees) {
     while (10 * w.time < degrees * kPi / 180) {
