@@ -346,6 +346,21 @@ int main(int argc, char** argv) {
   ana->add_option("--figures", an.figures, "PNG figures: last (increment) | all | none")
       ->check(CLI::IsMember({"last", "all", "none"}))
       ->capture_default_str();
+  ana->add_option("--angles", an.angles, "shear cell tables: the shear angle (the upper piston's turn) of each table [deg]");
+  ana->add_option("--lower-angles", an.lower_angles, "shear cell tables: the lower piston's turn at each table [deg] (default 0)");
+  ana->add_option("--vane-top", an.vane_tops,
+                  "shear cell tables: z of the upper edge of the lower piston's vanes (the measures' z = 0), one for all or one per "
+                  "table [length] (default 0)");
+  ana->add_option("--cell-radius", an.cell_radius, "shear cell: R [length] (a run: its [shear_cell] radius)")
+      ->check(CLI::PositiveNumber);
+  ana->add_option("--cg-width", an.cg_widths,
+                  "shear cell: coarse-graining widths [length] (default 0.29 and 0.5 x50: the study's 8.8 and 14.9 um)");
+  ana->add_option("--radial-bin", an.radial_bin, "shear cell: the band fit's radial bins [length] (default x50: the study's 0.03 mm)")
+      ->check(CLI::PositiveNumber);
+  ana->add_option("--slab-top", an.slab_top,
+                  "shear cell: radial profiles and solid fraction over 0 < z < this above the lower face [length] (default 23 x50: "
+                  "the study's 0.7 mm)")
+      ->check(CLI::PositiveNumber);
   ana->add_option("-j,--threads", threads, "threads (default: all cores)");
   ana->add_flag("-q,--quiet", an.quiet, "no summary lines");
 

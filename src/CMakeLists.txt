@@ -44,12 +44,12 @@ add_library(grainlab_sim STATIC sim/step.cpp sim/checkpoint.cpp sim/timestep.cpp
 target_link_libraries(grainlab_sim PUBLIC grainlab_contact grainlab_broadphase grainlab_integrate grainlab_bonds PRIVATE fmt::fmt)
 
 add_library(grainlab_scenarios STATIC scenarios/generate.cpp scenarios/lattice.cpp scenarios/spatial_order.cpp scenarios/membrane.cpp
-            scenarios/membrane_layer.cpp scenarios/planar.cpp)
+            scenarios/membrane_layer.cpp scenarios/planar.cpp scenarios/rough_wall.cpp)
 target_link_libraries(grainlab_scenarios PUBLIC grainlab_sim PRIVATE CGAL::CGAL fmt::fmt)
 
 # Lab tests as controllers of a run (protocol.hpp), and the boundary servos they share.
 add_library(grainlab_protocols STATIC protocols/servo.cpp protocols/friction.cpp protocols/triaxial.cpp protocols/settle.cpp
-            protocols/biaxial.cpp protocols/shear_cell.cpp)
+            protocols/biaxial.cpp protocols/shear_cell.cpp protocols/plane_shear.cpp)
 target_link_libraries(grainlab_protocols PUBLIC grainlab_scenarios PRIVATE fmt::fmt)
 target_compile_definitions(grainlab_protocols PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
@@ -71,7 +71,7 @@ target_compile_definitions(grainlab_app PRIVATE GRAINLAB_DOCS_DIR="${PROJECT_SOU
 # frame reader and writer, never on the time-step loop.
 add_library(grainlab_analysis STATIC analysis/grains.cpp analysis/delaunay.cpp analysis/strain.cpp analysis/band.cpp
             analysis/stress.cpp analysis/tessellation.cpp analysis/response.cpp analysis/analyze.cpp analysis/biaxial.cpp
-            analysis/coarse_grain.cpp)
+            analysis/coarse_grain.cpp analysis/shear_cell.cpp)
 target_link_libraries(grainlab_analysis PUBLIC grainlab_core grainlab_io Eigen3::Eigen PRIVATE CGAL::CGAL fmt::fmt
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(grainlab_analysis PRIVATE GRAINLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")

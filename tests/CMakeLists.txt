@@ -20,6 +20,9 @@ set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 900)
 # The analysis figures' labels, units and data, on a synthetic analysis folder.
 add_test(NAME analysis.plots COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plots.py)
 set_tests_properties(analysis.plots PROPERTIES TIMEOUT 120)
+# The plane-shear calibration's saturating fit and its inverse (scripts/plane_shear_calibration.py).
+add_test(NAME scripts.calibration COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_calibration.py)
+set_tests_properties(scripts.calibration PROPERTIES TIMEOUT 120)
 
 # Every example scenario and the built-in default validate.
 file(GLOB EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.toml)

@@ -21,6 +21,7 @@
 #include "analysis/biaxial.hpp"
 #include "analysis/csv.hpp"
 #include "analysis/response.hpp"
+#include "analysis/shear_cell.hpp"
 #include "analysis/delaunay.hpp"
 #include "analysis/grains.hpp"
 #include "analysis/rotation.hpp"
@@ -528,6 +529,11 @@ int read_frame_dimension(const fs::path& out) {
 
 AnalyzeSummary analyze(const AnalyzeOptions& given, std::ostream& log) {
   const auto t_all = clock::now();
+  if (is_shear_cell_analysis(given)) return analyze_shear_cell(given, log);
+  if (!given.angles.empty() || !given.lower_angles.empty() || !given.vane_tops.empty() || given.cell_radius > 0 ||
+      !given.cg_widths.empty() || given.radial_bin > 0 || given.slab_top > 0)
+    throw InputError("--angles, --lower-angles, --vane-top, --cell-radius, --cg-width, --radial-bin and --slab-top are for "
+                     "a torsional shear cell (a [shear_cell] run, or tables with --angles)");
   if (given.tables.empty() && !given.out.empty() && read_frame_dimension(given.out) == 2) return analyze_biaxial(given, log);
   AnalyzeOptions opt = given;
   if (opt.band_field.empty()) opt.band_field = "eps_s";

@@ -28,6 +28,14 @@ struct AnalyzeOptions {
   bool peak_band = false;               // the band at the peak stress ratio is the band volume of the increments before it
   std::string spheres;                  // CSV x,y,z,radius of measurement spheres (default: three on the axis)
   std::string figures = "last";         // last | all | none: PNG figures of the last / every increment
+  // The torsional shear cell (analysis/shear_cell.hpp): a [shear_cell] run, or tables with --angles.
+  std::vector<double> angles;           // tables: the shear angle (the upper piston's turn) of each [deg]
+  std::vector<double> lower_angles;     // tables: the lower piston's turn at each [deg] (empty: 0)
+  std::vector<double> vane_tops;        // tables: z of the lower piston's vanes' upper edge (z = 0), one for all or one per table [length] (empty: 0)
+  double cell_radius = 0;               // R [length] (a run: its [shear_cell] radius)
+  std::vector<double> cg_widths;        // coarse-graining widths [length] (empty: 0.29 and 0.5 x50)
+  double radial_bin = 0;                // the band fit's radial bins [length] (0: x50)
+  double slab_top = 0;                  // radial profiles over 0 < z < this [length] (0: 23 x50, the study's 0.7 mm)
   bool quiet = false;
 };
 // Without --frames, --strains and --increment: every 1 % of axial strain for a triaxial run, else

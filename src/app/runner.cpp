@@ -211,6 +211,8 @@ std::unique_ptr<protocols::Protocol> make_protocol(const Scenario& sc, const Wor
     return std::make_unique<protocols::BiaxialProtocol>(w, *sc.biaxial, restart ? restart->controller : std::string());
   if (sc.shear_cell)
     return std::make_unique<protocols::ShearCellProtocol>(w, *sc.shear_cell, restart ? restart->controller : std::string());
+  if (sc.plane_shear)
+    return std::make_unique<protocols::PlaneShearProtocol>(w, *sc.plane_shear, restart ? restart->controller : std::string());
   if (sc.settle) return std::make_unique<protocols::SettleProtocol>(*sc.settle, restart ? restart->controller : std::string());
   return nullptr;
 }
@@ -337,6 +339,8 @@ RunResult run_scenario(Scenario& sc, const RunOptions& opt) {
   info["restart_step"] = start_step;
   info["time_step_report"] = {{"critical_time_step", sc.time_step.critical},
                               {"rayleigh_time_step", sc.time_step.rayleigh},
+                              {"rotational_time_step", sc.time_step.rotational},
+                              {"set_by", sc.time_step.stiffest},
                               {"contact_time", sc.time_step.contact_time},
                               {"reference_speed", sc.time_step.reference_speed},
                               {"total_mass", sc.time_step.total_mass}};

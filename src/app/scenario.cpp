@@ -18,6 +18,7 @@
 #include "io/toml_reader.hpp"
 #include "scenarios/generate.hpp"
 #include "scenarios/planar.hpp"
+#include "scenarios/rough_wall.hpp"
 #include "scenarios/spatial_order.hpp"
 #include "shapes/clump.hpp"
 #include "shapes/level_set.hpp"
@@ -263,6 +264,7 @@ class ScenarioReader {
     triaxial();
     biaxial();
     shear_cell();
+    plane_shear();
     settle();
     breakage();
     templates();
@@ -647,9 +649,7 @@ class ScenarioReader {
     } catch (const InputError& e) {
       r.fail("vane_thickness", e.what());
     }
-    const double half = 0.5 * thickness;
-    d.star_area = vanes * thickness * std::sqrt(d.piston_radius * d.piston_radius - half * half) -
-                  vanes * half * half / std::tan(M_PI / vanes);
+    d.star_area = shapes::vane_star_area(d.piston_radius, vanes, thickness);
     Wall cyl;
     cyl.name = "cylinder";
     cyl.kind = WallKind::Cylinder;
@@ -684,6 +684,53 @@ class ScenarioReader {
       r.fail("normal_stress", e.what());
     }
     sc.shear_cell = d;
+  }
+
+  // [plane_shear] (after [simulation] and materials): the two rough walls' layers, added after
+  // the specimen (finish), and the test's definition (protocols/plane_shear.hpp).
+  std::optional<scenarios::RoughWallDef> bottom_wall, top_wall;
+  void plane_shear() {
+    const toml::table* t = top.table("plane_shear");
+    if (!t) return;
+    if (w.dimension != 3) top.fail("plane_shear", "the plane shear test is 3D (simulation.dimension = 3)");
+    if (sc.triaxial || sc.biaxial || sc.shear_cell)
+      top.fail("plane_shear", "a run is one lab test: [triaxial], [biaxial], [shear_cell] or [plane_shear], not two");
+    TableReader r(*t, "plane_shear", name);
+    if (!w.periodic.axis[0] || !w.periodic.axis[1] || w.periodic.axis[2])
+      r.fail("normal_stress", "the plane shear runs in a box periodic along x and y: set simulation.periodic = [\"x\", \"y\"] "
+                              "and domain_min / domain_max");
+    protocols::PlaneShearDef d;
+    d.normal_stress = r.number("normal_stress", std::nullopt, 1e-300, 1e12, "[Pa], > 0: on the top wall");
+    if (r.has("wall_speed") == r.has("inertial_number"))
+      r.fail("wall_speed", "give wall_speed [m/s] or inertial_number (gamma' x50 sqrt(rho / sigma)), one of them");
+    d.wall_speed = r.has("wall_speed") ? r.number("wall_speed", std::nullopt, 1e-300, 1e6, "[m/s], > 0") : 0.0;
+    d.inertial_number = r.has("inertial_number") ? r.number("inertial_number", std::nullopt, 1e-300, 1.0, "(0, 1]") : 0.0;
+    d.target_strain = r.number("target_strain", std::nullopt, 1e-300, 1e6, "[-], > 0: the shear strain that ends the test");
+    d.steady_strain = r.number("steady_strain", 0.5 * d.target_strain, 0.0, 1e6, "[-], >= 0: mu_macro is averaged from it on");
+    if (!(d.steady_strain < d.target_strain))
+      r.fail("steady_strain", fmt::format("must be below target_strain ({})", d.target_strain));
+    d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / normal_stress - 1| that counts as reached");
+    d.settle_steps = std::uint64_t(r.integer("settle_steps", 2000, 1, std::int64_t(1) << 40));
+    d.servo.gain = r.number("servo_gain", 0.05, 1e-6, 1.0, "share of (force error / wall contact stiffness) moved per step");
+    d.servo.max_speed = r.number("max_wall_speed", 0.01, 1e-300, 1e6, "[m/s], > 0: the top wall's along z");
+    scenarios::RoughWallDef b;
+    b.lo = w.periodic.lo;
+    b.hi = w.periodic.hi;
+    b.radius = r.number("wall_radius", std::nullopt, 1e-300, kBig, "[m], > 0: the walls' beads'");
+    b.spacing = r.number("wall_spacing", 2.5 * b.radius, 1e-300, kBig, "[m], > 0: between neighbouring beads of a wall");
+    b.roughness = r.number("roughness", 0.5, 0.0, 10.0, "[-], >= 0: the beads' z scatter / wall_radius");
+    b.material = material_of(r);
+    b.density = w.materials[b.material].density;
+    b.seed = std::uint64_t(r.integer("seed", std::int64_t(sc.seed), 0, std::numeric_limits<std::int64_t>::max()));
+    b.z = r.number("bottom", std::nullopt, -kBig, kBig, "[m]: z of the bottom wall's layer");
+    scenarios::RoughWallDef u = b;
+    u.z = r.number("top", std::nullopt, -kBig, kBig, "[m]: z of the top wall's layer");
+    u.seed = b.seed + 1;
+    if (!(u.z > b.z + 2 * b.radius)) r.fail("top", fmt::format("must lie more than a bead's diameter above bottom ({} m)", b.z));
+    r.finish();
+    bottom_wall = b;
+    top_wall = u;
+    sc.plane_shear = d;
   }
 
   // [triaxial] (after walls and materials, which it names)
@@ -750,6 +797,7 @@ class ScenarioReader {
     if (sc.triaxial) top.fail("settle", "a [triaxial] test settles its specimen itself; remove [settle]");
     if (sc.biaxial) top.fail("settle", "a [biaxial] test settles its specimen itself; remove [settle]");
     if (sc.shear_cell) top.fail("settle", "a [shear_cell] test settles its specimen itself; remove [settle]");
+    if (sc.plane_shear) top.fail("settle", "a [plane_shear] test compresses its specimen itself; remove [settle]");
     protocols::SettleDef d;
     d.unbalanced_force = r.number("unbalanced_force", 0.0, 0.0, 1e3,
                                   "[-], >= 0: settled when YADE's unbalanced-force ratio is below it (0: not a criterion)");
@@ -1283,6 +1331,39 @@ class ScenarioReader {
     }
   }
 
+  // The plane shear's walls, under and over the specimen, in contact groups no other
+  // particle has (the protocol keeps them in its state).
+  void plane_shear_walls() {
+    TableReader r(*top.table("plane_shear"), "plane_shear", name);
+    std::uint32_t g = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      g = std::max(g, ps.group[i]);
+      if (ps.pos[i].z - ps.radius[i] < bottom_wall->z || ps.pos[i].z + ps.radius[i] > top_wall->z)
+        r.fail("bottom", fmt::format("the specimen must lie between the walls' layers (z from {} to {} m); particle {} "
+                                     "reaches from {} to {} m", bottom_wall->z, top_wall->z, ps.id[i],
+                                     ps.pos[i].z - ps.radius[i], ps.pos[i].z + ps.radius[i]));
+    }
+    bottom_wall->group = sc.plane_shear->bottom_group = g + 1;
+    top_wall->group = sc.plane_shear->top_group = g + 2;
+    double smallest = kBig;
+    for (std::size_t i = 0; i < ps.size(); ++i) smallest = std::min(smallest, ps.radius[i]);
+    try {
+      for (const auto* def : {&*bottom_wall, &*top_wall}) {
+        const scenarios::RoughWall made = scenarios::add_rough_wall(*def, ps);
+        if (!(made.hole < smallest))
+          r.fail("wall_spacing", fmt::format("the walls' beads leave holes a sphere of radius {:.4g} m passes through, and the "
+                                             "smallest grain's radius is {:.4g} m: a smaller wall_spacing or a larger wall_radius",
+                                             made.hole, smallest));
+      }
+    } catch (const InputError& e) {
+      r.fail("wall_spacing", e.what());
+    }
+    if (bottom_wall->z - bottom_wall->radius * (1 + bottom_wall->roughness) < w.periodic.lo.z ||
+        top_wall->z + top_wall->radius * (1 + top_wall->roughness) > w.periodic.hi.z)
+      r.fail("top", fmt::format("the walls' beads must lie inside simulation.domain_min / domain_max along z ({} to {} m)",
+                                w.periodic.lo.z, w.periodic.hi.z));
+  }
+
   void finish() {
     // [output] (read after the step count is known, below)
     const toml::table* out_table = top.table("output");
@@ -1327,6 +1408,8 @@ class ScenarioReader {
     }
     if (ps.size() == 0)
       throw InputError(name + ": the scenario has no particles; add [[particle]], [[generate]] or [[load]]");
+    if (sc.plane_shear && build_particles) plane_shear_walls();
+
     if (w.dimension == 2 && build_particles) scenarios::make_planar(w, name);
 
     // Domain: the extent of everything, grown by its size on each side (a particle leaving

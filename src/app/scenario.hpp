@@ -9,6 +9,7 @@
 
 #include "protocols/biaxial.hpp"
 #include "protocols/settle.hpp"
+#include "protocols/plane_shear.hpp"
 #include "protocols/shear_cell.hpp"
 #include "protocols/triaxial.hpp"
 #include "sim/checkpoint.hpp"
@@ -40,6 +41,7 @@ struct Scenario {
   std::optional<protocols::TriaxialDef> triaxial;  // [triaxial]: the run is a triaxial test
   std::optional<protocols::BiaxialDef> biaxial;    // [biaxial]: a 2D biaxial test with a flexible boundary
   std::optional<protocols::ShearCellDef> shear_cell;  // [shear_cell]: a torsional vane shear cell under normal load
+  std::optional<protocols::PlaneShearDef> plane_shear;  // [plane_shear]: plane shear between rough walls, periodic in x and y
   std::optional<protocols::SettleDef> settle;      // [settle]: the run ends when the packing is at rest
 };
 

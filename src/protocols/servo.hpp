@@ -36,6 +36,13 @@ BoundaryLoad plane_load(const World& w, std::uint32_t wall, std::uint32_t skip =
 // Outward force of the particles on a cylinder wall (the sum of radial components).
 BoundaryLoad radial_load(const World& w, std::uint32_t wall);
 
+// The load of the other particles on the beads of contact group `group` (held beads making a
+// wall, whose normal towards the grains is `normal`): force = -(their force on the beads) .
+// normal, and the touching contacts' stiffness and dashpots (m* the grain's mass: a held bead
+// is immovable). on_group (if given) receives the whole force on the beads [N]. Summed in the
+// contacts' key order.
+BoundaryLoad group_load(const World& w, std::uint32_t group, const Vec3& normal, Vec3* on_group = nullptr);
+
 // A servo's gains: each step closes `gain` of the load error through the contacts' stiffness,
 // at most `max_speed`. With count_dashpots the contacts' dashpots count too: a wall moving at
 // v adds c v to the load at once, and where c exceeds k dt (well-resolved, strongly damped

@@ -8,6 +8,7 @@
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
+#include "protocols/grain_scale.hpp"
 #include "sim/step.hpp"
 
 namespace grainlab::protocols {
@@ -36,22 +37,8 @@ const char* stage_name(ShearCellStage s) {
 }
 
 double shear_cell_time_scale(const World& w, const ShearCellDef& def) {
-  const ParticleStore& ps = w.particles;
-  std::vector<std::pair<double, double>> d;  // (diameter, volume)
-  double mass = 0, volume = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(ps.radius[i], 3);
-    d.emplace_back(2 * ps.radius[i], v);
-    mass += ps.mass[i];
-    volume += v;
-  }
-  if (d.empty()) return 0;
-  std::sort(d.begin(), d.end());
-  double below = 0, x50 = d.back().first;
-  for (const auto& [x, v] : d)
-    if ((below += v) >= 0.5 * volume) { x50 = x; break; }
-  const double rho = mass / volume;
-  return std::sqrt(rho * x50 * x50 / def.normal_stress);
+  const GrainScale g = free_grain_scale(w.particles);
+  return g.x50 > 0 ? std::sqrt(g.density * g.x50 * g.x50 / def.normal_stress) : 0.0;
 }
 
 ShearCellState start_shear_cell(const World& w, const ShearCellDef& def) {
@@ -179,6 +166,7 @@ std::vector<HistoryColumn> ShearCellProtocol::history_columns() const {
           {"shear_angle", "deg", "omega (t - t0), t0 the start of shearing: the upper piston's and the cylinder's turn"},
           {"normal_stress", "Pa", "the particles' push on the lower piston along +z / (pi R^2)"},
           {"piston_gap", "m", "upper piston's face - lower piston's face"},
+          {"lower_face", "m", "z of the lower piston's face (where its vanes stand)"},
           {"solid_fraction", "-", "volume of the particles whose centres lie between the faces / the chamber's (pi R^2 gap less the vanes)"},
           {"particles_inside", "-", "particles whose centres lie between the faces"},
           {"lower_force_z", "N", "force of the particles on the lower piston, z"},
@@ -191,9 +179,9 @@ std::vector<HistoryColumn> ShearCellProtocol::history_columns() const {
 std::string ShearCellProtocol::history_values(const World& w) const {
   const ShearCellMeasures m = measure_shear_cell(w, def_, st_);
   const Wall &lo = w.walls[def_.lower], &up = w.walls[def_.upper], &cyl = w.walls[def_.cylinder];
-  return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", stage_name(st_.stage),
-                     m.angle, m.sigma, m.gap, m.solid_fraction, m.inside, lo.force.z, up.force.z, lo.torque.z, up.torque.z,
-                     cyl.torque.z);
+  return fmt::format(",{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", stage_name(st_.stage),
+                     m.angle, m.sigma, m.gap, lo.point.z, m.solid_fraction, m.inside, lo.force.z, up.force.z, lo.torque.z,
+                     up.torque.z, cyl.torque.z);
 }
 
 bool ShearCellProtocol::wants_frame(const World& w, bool last) {

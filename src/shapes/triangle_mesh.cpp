@@ -476,6 +476,11 @@ TriangleMesh make_box_mesh(const Vec3& lo, const Vec3& hi, bool normals_inward) 
   return m;
 }
 
+double vane_star_area(double radius, int vanes, double thickness) {
+  const double half = 0.5 * thickness;
+  return vanes * thickness * std::sqrt(radius * radius - half * half) - vanes * half * half / std::tan(std::numbers::pi / vanes);
+}
+
 TriangleMesh make_vane_piston_mesh(double radius, double length, int vanes, double height, double thickness,
                                    int around) {
   auto bad = [](const std::string& what) { throw InputError("vane piston mesh: " + what); };

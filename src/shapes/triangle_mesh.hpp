@@ -98,6 +98,10 @@ TriangleMesh make_box_mesh(const Vec3& lo, const Vec3& hi, bool normals_inward);
 // <= 0, fewer than 2 vanes or 3 x vanes segments, or blades too thick to part at the rim.
 TriangleMesh make_vane_piston_mesh(double radius, double length, int vanes, double height, double thickness,
                                    int around);
+// The cross-section of that piston's star of blades [m^2]: n t x - n (t/2)^2 cot(pi/n), x =
+// sqrt(radius^2 - (t/2)^2) the blade's length along its mid-line (n blades of thickness t, their
+// overlaps about the axis counted once). The mesh's volume is the rod's plus this times height.
+double vane_star_area(double radius, int vanes, double thickness);
 // The rectangle origin + s u + t v, s, t in [0, 1], as nu x nv quads of two triangles each,
 // normal along u x v. The diagonals run from (i, j) to (i+1, j+1), or alternate between the two
 // diagonals in a checkerboard if alternate_diagonals.

@@ -41,15 +41,21 @@ TimeStepReport time_step_report(const World& w, double v_ref) {
     r.total_mass += ps.mass[i];
   }
   const bool hertz = std::holds_alternative<contact::normal::Hertz>(w.law.normal);
+  const bool linear_tangential = std::holds_alternative<contact::tangential::Linear>(w.law.tangential);
   r.critical = std::numeric_limits<double>::max();
   r.contact_time = std::numeric_limits<double>::max();
   double rayleigh = std::numeric_limits<double>::max();
+  std::string rayleigh_of;  // the material whose Rayleigh step is the smallest
   for (std::size_t a = 0; a < nm; ++a) {
     if (!used[a]) continue;
     const Material& ma = w.materials[a];
     if (ma.youngs_modulus > 0) {
       const double g = ma.youngs_modulus / (2.0 * (1.0 + ma.poisson_ratio));
-      rayleigh = std::min(rayleigh, M_PI * r_min[a] * std::sqrt(ma.density / g) / (0.1631 * ma.poisson_ratio + 0.8766));
+      const double t = M_PI * r_min[a] * std::sqrt(ma.density / g) / (0.1631 * ma.poisson_ratio + 0.8766);
+      if (t < rayleigh) {
+        rayleigh = t;
+        rayleigh_of = ma.name;
+      }
     }
     // Partners: other particle materials, and wall materials (a wall is rigid and immobile).
     std::vector<std::pair<std::size_t, bool>> partners;
@@ -78,11 +84,34 @@ TimeStepReport time_step_report(const World& w, double v_ref) {
         r.critical = crit;
         r.stiffest = w.materials[a].name + (is_wall ? " against wall material " : " against ") + w.materials[b].name;
       }
+      // The linear tangential spring turns the spheres: at lever R its rotational mode has
+      // omega^2 = kt R^2 / I = kt / (0.4 m*) (I = 0.4 m R^2; two spheres spinning alike load the
+      // spring twice over half the reduced mass), and its dashpot beta_t sqrt(m* kt) a damping
+      // ratio zeta = beta_t / (2 sqrt 0.4). A damped oscillator's explicit step is stable below
+      // (2 / omega)(sqrt(1 + zeta^2) - zeta): a stiff, strongly damped spring (the micro-shear
+      // study's kt = 2/7 of 4/3 E_eff x50/2, dashpot 2 sqrt(kt m*)) sets the step, not the
+      // normal contact.
+      if (linear_tangential) {
+        const double kt = p.kt + 2.0 * p.kt_r * r_eff;
+        if (kt > 0) {
+          const double omega = std::sqrt(kt / (0.4 * m_eff)), zeta = p.beta_t / (2.0 * std::sqrt(0.4));
+          const double rot = 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
+          r.rotational = std::min(r.rotational == 0 ? rot : r.rotational, rot);
+          if (rot < r.critical) {
+            r.critical = rot;
+            r.stiffest = "the tangential spring's rotational mode, " + w.materials[a].name +
+                         (is_wall ? " against wall material " : " against ") + w.materials[b].name;
+          }
+        }
+      }
       r.contact_time = std::min(r.contact_time, tc);
     }
   }
   r.rayleigh = rayleigh == std::numeric_limits<double>::max() ? 0.0 : rayleigh;
-  if (hertz && r.rayleigh > 0) r.critical = std::min(r.critical, r.rayleigh);
+  if (hertz && r.rayleigh > 0 && r.rayleigh < r.critical) {
+    r.critical = r.rayleigh;
+    r.stiffest = "the Rayleigh wave in " + rayleigh_of;
+  }
   if (r.critical == std::numeric_limits<double>::max()) r.critical = 0;
   if (r.contact_time == std::numeric_limits<double>::max()) r.contact_time = 0;
   return r;

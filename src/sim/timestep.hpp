@@ -16,6 +16,7 @@ namespace grainlab {
 struct TimeStepReport {
   double critical = 0;        // [s]
   double rayleigh = 0;        // [s] (0 if no material has a Young's modulus)
+  double rotational = 0;      // [s] the linear tangential spring's rotational mode, damped (0: no such spring)
   double contact_time = 0;    // shortest expected contact duration [s]
   double reference_speed = 0; // impact speed used for the Hertz figures [m/s]
   double total_mass = 0;      // [kg]

@@ -342,9 +342,9 @@ TEST(TriangleMesh, VanePistonIsAClosedRodWithAStarOfBlades) {
   const double r = 0.79e-3, l = 0.5e-3, h = 0.1e-3, t = 50e-6;
   const shapes::TriangleMesh m = shapes::make_vane_piston_mesh(r, l, 6, h, t, 240);
   EXPECT_FALSE(shapes::closed_mesh_problem(m).has_value());
-  // Volume: the rod (its rim polygon) plus the star of blades, n t x - n w^2 cot(pi/n) with
-  // w = t/2 and x = sqrt(r^2 - w^2) the blade's reach (n fans of three triangles each).
-  const double w = t / 2, x = std::sqrt(r * r - w * w), star = 6 * t * x - 6 * w * w / std::tan(kPi / 6);
+  // Volume: the rod (its rim polygon) plus the star of blades, n t x - n (t/2)^2 cot(pi/n)
+  // (vane_star_area; the blades are ~2 % of the volume, so this tests it to ~1 %).
+  const double star = shapes::vane_star_area(r, 6, t);
   EXPECT_NEAR(shapes::enclosed_volume(m) / (kPi * r * r * l + star * h), 1.0, 2e-4);  // (a 240-gon rim)
   for (const Vec3& v : m.vertices) {
     EXPECT_LE(std::hypot(v.x, v.y), r * (1 + 1e-12));
