@@ -170,7 +170,9 @@ ErfFit fit_erf_band(const std::vector<double>& z, const std::vector<double>& v) 
     jtj[0] += jac[2 * i] * jac[2 * i]; jtj[1] += jac[2 * i] * jac[2 * i + 1]; jtj[2] += jac[2 * i + 1] * jac[2 * i + 1];
   }
   const double det = jtj[0] * jtj[2] - jtj[1] * jtj[1], s2 = s / double(n - 2);
-  fit.ok = fit.ok && det > 0;
+  // A band is found only inside the profile, narrower than it: a profile without a step (all
+  // grains turning together) drives the fit off to a meaningless flat erf.
+  fit.ok = fit.ok && det > 0 && a >= z[order[0]] && a <= z[order[n - 1]] && b > 0 && b < span;
   fit.z_sb = a;
   fit.w_sb = b;
   fit.se_z = det > 0 ? std::sqrt(s2 * jtj[2] / det) : std::nan("");

@@ -39,7 +39,7 @@ std::vector<double> radial_profile(const std::vector<Vec3>& x, const std::vector
 // the profile's half-crossing), with the standard errors of the parameters from the residuals:
 // cov = s^2 (J^T J)^-1, s^2 = sum of squared residuals / (n - 2).
 struct ErfFit {
-  bool ok = false;        // converged, with at least 4 points and a crossing
+  bool ok = false;        // converged, with at least 4 points and a crossing, z_sb inside the profile's z range, 0 < w_sb < that range
   double z_sb = 0, w_sb = 0;    // [m]
   double se_z = 0, se_w = 0;    // [m]
   double rms = 0;               // of the residuals [-]

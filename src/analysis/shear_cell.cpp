@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 #include <limits>
 #include <chrono>
 #include <numbers>
@@ -246,7 +245,7 @@ CellHistory read_cell_history(const fs::path& p) {
   return ch;
 }
 
-// R and the vane height of the run's [shear_cell] (run.json keeps the scenario's text).
+// R and the vane height of the run's [shear_cell] (run.json's configuration).
 std::pair<double, double> cell_of_run(const fs::path& out) {
   const fs::path p = out / "run.json";
   std::ifstream f(p);
@@ -254,13 +253,11 @@ std::pair<double, double> cell_of_run(const fs::path& out) {
   if (!f) throw InputError(p.string() + ": missing (the cell's radius)" + std::string(fix));
   try {
     const nlohmann::json j = nlohmann::json::parse(f);
-    const toml::table t = toml::parse(j.at("scenario").get<std::string>());
-    const auto r = t["shear_cell"]["radius"].value<double>(), h = t["shear_cell"]["vane_height"].value<double>();
-    if (r && h) return {*r, *h};
+    const nlohmann::json& c = j.at("configuration").at("shear_cell");  // (the scenario as it ran, --set applied)
+    return {c.at("radius").get<double>(), c.at("vane_height").get<double>()};
   } catch (const std::exception& e) {
     throw InputError(p.string() + ": cannot read the scenario's [shear_cell] radius (" + e.what() + ")" + fix);
   }
-  throw InputError(p.string() + ": the scenario has no [shear_cell] radius and vane_height" + std::string(fix));
 }
 
 }  // namespace
@@ -325,6 +322,7 @@ AnalyzeSummary analyze_shear_cell(const AnalyzeOptions& opt, std::ostream& log) 
     }
     std::sort(frames.begin(), frames.end());
     for (const auto& [step, path] : frames) {
+      // (the run's last step writes a frame, often one step after the test's own last one)
       // The history rows around the frame: the angle and the face interpolated, the stage the
       // next row's (a frame at a stage's first step belongs to it).
       std::size_t r = 0;
@@ -332,11 +330,18 @@ AnalyzeSummary analyze_shear_cell(const AnalyzeOptions& opt, std::ostream& log) 
       if (h.stage[r] != "shear" && h.stage[r] != "done") continue;
       const double f = r > 0 && h.step[r] > h.step[r - 1] ? std::clamp((double(step) - h.step[r - 1]) / (h.step[r] - h.step[r - 1]), 0.0, 1.0) : 1.0;
       const bool from_prev = r > 0 && (h.stage[r - 1] == "shear" || h.stage[r - 1] == "done");
+      double angle = from_prev ? h.angle[r - 1] + f * (h.angle[r] - h.angle[r - 1]) : h.angle[r];
+      if (!from_prev && double(step) < h.step[r] && r + 1 < h.step.size() && h.step[r + 1] > h.step[r]) {
+        // (before the first shear row: back along the constant turn of the next two rows, to 0)
+        const double slope = (h.angle[r + 1] - h.angle[r]) / (h.step[r + 1] - h.step[r]);
+        angle = std::max(0.0, h.angle[r] - slope * (h.step[r] - double(step)));
+      }
       CellSnapshot s;
       s.name = std::to_string(step);
       s.grains = read_grain_frame(path);
-      s.angle = from_prev ? h.angle[r - 1] + f * (h.angle[r] - h.angle[r - 1]) : h.angle[r] * f;
+      s.angle = angle;
       s.vane_top = vane_height + (r > 0 ? h.lower_face[r - 1] + f * (h.lower_face[r] - h.lower_face[r - 1]) : h.lower_face[r]);
+      if (!snaps.empty() && std::fabs(s.angle - snaps.back().angle) < 1e-3) continue;  // (within 0.001 deg of the last: a duplicate)
       snaps.push_back(std::move(s));
     }
     if (snaps.empty()) throw InputError(dir.string() + ": no frames from the shear stage on (frame_every_angle > 0 writes them)");

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
+#include <sstream>
 
 #include "helpers.hpp"
 #include "run_helpers.hpp"
+#include "analysis/analyze.hpp"
 #include "protocols/shear_cell.hpp"
 
 namespace grainlab::test {
@@ -208,6 +210,43 @@ TEST(ShearCell, RunsThroughItsStagesAndRestartsInTheSameBits) {
   EXPECT_EQ(state_hash(again.world), state_hash(straight.world));
   std::filesystem::remove_all(out);
   std::filesystem::remove_all(out2);
+}
+
+TEST(ShearCell, AnalyzeMeasuresTheFramesFromTheShearOn) {
+  // 300 beads compressed to 500 Pa and sheared to 3 degrees, a frame at each degree: `grainlab
+  // analyze` of the run finds the shear frames (angles 0-3 from history.csv, the duplicate last
+  // step left out), R and the vanes from run.json, and writes its tables.
+  const std::string beads = R"([[generate]]
+count = 300
+material = "bead"
+radius_range = [12e-6, 18e-6]
+region = "cylinder"
+base_center = [0, 0, 0.11e-3]
+cylinder_radius = 0.77e-3
+height = 0.37e-3
+)";
+  auto sc = scenario(cell(beads, "settle_steps = 200\nmax_piston_speed = 0.05"),
+                     {"simulation.steps=400000", "output.frame_every=0", "shear_cell.target_angle=3",
+                      "shear_cell.frame_every_angle=1", "shear_cell.angular_velocity=20"});
+  const std::string out = out_dir("grainlab_shear_cell_analyze");
+  ASSERT_EQ(run(sc, out).status, app::RunStatus::Completed);
+  analysis::AnalyzeOptions opt;
+  opt.out = out;
+  opt.figures = "none";
+  opt.quiet = true;
+  std::ostringstream log;
+  const auto sum = analysis::analyze(opt, log);
+  EXPECT_EQ(sum.increments, 3u);
+  std::ifstream sf(out + "/analysis/solid_fraction.csv");
+  std::string line;
+  std::vector<double> angles;
+  std::getline(sf, line);
+  while (std::getline(sf, line)) angles.push_back(std::stod(line.substr(line.find(',') + 1)));
+  ASSERT_EQ(angles.size(), 4u);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(angles[k], k, 0.01);
+  for (const char* f : {"profiles_axial.csv", "profiles_radial.csv", "band.csv"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/analysis/" + f)) << f;
+  std::filesystem::remove_all(out);
 }
 
 TEST(ShearCell, TableErrors) {

@@ -12,7 +12,7 @@
 
 #include "analysis/shear_cell.hpp"
 #include "core/error.hpp"
-#include "core/rng.hpp"
+#include <fmt/format.h>
 #include "run_helpers.hpp"
 
 namespace grainlab::test {
@@ -98,6 +98,54 @@ TEST(ShearCellAnalysis, AKnownErfBandIsFoundInEveryRadialBin) {
   const auto v = csv_rows(dest + "/velocity_a_b.csv");
   EXPECT_EQ(v.size(), a.grains.size());
   std::filesystem::remove_all(dest);
+}
+
+// The same band through `grainlab analyze --tables ... --angles ...` (scans' grain tables,
+// the vanes' top at z = 2, lengths in x50).
+TEST(ShearCellAnalysis, ScanTablesGoThroughAnalyzeWithTheirAngles) {
+  const double R = 12, zsb = 6, wsb = 3, base = 2;
+  const std::string dir = out_dir("grainlab_cell_tables");
+  std::filesystem::create_directories(dir);
+  analysis::GrainSet g = column(R, 20, 1.0);
+  std::vector<std::string> tables;
+  for (int k = 0; k < 3; ++k) {
+    const double turn = 2.0 * k;  // [deg]
+    std::string text = "id,x,y,z,radius\n";
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const Vec3 x = g.pos[i];
+      const double v = 0.5 - 0.5 * std::erf((x.z - zsb) / wsb);
+      const double t = turn * kPi / 180 * (1 - v), c = std::cos(t), s = std::sin(t);
+      text += fmt::format("{},{:.12g},{:.12g},{:.12g},0.5\n", g.id[i], c * x.x - s * x.y, s * x.x + c * x.y, x.z + base);
+    }
+    tables.push_back(dir + fmt::format("/scan{}.csv", k));
+    std::ofstream(tables.back()) << text;
+  }
+  analysis::AnalyzeOptions opt;
+  opt.tables = tables;
+  opt.angles = {0, 2, 4};
+  opt.vane_tops = {base};
+  opt.cell_radius = R;
+  opt.dest = dir + "/analysis";
+  opt.figures = "none";
+  opt.quiet = true;
+  std::ostringstream log;
+  const auto sum = analysis::analyze(opt, log);
+  EXPECT_EQ(sum.increments, 2u);
+  const auto band = csv_rows(dir + "/analysis/band.csv");
+  ASSERT_FALSE(band.empty());
+  for (const auto& r : band)
+    if (r.at("r_hi").empty()) {  // the whole section, each increment
+      ASSERT_EQ(r.at("ok"), "1");
+      EXPECT_NEAR(std::stod(r.at("z_sb")), zsb, 0.05);
+      EXPECT_NEAR(std::stod(r.at("w_sb")), std::sqrt(wsb * wsb + 2 * 0.293 * 0.293), 0.05);
+    }
+  // Errors: an angle per table; the tables' radius.
+  opt.angles = {0, 2};
+  EXPECT_THROW(analysis::analyze(opt, log), InputError);
+  opt.angles = {0, 2, 4};
+  opt.cell_radius = 0;
+  EXPECT_THROW(analysis::analyze(opt, log), InputError);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ShearCellAnalysis, AUniformColumnHasItsNumberDensityAndSolidFraction) {
