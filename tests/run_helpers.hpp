@@ -41,9 +41,9 @@ inline std::string last_checkpoint(const std::string& out) {
   return ckpt;
 }
 
-// history.csv as rows of named columns.
-inline std::vector<std::map<std::string, std::string>> read_history(const std::string& out) {
-  std::ifstream f(std::filesystem::path(out) / "history.csv");
+// A CSV file as rows of named columns (a missing trailing field reads as empty).
+inline std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {
+  std::ifstream f(path);
   std::string line;
   std::getline(f, line);
   std::vector<std::string> names;
@@ -53,11 +53,39 @@ inline std::vector<std::map<std::string, std::string>> read_history(const std::s
   while (std::getline(f, line)) {
     std::stringstream ls(line);
     std::map<std::string, std::string> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(ls, c, ',') && k < names.size(); ++k) row[names[k]] = c;
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      std::string c;
+      if (!std::getline(ls, c, ',')) c.clear();
+      row[names[k]] = c;
+    }
     rows.push_back(row);
   }
   return rows;
+}
+
+// history.csv as rows of named columns.
+inline std::vector<std::map<std::string, std::string>> read_history(const std::string& out) {
+  return read_csv((std::filesystem::path(out) / "history.csv").string());
+}
+
+// The step of the first history row in `stage` (0: none).
+inline std::uint64_t first_step_of_stage(const std::vector<std::map<std::string, std::string>>& rows, const std::string& stage) {
+  for (const auto& r : rows)
+    if (r.at("stage") == stage) return std::stoull(r.at("step"));
+  return 0;
+}
+
+// The scenario run into `out`, interrupted after `stop_after` steps and restarted from its last
+// checkpoint to its end (the restarted scenario, to compare with an uninterrupted run).
+inline app::Scenario interrupted_and_restarted(const std::string& text, const std::vector<std::string>& sets,
+                                               std::uint64_t stop_after, const std::string& out) {
+  auto first = scenario(text, sets);
+  EXPECT_EQ(run(first, out, stop_after).status, app::RunStatus::Interrupted);
+  const std::string ckpt = last_checkpoint(out);
+  Checkpoint c = read_checkpoint(ckpt);
+  auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
+  EXPECT_EQ(run(again, out, 0, std::move(c)).status, app::RunStatus::Completed);
+  return again;
 }
 
 }  // namespace grainlab::test

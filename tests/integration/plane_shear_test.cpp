@@ -133,17 +133,10 @@ TEST(PlaneShear, RestartsInTheSameBits) {
   const std::string out = out_dir("grainlab_plane_shear_straight");
   ASSERT_EQ(run(straight, out).status, app::RunStatus::Completed);
   const auto rows = read_history(out);
-  std::uint64_t shear_begins = 0;
-  for (const auto& r : rows)
-    if (r.at("stage") == "shear") { shear_begins = std::stoull(r.at("step")); break; }
+  const std::uint64_t shear_begins = first_step_of_stage(rows, "shear");
   ASSERT_GT(shear_begins, 0u);
-  auto interrupted = scenario(cell(0.5), sets);
   const std::string out2 = out_dir("grainlab_plane_shear_restart");
-  ASSERT_EQ(run(interrupted, out2, shear_begins + 1500).status, app::RunStatus::Interrupted);
-  const std::string ckpt = last_checkpoint(out2);
-  Checkpoint c = read_checkpoint(ckpt);
-  auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
-  ASSERT_EQ(run(again, out2, 0, std::move(c)).status, app::RunStatus::Completed);
+  const auto again = interrupted_and_restarted(cell(0.5), sets, shear_begins + 1500, out2);
   EXPECT_EQ(again.world.step, straight.world.step);
   EXPECT_EQ(state_hash(again.world), state_hash(straight.world));
   const auto rows2 = read_history(out2);

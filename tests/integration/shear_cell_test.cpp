@@ -193,19 +193,10 @@ TEST(ShearCell, RunsThroughItsStagesAndRestartsInTheSameBits) {
   EXPECT_EQ(rows.back().at("stage"), "done");
   EXPECT_NEAR(std::stod(rows.back().at("shear_angle")), 2.0, 1e-6);
   EXPECT_NEAR(std::stod(rows.back().at("normal_stress")), 500, 10);
-  const std::uint64_t shear_begins = [&] {
-    for (const auto& r : rows)
-      if (r.at("stage") == "shear") return std::uint64_t(std::stoull(r.at("step")));
-    return std::uint64_t(0);
-  }();
+  const std::uint64_t shear_begins = first_step_of_stage(rows, "shear");
   ASSERT_GT(shear_begins, 0u);
-  auto interrupted = scenario(text, sets);
   const std::string out2 = out_dir("grainlab_shear_cell_restart");
-  ASSERT_EQ(run(interrupted, out2, shear_begins + 2500).status, app::RunStatus::Interrupted);
-  const std::string ckpt = last_checkpoint(out2);
-  Checkpoint c = read_checkpoint(ckpt);
-  auto again = app::load_scenario(c.scenario_text, ckpt, {}, &c);
-  ASSERT_EQ(run(again, out2, 0, std::move(c)).status, app::RunStatus::Completed);
+  const auto again = interrupted_and_restarted(text, sets, shear_begins + 2500, out2);
   EXPECT_EQ(again.world.step, straight.world.step);
   EXPECT_EQ(state_hash(again.world), state_hash(straight.world));
   std::filesystem::remove_all(out);

@@ -36,28 +36,6 @@ analysis::GrainSet column(double R, double H, double a) {
   return g;
 }
 
-// The rows of a CSV as maps of named fields.
-std::vector<std::map<std::string, std::string>> csv_rows(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(f, line)) {
-    std::map<std::string, std::string> row;
-    std::stringstream ls(line);
-    std::size_t k = 0;
-    for (std::string c; k < names.size(); ++k) {
-      if (!std::getline(ls, c, ',')) c.clear();
-      row[names[k]] = c;
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 TEST(ShearCellAnalysis, AKnownErfBandIsFoundInEveryRadialBin) {
   // A cell in units of x50 = 1 (the study's is R = 30): R = 20, a column 30 high; the grains turn by
   // d (1 - v(z)) with v = 1/2 - 1/2 erf((z - 4) / 3.8): the study's z_sb = 0.12 mm and
@@ -81,7 +59,7 @@ TEST(ShearCellAnalysis, AKnownErfBandIsFoundInEveryRadialBin) {
   EXPECT_EQ(sum.snapshots, 2u);
   EXPECT_EQ(sum.increments, 1u);
   EXPECT_NEAR(sum.x50, 1.0, 1e-9);
-  const auto band = csv_rows(dest + "/band.csv");
+  const auto band = read_csv(dest + "/band.csv");
   ASSERT_EQ(band.size(), 1u + 20u);  // the whole section, and 20 bins of x50
   int fitted = 0;
   for (const auto& r : band) {
@@ -95,7 +73,7 @@ TEST(ShearCellAnalysis, AKnownErfBandIsFoundInEveryRadialBin) {
   EXPECT_GE(fitted, 18);
   EXPECT_EQ(band.front().at("r_hi"), "");
   EXPECT_NEAR(std::stod(band.front().at("two_w_sb_x50")), 2 * std::sqrt(wsb * wsb + 2 * 0.293 * 0.293), 0.1);
-  const auto v = csv_rows(dest + "/velocity_a_b.csv");
+  const auto v = read_csv(dest + "/velocity_a_b.csv");
   EXPECT_EQ(v.size(), a.grains.size());
   std::filesystem::remove_all(dest);
 }
@@ -131,7 +109,7 @@ TEST(ShearCellAnalysis, ScanTablesGoThroughAnalyzeWithTheirAngles) {
   std::ostringstream log;
   const auto sum = analysis::analyze(opt, log);
   EXPECT_EQ(sum.increments, 2u);
-  const auto band = csv_rows(dir + "/analysis/band.csv");
+  const auto band = read_csv(dir + "/analysis/band.csv");
   ASSERT_FALSE(band.empty());
   for (const auto& r : band)
     if (r.at("r_hi").empty()) {  // the whole section, each increment
@@ -161,7 +139,7 @@ TEST(ShearCellAnalysis, AUniformColumnHasItsNumberDensityAndSolidFraction) {
   // Inside the column, away from its ends, the axial profile is the count per section and
   // height: N / (pi R^2 H).
   const double n = double(s.grains.size()) / (kPi * R * R * H);
-  for (const auto& r : csv_rows(dest + "/profiles_axial.csv")) {
+  for (const auto& r : read_csv(dest + "/profiles_axial.csv")) {
     const double z = std::stod(r.at("z"));
     if (z < 5 || z > H - 5 || std::stod(r.at("w")) < 0.4) continue;  // (the narrower kernel shows the lattice's layers)
     // (a Gaussian of width 0.5 on layers 1 apart ripples by 2 exp(-2 pi^2 0.5^2) = 1.4 %)
@@ -169,12 +147,12 @@ TEST(ShearCellAnalysis, AUniformColumnHasItsNumberDensityAndSolidFraction) {
     EXPECT_NEAR(std::stod(r.at("solid_fraction")) / (n * kPi / 6), 1.0, 0.02) << z;
   }
   // Radially, in the bulk, the lattice's own density (one grain per unit cube).
-  for (const auto& r : csv_rows(dest + "/profiles_radial.csv")) {
+  for (const auto& r : read_csv(dest + "/profiles_radial.csv")) {
     const double rr = std::stod(r.at("r"));
     if (rr < 3 || rr > R - 4 || std::stod(r.at("w")) < 0.4) continue;  // (the wider kernel smooths the lattice)
     EXPECT_NEAR(std::stod(r.at("number_density")), 1.0, 0.03) << rr;
   }
-  const auto sf = csv_rows(dest + "/solid_fraction.csv");
+  const auto sf = read_csv(dest + "/solid_fraction.csv");
   ASSERT_EQ(sf.size(), 1u);
   EXPECT_NEAR(std::stod(sf[0].at("solid_fraction_slab")) / (n * kPi / 6), 1.0, 0.02);
   EXPECT_TRUE(std::filesystem::exists(dest + "/maps_0.csv"));
