@@ -75,6 +75,14 @@ std::set<std::string> documented(const std::vector<app::KeyTable>& tables, const
   return keys;
 }
 
+TEST(Keys, EachTableOfTheReferenceIsOneKeyTable) {
+  // A line of prose that starts with a backticked table name (`[[wall]]`s ...) would take the
+  // next key table for that table: each table's keys must come once, under its own name.
+  std::set<std::string> seen;
+  for (const auto& t : app::scenario_key_tables()) EXPECT_TRUE(seen.insert(t.table).second) << t.table << " twice";
+  for (const char* t : {"shear_cell", "plane_shear", "biaxial", "breakage", "settle"}) EXPECT_TRUE(seen.count(t)) << t;
+}
+
 TEST(Keys, EveryKeyTheReaderAcceptsIsDocumented) {
   const auto tables = app::scenario_key_tables();
   const std::string def = app::default_scenario_text();
@@ -92,11 +100,53 @@ position = [0, 0, 0]
 [settle]
 unbalanced_force = 0.01
 )";
+  const std::string cells = R"([simulation]
+steps = 10
+gravity = [0, 0, 0]
+periodic = ["x", "y"]
+domain_min = [0, 0, -0.1e-3]
+domain_max = [0.2e-3, 0.2e-3, 0.6e-3]
+[[material]]
+name = "m"
+density = 2230
+youngs_modulus = 15e6
+[[particle]]
+material = "m"
+radius = 15e-6
+position = [0.1e-3, 0.1e-3, 0.25e-3]
+[plane_shear]
+normal_stress = 15e3
+inertial_number = 1e-2
+target_strain = 1
+wall_radius = 15e-6
+bottom = 0.0
+top = 0.5e-3
+material = "m"
+)";
+  const std::string cell = replace(replace(cells, "periodic = [\"x\", \"y\"]\n", ""), R"([plane_shear]
+normal_stress = 15e3
+inertial_number = 1e-2
+target_strain = 1
+wall_radius = 15e-6
+bottom = 0.0
+top = 0.5e-3
+)",
+                                   R"([shear_cell]
+radius = 0.89e-3
+gap = 0.1e-3
+vane_height = 0.1e-3
+vane_thickness = 0.05e-3
+upper_face = 0.6e-3
+normal_stress = 500
+angular_velocity = 10
+target_angle = 30
+)");
   const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
       {def, "simulation", "simulation"}, {def, "output", "output"},     {def, "contact", "contact"},
       {def, "material.0", "material"},   {def, "wall.0", "wall"},       {def, "material_pair.0", "material_pair"},
       {def, "generate.0", "generate"},   {def, "triaxial", "triaxial"}, {def, "triaxial.membrane", "triaxial.membrane"},
-      {settle, "settle", "settle"},      {settle, "particle.0", "particle"}};
+      {settle, "settle", "settle"},      {settle, "particle.0", "particle"}, {cells, "plane_shear", "plane_shear"},
+      {cell, "shear_cell", "shear_cell"}};
   for (const auto& [text, path, table] : cases) {
     const std::set<std::string> docs = documented(tables, table);
     EXPECT_FALSE(docs.empty()) << "no key table for [" << table << "] in docs/scenario.md";
