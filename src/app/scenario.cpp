@@ -601,6 +601,16 @@ class ScenarioReader {
     w.meshes.push_back(std::move(m));
   }
 
+  // The keys of a normal-load servo (the shear cell's lower piston, the plane shear's top wall):
+  // the window that ends compression and the servo's gain and largest speed (key speed_key).
+  static void normal_load_servo(TableReader& r, const char* speed_key, double& tolerance, std::uint64_t& settle_steps,
+                                protocols::Servo& servo) {
+    tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / normal_stress - 1| that counts as reached");
+    settle_steps = std::uint64_t(r.integer("settle_steps", 2000, 1, std::int64_t(1) << 40));
+    servo.gain = r.number("servo_gain", 0.05, 1e-6, 1.0, "share of (force error / the contacts' stiffness) moved per step");
+    servo.max_speed = r.number(speed_key, 0.01, 1e-300, 1e6, "[m/s], > 0");
+  }
+
   // [shear_cell] (after walls and materials): builds the cell's three walls after the file's
   // own (protocols/shear_cell.hpp).
   void shear_cell() {
@@ -635,10 +645,7 @@ class ScenarioReader {
     d.relax_damping = r.number("relax_damping", 0.0, 0.0, 1e12, "[1/s], >= 0 (0: no relaxation stage)");
     d.relax_overlap = r.number("relax_overlap", 0.01, 1e-12, 1.0, "[-]: largest overlap / smaller radius that ends the relaxation");
     d.scenario_damping = w.integration.viscous_damping;
-    d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / normal_stress - 1| that counts as reached");
-    d.settle_steps = std::uint64_t(r.integer("settle_steps", 2000, 1, std::int64_t(1) << 40));
-    d.servo.gain = r.number("servo_gain", 0.05, 1e-6, 1.0, "share of (force error / piston contact stiffness) moved per step");
-    d.servo.max_speed = r.number("max_piston_speed", 0.01, 1e-300, 1e6, "[m/s], > 0");
+    normal_load_servo(r, "max_piston_speed", d.tolerance, d.settle_steps, d.servo);
     r.finish();
     for (const char* n : {"cylinder", "lower_piston", "upper_piston"})
       for (const Wall& o : w.walls)
@@ -709,10 +716,7 @@ class ScenarioReader {
     d.steady_strain = r.number("steady_strain", 0.5 * d.target_strain, 0.0, 1e6, "[-], >= 0: mu_macro is averaged from it on");
     if (!(d.steady_strain < d.target_strain))
       r.fail("steady_strain", fmt::format("must be below target_strain ({})", d.target_strain));
-    d.tolerance = r.number("tolerance", 0.02, 1e-6, 0.5, "[-]: |sigma / normal_stress - 1| that counts as reached");
-    d.settle_steps = std::uint64_t(r.integer("settle_steps", 2000, 1, std::int64_t(1) << 40));
-    d.servo.gain = r.number("servo_gain", 0.05, 1e-6, 1.0, "share of (force error / wall contact stiffness) moved per step");
-    d.servo.max_speed = r.number("max_wall_speed", 0.01, 1e-300, 1e6, "[m/s], > 0: the top wall's along z");
+    normal_load_servo(r, "max_wall_speed", d.tolerance, d.settle_steps, d.servo);
     scenarios::RoughWallDef b;
     b.lo = w.periodic.lo;
     b.hi = w.periodic.hi;
