@@ -601,6 +601,17 @@ class ScenarioReader {
     w.meshes.push_back(std::move(m));
   }
 
+  // A shear's rate, as one of two keys: a rate (rate_key, in `unit`, up to rate_max) or the
+  // dimensionless number (number_key, in (0, 1]) it is derived from when shearing begins; the
+  // one not given is 0.
+  static void rate_or_number(TableReader& r, const char* rate_key, const char* unit, double rate_max, const char* number_key,
+                             const char* number_meaning, double& rate, double& number) {
+    if (r.has(rate_key) == r.has(number_key))
+      r.fail(rate_key, fmt::format("give {} [{}] or {} ({}), one of them", rate_key, unit, number_key, number_meaning));
+    rate = r.has(rate_key) ? r.number(rate_key, std::nullopt, 1e-300, rate_max, fmt::format("[{}], > 0", unit).c_str()) : 0.0;
+    number = r.has(number_key) ? r.number(number_key, std::nullopt, 1e-300, 1.0, "(0, 1]") : 0.0;
+  }
+
   // The keys of a normal-load servo (the shear cell's lower piston, the plane shear's top wall):
   // the window that ends compression and the servo's gain and largest speed (key speed_key).
   static void normal_load_servo(TableReader& r, const char* speed_key, double& tolerance, std::uint64_t& settle_steps,
@@ -636,10 +647,8 @@ class ScenarioReader {
                                        d.lower_face));
     const std::uint32_t material = material_of(r);
     d.normal_stress = r.number("normal_stress", std::nullopt, 1e-300, 1e12, "[Pa], > 0: on the lower piston");
-    if (r.has("angular_velocity") == r.has("quasi_static_number"))
-      r.fail("angular_velocity", "give angular_velocity [rad/s] or quasi_static_number (omega sqrt(rho x50^2 / sigma)), one of them");
-    d.angular_velocity = r.has("angular_velocity") ? r.number("angular_velocity", std::nullopt, 1e-300, 1e12, "[rad/s], > 0") : 0.0;
-    d.quasi_static_number = r.has("quasi_static_number") ? r.number("quasi_static_number", std::nullopt, 1e-300, 1.0, "(0, 1]") : 0.0;
+    rate_or_number(r, "angular_velocity", "rad/s", 1e12, "quasi_static_number", "omega sqrt(rho x50^2 / sigma)", d.angular_velocity,
+                   d.quasi_static_number);
     d.target_angle = r.number("target_angle", std::nullopt, 1e-300, 1e6, "[deg], > 0: the shear angle that ends the test");
     d.frame_every_angle = r.number("frame_every_angle", 1.0, 0.0, 1e6, "[deg], >= 0 (0: frames by [output] frame_every only)");
     d.relax_damping = r.number("relax_damping", 0.0, 0.0, 1e12, "[1/s], >= 0 (0: no relaxation stage)");
@@ -708,10 +717,7 @@ class ScenarioReader {
                               "and domain_min / domain_max");
     protocols::PlaneShearDef d;
     d.normal_stress = r.number("normal_stress", std::nullopt, 1e-300, 1e12, "[Pa], > 0: on the top wall");
-    if (r.has("wall_speed") == r.has("inertial_number"))
-      r.fail("wall_speed", "give wall_speed [m/s] or inertial_number (gamma' x50 sqrt(rho / sigma)), one of them");
-    d.wall_speed = r.has("wall_speed") ? r.number("wall_speed", std::nullopt, 1e-300, 1e6, "[m/s], > 0") : 0.0;
-    d.inertial_number = r.has("inertial_number") ? r.number("inertial_number", std::nullopt, 1e-300, 1.0, "(0, 1]") : 0.0;
+    rate_or_number(r, "wall_speed", "m/s", 1e6, "inertial_number", "gamma' x50 sqrt(rho / sigma)", d.wall_speed, d.inertial_number);
     d.target_strain = r.number("target_strain", std::nullopt, 1e-300, 1e6, "[-], > 0: the shear strain that ends the test");
     d.steady_strain = r.number("steady_strain", 0.5 * d.target_strain, 0.0, 1e6, "[-], >= 0: mu_macro is averaged from it on");
     if (!(d.steady_strain < d.target_strain))
